@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.25)
+project(arcpilot VERSION 0.1.0 LANGUAGES C CXX ASM)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Every executable lands in build/<preset>/bin.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+include(toolchain/warnings.cmake)
+
+# A cross build (Cortex-M4F) has no host libraries: it builds firmware/ and the
+# board backend of hal/ only.
+if(CMAKE_CROSSCOMPILING)
+  set(ARCPILOT_HOST OFF)
+else()
+  set(ARCPILOT_HOST ON)
+endif()
+
+add_subdirectory(firmware)
+add_subdirectory(hal)
+
+if(ARCPILOT_HOST)
+  include(toolchain/host-deps.cmake)
+  enable_testing()
+  add_subdirectory(sil)
+  add_subdirectory(trainer)
+  add_subdirectory(tests)
+  # The host CLI links every component's subcommands, so it comes last.
+  add_subdirectory(sil/cli)
+endif()

@@ -1,0 +1,112 @@
+// The one architecture header: every compile-time size in the firmware and the
+// SPEC's physical defaults that the firmware needs. Nothing else defines them.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+namespace arcpilot::arch {
+
+// Sensors and observation (SPEC §1, §2).
+inline constexpr std::size_t kRays = 9;
+inline constexpr std::size_t kObsDim = 3 + kRays;  // [psi, chi, d0, d1..d9]
+inline constexpr std::size_t kWindow = 5;          // T: history length
+
+// Networks (SPEC §3).
+inline constexpr std::size_t kLstmUnits = 20;
+inline constexpr std::size_t kLstmGates = 4;  // order i, f, c, o
+inline constexpr std::size_t kHidden = 200;
+inline constexpr std::size_t kActionDim = 1;
+
+inline constexpr std::size_t kLstmParams = kLstmGates * kLstmUnits * (kObsDim + kLstmUnits + 1);
+inline constexpr std::size_t dense_params(std::size_t in, std::size_t out) { return in * out + out; }
+inline constexpr std::size_t head_params(std::size_t in) {
+  return dense_params(in, kHidden) + dense_params(kHidden, kHidden) + dense_params(kHidden, 1);
+}
+inline constexpr std::size_t kArcPolicyParams = kLstmParams + head_params(kLstmUnits);
+inline constexpr std::size_t kArcValueParams = kLstmParams + head_params(kLstmUnits + kActionDim);
+inline constexpr std::size_t kDdpgPolicyParams = head_params(kObsDim);
+inline constexpr std::size_t kDdpgValueParams = head_params(kObsDim + kActionDim);
+static_assert(kArcPolicyParams == 47241, "paper Fig. 5: policy parameters");
+static_assert(kArcValueParams == 47441, "paper Fig. 5: value parameters");
+
+// Which policy network a blob holds. ARC: LSTM over the window then the actor
+// head; DDPG: the actor head on the newest observation only.
+enum class Algorithm : std::uint8_t { kArc = 1, kDdpg = 2 };
+
+// Policy tensors, in blob order. Matrices are row-major [rows = outputs][cols = inputs];
+// LSTM matrices stack the gates i, f, c, o along rows (gate g owns rows g*20 .. g*20+19).
+enum class Tensor : std::uint8_t {
+  kLstmWx = 0,  // [80][12]
+  kLstmWh,      // [80][20]
+  kLstmB,       // [80][1]
+  kDense1W,     // [200][20] (ARC) or [200][12] (DDPG)
+  kDense1B,     // [200][1]
+  kDense2W,     // [200][200]
+  kDense2B,     // [200][1]
+  kDense3W,     // [1][200]
+  kDense3B,     // [1][1]
+  kCount
+};
+inline constexpr std::size_t kTensorCount = static_cast<std::size_t>(Tensor::kCount);
+
+struct TensorShape {
+  std::uint16_t rows;
+  std::uint16_t cols;
+  constexpr std::size_t size() const { return std::size_t{rows} * cols; }
+};
+
+// Shapes per algorithm; a DDPG blob has no LSTM tensors (shape 0 x 0).
+inline constexpr std::array<TensorShape, kTensorCount> tensor_shapes(Algorithm a) {
+  const bool arc = a == Algorithm::kArc;
+  constexpr auto G = static_cast<std::uint16_t>(kLstmGates * kLstmUnits);
+  constexpr auto H = static_cast<std::uint16_t>(kHidden);
+  const auto in1 = static_cast<std::uint16_t>(arc ? kLstmUnits : kObsDim);
+  return {{
+      {arc ? G : std::uint16_t{0}, arc ? static_cast<std::uint16_t>(kObsDim) : std::uint16_t{0}},
+      {arc ? G : std::uint16_t{0}, arc ? static_cast<std::uint16_t>(kLstmUnits) : std::uint16_t{0}},
+      {arc ? G : std::uint16_t{0}, arc ? std::uint16_t{1} : std::uint16_t{0}},
+      {H, in1},
+      {H, 1},
+      {H, H},
+      {H, 1},
+      {1, H},
+      {1, 1},
+  }};
+}
+
+inline constexpr std::size_t policy_params(Algorithm a) {
+  std::size_t n = 0;
+  for (const auto& s : tensor_shapes(a)) n += s.size();
+  return n;
+}
+static_assert(policy_params(Algorithm::kArc) == kArcPolicyParams);
+static_assert(policy_params(Algorithm::kDdpg) == kDdpgPolicyParams);
+
+// Largest tensor, for statically sized scratch.
+inline constexpr std::size_t kMaxTensorElems = kHidden * kHidden;
+
+}  // namespace arcpilot::arch
+
+namespace arcpilot::cfg {
+
+// Physical defaults (SPEC §1, §4). The blob carries the values a policy was
+// trained with (see flight_params.hpp); these are what a new blob gets.
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kSpeed = 3.0;           // V, m/s
+inline constexpr double kDt = 1.0;              // control period, s
+inline constexpr double kActionMax = kPi / 20;  // a_max, rad per tick
+inline constexpr double kRayRange = 50.0;       // d_max, m
+inline constexpr double kArenaSize = 500.0;     // m, square arena
+inline constexpr double kD0Norm = 707.10678118654752;  // 500 * sqrt(2), m
+// Ray body angles: beta_i = -pi/2 + i*pi/8, i = 0..8 (i = 4 straight ahead).
+inline constexpr double ray_angle(std::size_t i) { return -kPi / 2 + static_cast<double>(i) * kPi / 8; }
+// Limiter defaults: above the policy's own range (2 V tan(a_max/2)/dt = 0.4712 m/s^2,
+// and a full reversal 0.9425 m/s^2 per tick) so that they only act on faults.
+inline constexpr double kLatAccLimit = 0.5;    // m/s^2, airframe
+inline constexpr double kLatJerkLimit = 1.0;   // m/s^2 change per tick
+// State machine (SPEC §4).
+inline constexpr std::uint32_t kStaleTicks = 3;
+
+}  // namespace arcpilot::cfg

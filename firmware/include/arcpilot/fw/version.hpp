@@ -1,0 +1,5 @@
+#pragma once
+
+namespace arcpilot::fw {
+const char* version();
+}  // namespace arcpilot::fw

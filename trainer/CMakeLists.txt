@@ -1,0 +1,1 @@
+# The offline trainer (trainer issue).
