@@ -1,3 +1,14 @@
-# Placeholder until the world model lands.
-add_library(arcpilot_world INTERFACE)
-target_include_directories(arcpilot_world INTERFACE include)
+# The world model (SPEC §1-§2): host C++, linked by the trainer, the SIL and the CLI.
+add_library(arcpilot_world STATIC
+  src/geometry.cpp
+  src/kinematics.cpp
+  src/target.cpp
+  src/sensors.cpp
+  src/episode.cpp
+  src/start.cpp
+  src/scenario.cpp
+  src/generator.cpp)
+target_include_directories(arcpilot_world PUBLIC include ${PROJECT_SOURCE_DIR}/firmware/include)
+target_link_libraries(arcpilot_world PRIVATE PkgConfig::TOMLPP arcpilot_warnings)
+target_compile_definitions(arcpilot_world PRIVATE
+  ARCPILOT_SCENARIO_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/sil/scenarios")

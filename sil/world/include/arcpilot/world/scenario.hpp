@@ -1,0 +1,39 @@
+// Scenario files: the versioned TOML format of docs/SCENARIO_FORMAT.md.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "arcpilot/world/layout.hpp"
+
+namespace arcpilot::world {
+
+// Either a fully checked layout or "file:line: what is wrong" (never both).
+struct LoadResult {
+  std::optional<Layout> layout;
+  std::string error;
+  bool ok() const { return layout.has_value(); }
+  explicit operator bool() const { return ok(); }
+};
+
+LoadResult load_scenario(const std::filesystem::path& file);
+// `name` is what error messages call the text (usually its file name).
+LoadResult load_scenario_text(std::string_view text, std::string_view name);
+
+// The layout as a version-1 scenario file; load_scenario_text reads it back equal.
+std::string scenario_to_toml(const Layout& layout);
+
+// Folder of the shipped scenarios: $ARCPILOT_SCENARIO_DIR, else sil/scenarios of
+// the source tree this was built from.
+std::filesystem::path scenario_dir();
+// Shipped scenario names (file stems in scenario_dir()), sorted.
+std::vector<std::string> shipped_scenarios();
+// An existing file path, or a shipped name ("env7" -> scenario_dir()/env7.toml).
+std::optional<std::filesystem::path> find_scenario(std::string_view name_or_path);
+// find_scenario then load_scenario; an unknown name is an error too.
+LoadResult resolve_scenario(std::string_view name_or_path);
+
+}  // namespace arcpilot::world

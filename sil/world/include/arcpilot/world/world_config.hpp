@@ -1,0 +1,67 @@
+// World-only constants (SPEC §1-§2 and the procedural generator). The firmware's
+// physical constants (V, dt, a_max, d_max, arena size) live in fw/arch.hpp.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "arcpilot/fw/arch.hpp"
+
+namespace arcpilot::world {
+
+// Episode end conditions (SPEC §1).
+inline constexpr double kDMin1 = 2.0;    // collision clearance, m
+inline constexpr double kDMin2 = 20.0;   // capture distance, m
+inline constexpr std::uint32_t kMaxTicks = 500;
+
+// Target motion.
+inline constexpr double kTargetSpeed = 0.8;  // m/s, moving targets
+inline constexpr double kTargetSkin = 1e-6;  // m kept between a bouncing target and a surface
+inline constexpr int kTargetMaxBounces = 8;  // per step
+
+// Start rule (SPEC §1).
+inline constexpr double kStartClearance = 10.0;    // m
+inline constexpr double kStartMinD0 = 100.0;       // m
+inline constexpr double kTurnCircleMargin = 1.0;   // m, on top of rho + d_min1
+inline constexpr std::uint64_t kStartMaxAttempts = 1'000'000;
+// Full-turn radius rho = 0.5 V dt cot(a_max / 2) (paper eq. 17), about 19.1 m.
+inline double turn_radius() { return 0.5 * cfg::kSpeed * cfg::kDt / std::tan(cfg::kActionMax / 2); }
+
+// Reward (SPEC §2).
+inline constexpr double kLambda = 1.0;
+inline constexpr double kSigma = -0.1;
+inline constexpr double kTerminalK = 100.0;
+inline constexpr double kAlpha = -0.01;
+
+// Geometry grids.
+inline constexpr double kCoverageCell = 0.5;   // m, coverage raster
+inline constexpr double kReachCell = 1.0;      // m, reachability flood fill
+inline constexpr double kReachClearance = 3.0; // m, a cell centre this clear is passable
+inline constexpr double kPlotStartCell = 5.0;  // m, start-region shading in plots
+
+// Scenario file format.
+inline constexpr int kScenarioVersion = 1;
+inline constexpr int kPolygonMinVertices = 3;
+inline constexpr int kPolygonMaxVertices = 8;
+
+// Procedural generator (families of SPEC §1).
+inline constexpr double kTargetKeepOut = 25.0;     // m free around the target
+inline constexpr double kTargetWallMargin = 60.0;  // random targets stay this far from walls
+inline constexpr double kCircleShare = 0.4;        // share of circles among mixed obstacles
+inline constexpr int kSimpleMin = 1, kSimpleMax = 2;
+inline constexpr double kSimpleTargetOffCentre = 130.0;  // m, target to arena centre
+inline constexpr double kSimpleStartHalf = 80.0;         // m, half side of the start box
+inline constexpr double kSimpleRadiusMin = 15.0, kSimpleRadiusMax = 40.0;
+inline constexpr int kComplexMin = 10, kComplexMax = 15;
+inline constexpr double kComplexRadiusMin = 10.0, kComplexRadiusMax = 30.0;
+inline constexpr double kComplexGap = 10.0;
+inline constexpr int kSparseMin = 8, kSparseMax = 12;
+inline constexpr double kSparseCoverageMin = 0.06, kSparseCoverageMax = 0.10;
+inline constexpr double kSparseGap = 25.0;
+inline constexpr int kDenseMin = 25, kDenseMax = 35;
+inline constexpr double kDenseCoverageMin = 0.20, kDenseCoverageMax = 0.25;
+inline constexpr double kDenseGap = 6.0;   // narrow passages: 2 m either side of d_min1
+inline constexpr double kWallGap = 8.0;    // obstacles keep this far from the walls
+inline constexpr int kGeneratorMaxAttempts = 500;
+
+}  // namespace arcpilot::world

@@ -1,0 +1,331 @@
+#include "arcpilot/world/scenario.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "arcpilot/world/geometry.hpp"
+
+#ifndef ARCPILOT_SCENARIO_DIR_DEFAULT
+#define ARCPILOT_SCENARIO_DIR_DEFAULT "sil/scenarios"
+#endif
+
+namespace arcpilot::world {
+namespace {
+
+constexpr std::string_view kFormat = "arcpilot-scenario";
+
+// Thrown inside the loader only; becomes "name:line: what".
+struct LoadError {
+  std::uint32_t line;
+  std::string what;
+};
+
+std::uint32_t line_of(const toml::node& n) { return std::max<std::uint32_t>(1, n.source().begin.line); }
+
+[[noreturn]] void fail(const toml::node& at, std::string what) { throw LoadError{line_of(at), std::move(what)}; }
+
+void check_keys(const toml::table& t, std::initializer_list<std::string_view> allowed,
+                std::string_view where) {
+  for (auto&& [key, node] : t) {
+    if (std::find(allowed.begin(), allowed.end(), key.str()) == allowed.end()) {
+      const std::uint32_t line = key.source().begin.line ? key.source().begin.line : line_of(node);
+      throw LoadError{line, "unknown key '" + std::string(key.str()) + "' in " + std::string(where)};
+    }
+  }
+}
+
+const toml::node& require(const toml::table& t, std::string_view key, std::string_view where) {
+  const toml::node* n = t.get(key);
+  if (!n) fail(t, "missing key '" + std::string(key) + "' in " + std::string(where));
+  return *n;
+}
+
+const toml::table& require_table(const toml::table& root, std::string_view key) {
+  const toml::node* n = root.get(key);
+  if (!n) fail(root, "missing table [" + std::string(key) + "]");
+  if (!n->is_table()) fail(*n, "'" + std::string(key) + "' must be a table ([" + std::string(key) + "])");
+  return *n->as_table();
+}
+
+double number(const toml::node& n, std::string_view what) {
+  if (!n.is_number()) fail(n, std::string(what) + " must be a number");
+  const double v = n.value<double>().value_or(std::nan(""));
+  if (!std::isfinite(v)) fail(n, std::string(what) + " must be finite");
+  return v;
+}
+
+double positive(const toml::node& n, std::string_view what) {
+  const double v = number(n, what);
+  if (!(v > 0)) fail(n, std::string(what) + " must be > 0 (got " + std::to_string(v) + ")");
+  return v;
+}
+
+Vec2 point(const toml::node& n, std::string_view what) {
+  const toml::array* a = n.as_array();
+  if (!a || a->size() != 2) fail(n, std::string(what) + " must be a [x, y] pair of numbers");
+  return {number(*a->get(0), what), number(*a->get(1), what)};
+}
+
+std::string fmt_point(Vec2 p) {
+  std::ostringstream s;
+  s << "(" << p.x << ", " << p.y << ")";
+  return s.str();
+}
+
+void check_header(const toml::table& root) {
+  const toml::node& format = require(root, "format", "the file");
+  if (format.value<std::string_view>() != kFormat) {
+    fail(format, "format must be \"" + std::string(kFormat) + "\"");
+  }
+  const toml::node& version = require(root, "version", "the file");
+  if (!version.is_integer()) fail(version, "version must be an integer");
+  const std::int64_t v = version.as_integer()->get();
+  if (v != kScenarioVersion) {
+    fail(version, "unsupported version " + std::to_string(v) + " (this build reads version " +
+                      std::to_string(kScenarioVersion) + ")");
+  }
+}
+
+Layout parse(const toml::table& root) {
+  check_header(root);
+  check_keys(root, {"format", "version", "name", "description", "seed", "arena", "target", "start",
+                    "circle", "polygon"},
+             "the file");
+  Layout l;
+  const toml::node& name = require(root, "name", "the file");
+  if (!name.is_string() || name.as_string()->get().empty()) fail(name, "name must be a non-empty string");
+  l.name = name.as_string()->get();
+  if (const toml::node* d = root.get("description")) {
+    if (!d->is_string()) fail(*d, "description must be a string");
+    l.description = d->as_string()->get();
+  }
+  const toml::node& seed = require(root, "seed", "the file");
+  if (!seed.is_integer() || seed.as_integer()->get() < 0) fail(seed, "seed must be an integer >= 0");
+  l.seed = static_cast<std::uint64_t>(seed.as_integer()->get());
+
+  const toml::table& arena = require_table(root, "arena");
+  check_keys(arena, {"size"}, "[arena]");
+  l.size = positive(require(arena, "size", "[arena]"), "arena size");
+  const auto in_arena = [&](Vec2 p) { return p.x >= 0 && p.x <= l.size && p.y >= 0 && p.y <= l.size; };
+
+  if (const toml::node* n = root.get("circle")) {
+    const toml::array* arr = n->as_array();
+    if (!arr || !arr->is_array_of_tables()) fail(*n, "'circle' must be an array of tables ([[circle]])");
+    for (const toml::node& e : *arr) {
+      const toml::table& t = *e.as_table();
+      check_keys(t, {"center", "radius"}, "[[circle]]");
+      Circle c;
+      c.c = point(require(t, "center", "[[circle]]"), "circle center");
+      const toml::node& r = require(t, "radius", "[[circle]]");
+      c.r = positive(r, "circle radius");
+      if (c.c.x - c.r < 0 || c.c.x + c.r > l.size || c.c.y - c.r < 0 || c.c.y + c.r > l.size) {
+        fail(t, "circle at " + fmt_point(c.c) + " with radius " + std::to_string(c.r) +
+                    " extends outside the arena [0, " + std::to_string(l.size) + "]");
+      }
+      l.circles.push_back(c);
+    }
+  }
+  if (const toml::node* n = root.get("polygon")) {
+    const toml::array* arr = n->as_array();
+    if (!arr || !arr->is_array_of_tables()) fail(*n, "'polygon' must be an array of tables ([[polygon]])");
+    for (const toml::node& e : *arr) {
+      const toml::table& t = *e.as_table();
+      check_keys(t, {"vertices"}, "[[polygon]]");
+      const toml::node& vn = require(t, "vertices", "[[polygon]]");
+      const toml::array* va = vn.as_array();
+      if (!va) fail(vn, "polygon vertices must be an array of [x, y] pairs");
+      Polygon p;
+      for (const toml::node& v : *va) {
+        const Vec2 q = point(v, "polygon vertex");
+        if (!in_arena(q)) fail(v, "polygon vertex " + fmt_point(q) + " is outside the arena");
+        p.v.push_back(q);
+      }
+      if (std::string err = normalise_polygon(p); !err.empty()) fail(vn, err);
+      l.polygons.push_back(std::move(p));
+    }
+  }
+
+  const toml::table& target = require_table(root, "target");
+  check_keys(target, {"position", "speed", "heading"}, "[target]");
+  const toml::node& pos = require(target, "position", "[target]");
+  l.target.start = point(pos, "target position");
+  const Vec2 tp = l.target.start;
+  if (!(tp.x > 0 && tp.x < l.size && tp.y > 0 && tp.y < l.size)) {
+    fail(pos, "target position " + fmt_point(tp) + " is not inside the arena");
+  }
+  for (std::size_t i = 0; i < l.circles.size(); ++i) {
+    if (norm(l.target.start - l.circles[i].c) <= l.circles[i].r) {
+      fail(pos, "target position " + fmt_point(l.target.start) + " is inside circle " + std::to_string(i + 1));
+    }
+  }
+  for (std::size_t i = 0; i < l.polygons.size(); ++i) {
+    if (inside_polygon(l.polygons[i], l.target.start)) {
+      fail(pos, "target position " + fmt_point(l.target.start) + " is inside polygon " + std::to_string(i + 1));
+    }
+  }
+  const toml::node& speed = require(target, "speed", "[target]");
+  l.target.speed = number(speed, "target speed");
+  if (l.target.speed < 0) fail(speed, "target speed must be >= 0");
+  const toml::node& heading = require(target, "heading", "[target]");
+  if (heading.is_string()) {
+    if (heading.as_string()->get() != "random") fail(heading, "target heading must be a number (rad) or \"random\"");
+    l.target.random_heading = true;
+  } else {
+    l.target.heading = number(heading, "target heading");
+  }
+
+  const toml::table& start = require_table(root, "start");
+  check_keys(start, {"min_clearance", "min_target_distance", "region"}, "[start]");
+  l.start_rule.min_clearance = number(require(start, "min_clearance", "[start]"), "start min_clearance");
+  l.start_rule.min_target_distance =
+      number(require(start, "min_target_distance", "[start]"), "start min_target_distance");
+  if (l.start_rule.min_clearance < 0) fail(*start.get("min_clearance"), "start min_clearance must be >= 0");
+  if (l.start_rule.min_target_distance < 0) {
+    fail(*start.get("min_target_distance"), "start min_target_distance must be >= 0");
+  }
+  l.start_rule.region_min = {0, 0};
+  l.start_rule.region_max = {l.size, l.size};
+  if (const toml::node* rn = start.get("region")) {
+    const toml::array* ra = rn->as_array();
+    if (!ra || ra->size() != 4) fail(*rn, "start region must be [x_min, y_min, x_max, y_max]");
+    std::array<double, 4> r{};
+    for (std::size_t i = 0; i < 4; ++i) r[i] = number(*ra->get(i), "start region");
+    const Vec2 lo{r[0], r[1]}, hi{r[2], r[3]};
+    if (!(lo.x < hi.x && lo.y < hi.y)) fail(*rn, "start region must have x_min < x_max and y_min < y_max");
+    if (!in_arena(lo) || !in_arena(hi)) fail(*rn, "start region must lie inside the arena");
+    l.start_rule.region_min = lo;
+    l.start_rule.region_max = hi;
+  }
+  return l;
+}
+
+std::string fmt_num(double v) {
+  std::array<char, 64> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  std::string s(buf.data(), res.ptr);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string fmt_pair(Vec2 p) {
+  std::string s = "[";
+  s.append(fmt_num(p.x)).append(", ").append(fmt_num(p.y)).append("]");
+  return s;
+}
+
+std::string toml_string(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+LoadResult load_scenario_text(std::string_view text, std::string_view name) {
+  LoadResult result;
+  try {
+    const toml::table root = toml::parse(text, std::string(name));
+    result.layout = parse(root);
+  } catch (const toml::parse_error& e) {
+    result.error = std::string(name) + ":" + std::to_string(std::max<std::uint32_t>(1, e.source().begin.line)) +
+                   ": TOML syntax error: " + std::string(e.description());
+  } catch (const LoadError& e) {
+    result.error = std::string(name) + ":" + std::to_string(e.line) + ": " + e.what;
+  }
+  return result;
+}
+
+LoadResult load_scenario(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    LoadResult r;
+    r.error = file.string() + ": cannot open scenario file (" + std::strerror(errno) + ")";
+    return r;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return load_scenario_text(text.str(), file.string());
+}
+
+std::string scenario_to_toml(const Layout& l) {
+  std::ostringstream o;
+  o << "format = \"" << kFormat << "\"\n";
+  o << "version = " << kScenarioVersion << "\n";
+  o << "name = " << toml_string(l.name) << "\n";
+  if (!l.description.empty()) o << "description = " << toml_string(l.description) << "\n";
+  o << "seed = " << l.seed << "\n\n";
+  o << "[arena]\nsize = " << fmt_num(l.size) << "\n\n";
+  o << "[target]\nposition = " << fmt_pair(l.target.start) << "\n";
+  o << "speed = " << fmt_num(l.target.speed) << "\n";
+  o << "heading = " << (l.target.random_heading ? std::string("\"random\"") : fmt_num(l.target.heading)) << "\n\n";
+  const StartRule& r = l.start_rule;
+  o << "[start]\nmin_clearance = " << fmt_num(r.min_clearance) << "\n";
+  o << "min_target_distance = " << fmt_num(r.min_target_distance) << "\n";
+  if (!(r.region_min == Vec2{0, 0} && r.region_max == Vec2{l.size, l.size})) {
+    o << "region = [" << fmt_num(r.region_min.x) << ", " << fmt_num(r.region_min.y) << ", "
+      << fmt_num(r.region_max.x) << ", " << fmt_num(r.region_max.y) << "]\n";
+  }
+  for (const Circle& c : l.circles) {
+    o << "\n[[circle]]\ncenter = " << fmt_pair(c.c) << "\nradius = " << fmt_num(c.r) << "\n";
+  }
+  for (const Polygon& p : l.polygons) {
+    o << "\n[[polygon]]\nvertices = [";
+    for (std::size_t i = 0; i < p.v.size(); ++i) o << (i ? ", " : "") << fmt_pair(p.v[i]);
+    o << "]\n";
+  }
+  return o.str();
+}
+
+std::filesystem::path scenario_dir() {
+  if (const char* env = std::getenv("ARCPILOT_SCENARIO_DIR"); env && *env) return env;
+  return ARCPILOT_SCENARIO_DIR_DEFAULT;
+}
+
+std::vector<std::string> shipped_scenarios() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(scenario_dir(), ec)) {
+    if (e.is_regular_file() && e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::optional<std::filesystem::path> find_scenario(std::string_view name_or_path) {
+  std::error_code ec;
+  const std::filesystem::path given(name_or_path);
+  if (std::filesystem::is_regular_file(given, ec)) return given;
+  const bool plain_name = !name_or_path.empty() && name_or_path.find('/') == std::string_view::npos &&
+                          given.extension().empty();
+  if (plain_name) {
+    const std::filesystem::path shipped = scenario_dir() / (std::string(name_or_path) + ".toml");
+    if (std::filesystem::is_regular_file(shipped, ec)) return shipped;
+  }
+  return std::nullopt;
+}
+
+LoadResult resolve_scenario(std::string_view name_or_path) {
+  if (const auto path = find_scenario(name_or_path)) return load_scenario(*path);
+  LoadResult r;
+  r.error = std::string(name_or_path) + ": no such scenario file and no shipped scenario of that name in " +
+            scenario_dir().string();
+  return r;
+}
+
+}  // namespace arcpilot::world
