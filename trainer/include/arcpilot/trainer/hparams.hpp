@@ -1,0 +1,38 @@
+// Every training hyper-parameter in one place (SPEC §3). `paper` is the
+// default preset; improvements are named options on top of it.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace arcpilot::trainer {
+
+enum class Algo : std::uint8_t { kArc, kDdpg };
+const char* algo_name(Algo a);
+std::optional<Algo> parse_algo(std::string_view s);
+
+struct Hyperparams {
+  std::string preset = "paper";
+  Algo algo = Algo::kArc;
+  double gamma = 0.9;
+  double tau = 0.01;         // soft target update
+  double lr = 1e-3;          // RMSprop
+  double rho = 0.9;
+  double eps = 1e-7;
+  int batch = 32;
+  int replay = 4000;
+  double noise_sigma = 0.2;  // Gaussian on a_n, then clipped to [-1, 1]
+  int episodes = 300;
+  int max_ticks = 500;
+  int uavs = 4;              // multi-UAV exploration (DDPG: 1)
+  int updates_per_tick = 1;
+  int checkpoint_every = 10; // episodes between checkpoint blobs
+  int calibration_windows = 256;  // recorded for the fixed-point quantiser
+};
+
+// nullopt for an unknown preset name.
+std::optional<Hyperparams> make_preset(std::string_view name, Algo algo);
+
+}  // namespace arcpilot::trainer
