@@ -1,0 +1,152 @@
+// Weight blob format v1: byte offsets, enums and derived sizes shared by the
+// reader (firmware) and the writer (trainer, tools). docs/BLOB_FORMAT.md is the
+// byte-level table; keep the two in step.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "arcpilot/fw/arch.hpp"
+
+namespace arcpilot::fw {
+
+enum class NumberType : std::uint8_t { kF32 = 1, kFixed = 2 };
+
+// Points of the fixed-point datapath whose Q format the blob stores.
+enum class ActPoint : std::uint8_t {
+  kInput = 0,  // normalised observation, [0, 1]
+  kGatePre,    // LSTM gate pre-activations (all four gates)
+  kCell,       // LSTM cell state c
+  kHidden,     // LSTM output h, |h| < 1
+  kDense1,     // Dense1 output after ReLU
+  kDense2,     // Dense2 output after ReLU
+  kOutPre,     // Dense3 output before tanh
+  kCount
+};
+inline constexpr std::size_t kActPointCount = static_cast<std::size_t>(ActPoint::kCount);
+
+// Q format = number of fractional bits of an int16 value (value = raw / 2^frac).
+inline constexpr int kMaxFracBits = 15;
+
+struct QFormats {
+  std::array<std::int8_t, arch::kTensorCount> weight{};  // per tensor, by arch::Tensor
+  std::array<std::int8_t, kActPointCount> act{};         // per ActPoint
+  bool operator==(const QFormats&) const = default;
+};
+
+namespace blob {
+
+inline constexpr std::array<std::uint8_t, 4> kMagic = {'A', 'P', 'W', 'B'};
+inline constexpr std::uint16_t kFormatVersion = 1;
+inline constexpr std::size_t kAlign = 16;  // tensors, and the blob's base address
+inline constexpr std::size_t kTagSize = 32;
+
+// Header field offsets (bytes from the blob start). All little-endian.
+inline constexpr std::size_t kOffMagic = 0;         // u8[4]
+inline constexpr std::size_t kOffVersion = 4;       // u16
+inline constexpr std::size_t kOffHeaderSize = 6;    // u16
+inline constexpr std::size_t kOffNumberType = 8;    // u8
+inline constexpr std::size_t kOffAlgorithm = 9;     // u8
+inline constexpr std::size_t kOffReserved0 = 10;    // u16, zero
+inline constexpr std::size_t kOffTotalSize = 12;    // u32
+inline constexpr std::size_t kOffCrc = 16;          // u32
+inline constexpr std::size_t kOffLayoutHash = 20;   // u32
+inline constexpr std::size_t kOffObsDim = 24;       // u16 (descriptor starts here)
+inline constexpr std::size_t kOffWindow = 26;       // u16
+inline constexpr std::size_t kOffLstmUnits = 28;    // u16
+inline constexpr std::size_t kOffLstmGates = 30;    // u16
+inline constexpr std::size_t kOffHidden = 32;       // u16
+inline constexpr std::size_t kOffActionDim = 34;    // u16
+inline constexpr std::size_t kOffTensorCount = 36;  // u16
+inline constexpr std::size_t kOffReserved1 = 38;    // u16, zero
+inline constexpr std::size_t kOffShapes = 40;       // kTensorCount x (u16 rows, u16 cols)
+inline constexpr std::size_t kDescriptorEnd = kOffShapes + 4 * arch::kTensorCount;  // 76
+inline constexpr std::size_t kOffWeightQ = kDescriptorEnd;                          // i8[9]
+inline constexpr std::size_t kOffActQ = kOffWeightQ + arch::kTensorCount;           // i8[7]
+inline constexpr std::size_t kOffParams = kOffActQ + kActPointCount;                // f32[7]
+inline constexpr std::size_t kParamCount = 7;
+inline constexpr std::size_t kOffSeed = kOffParams + 4 * kParamCount;  // u64
+inline constexpr std::size_t kOffEpisodes = kOffSeed + 8;              // u32
+inline constexpr std::size_t kOffReserved2 = kOffEpisodes + 4;         // u32, zero
+inline constexpr std::size_t kOffTag = kOffReserved2 + 4;              // u8[32]
+inline constexpr std::size_t kOffDirectory = kOffTag + kTagSize;       // kTensorCount x (u32 off, u32 count)
+inline constexpr std::size_t kDirectoryEnd = kOffDirectory + 8 * arch::kTensorCount;
+inline constexpr std::size_t kOffReserved3 = kDirectoryEnd;            // zero up to kHeaderSize
+inline constexpr std::size_t kHeaderSize = 256;
+static_assert(kOffParams == 92 && kOffSeed == 120 && kOffTag == 136 && kOffDirectory == 168);
+static_assert(kDirectoryEnd == 240 && kDirectoryEnd <= kHeaderSize && kHeaderSize % kAlign == 0);
+
+constexpr std::size_t align_up(std::size_t n) { return (n + kAlign - 1) / kAlign * kAlign; }
+
+constexpr std::size_t element_size(NumberType t) { return t == NumberType::kF32 ? 4 : 2; }
+
+// Offset of each tensor as the writer lays them out: in arch::Tensor order, each
+// at the next 16-byte boundary (an empty tensor takes the current boundary).
+constexpr std::array<std::size_t, arch::kTensorCount> tensor_offsets(NumberType t, arch::Algorithm a) {
+  std::array<std::size_t, arch::kTensorCount> off{};
+  std::size_t cursor = kHeaderSize;
+  const auto shapes = arch::tensor_shapes(a);
+  for (std::size_t i = 0; i < arch::kTensorCount; ++i) {
+    off[i] = cursor;
+    cursor = align_up(cursor + shapes[i].size() * element_size(t));
+  }
+  return off;
+}
+
+constexpr std::size_t blob_size(NumberType t, arch::Algorithm a) {
+  const auto shapes = arch::tensor_shapes(a);
+  const auto off = tensor_offsets(t, a);
+  return align_up(off[arch::kTensorCount - 1] + shapes[arch::kTensorCount - 1].size() * element_size(t));
+}
+
+inline constexpr std::size_t kMaxBlobSize = blob_size(NumberType::kF32, arch::Algorithm::kArc);
+
+// FNV-1a 32 over the layout identity: format version, number type, algorithm and
+// the canonical descriptor bytes (dims, tensor count, shapes) for this build.
+constexpr std::uint32_t fnv1a_step(std::uint32_t h, std::uint8_t b) { return (h ^ b) * 16777619u; }
+constexpr std::uint32_t fnv1a_u16(std::uint32_t h, std::uint16_t v) {
+  return fnv1a_step(fnv1a_step(h, static_cast<std::uint8_t>(v & 0xFFu)), static_cast<std::uint8_t>(v >> 8));
+}
+constexpr std::uint32_t layout_hash(NumberType t, arch::Algorithm a) {
+  std::uint32_t h = 2166136261u;
+  h = fnv1a_u16(h, kFormatVersion);
+  h = fnv1a_step(h, static_cast<std::uint8_t>(t));
+  h = fnv1a_step(h, static_cast<std::uint8_t>(a));
+  for (std::size_t v : {arch::kObsDim, arch::kWindow, arch::kLstmUnits, arch::kLstmGates, arch::kHidden,
+                        arch::kActionDim, arch::kTensorCount, std::size_t{0}}) {
+    h = fnv1a_u16(h, static_cast<std::uint16_t>(v));
+  }
+  for (const auto& s : arch::tensor_shapes(a)) {
+    h = fnv1a_u16(h, s.rows);
+    h = fnv1a_u16(h, s.cols);
+  }
+  return h;
+}
+
+// Little-endian field access, bytewise: valid at any alignment on any host.
+inline std::uint16_t get_u16(std::span<const std::uint8_t> b, std::size_t off) {
+  return static_cast<std::uint16_t>(b[off] | (b[off + 1] << 8));
+}
+inline std::uint32_t get_u32(std::span<const std::uint8_t> b, std::size_t off) {
+  return std::uint32_t{b[off]} | (std::uint32_t{b[off + 1]} << 8) | (std::uint32_t{b[off + 2]} << 16) |
+         (std::uint32_t{b[off + 3]} << 24);
+}
+inline std::uint64_t get_u64(std::span<const std::uint8_t> b, std::size_t off) {
+  return std::uint64_t{get_u32(b, off)} | (std::uint64_t{get_u32(b, off + 4)} << 32);
+}
+inline void put_u16(std::span<std::uint8_t> b, std::size_t off, std::uint16_t v) {
+  b[off] = static_cast<std::uint8_t>(v & 0xFFu);
+  b[off + 1] = static_cast<std::uint8_t>(v >> 8);
+}
+inline void put_u32(std::span<std::uint8_t> b, std::size_t off, std::uint32_t v) {
+  for (std::size_t i = 0; i < 4; ++i) b[off + i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFFu);
+}
+inline void put_u64(std::span<std::uint8_t> b, std::size_t off, std::uint64_t v) {
+  put_u32(b, off, static_cast<std::uint32_t>(v & 0xFFFFFFFFu));
+  put_u32(b, off + 4, static_cast<std::uint32_t>(v >> 32));
+}
+
+}  // namespace blob
+}  // namespace arcpilot::fw
