@@ -1,0 +1,81 @@
+#include "loopback.hpp"
+
+#include <algorithm>
+
+namespace arcpilot::hal::host {
+namespace {
+
+// Frames one endpoint may hold unread before new ones are dropped (a CAN
+// controller's receive FIFO overflowing).
+constexpr std::size_t kQueueDepth = 4096;
+
+class LoopbackEndpoint;
+
+struct LoopbackMedium {
+  std::vector<LoopbackEndpoint*> endpoints;
+};
+
+class LoopbackEndpoint final : public LinuxCanBus {
+ public:
+  LoopbackEndpoint(std::shared_ptr<LoopbackMedium> medium, const BusOptions& options)
+      : medium_(std::move(medium)), options_(options) {
+    medium_->endpoints.push_back(this);
+  }
+  ~LoopbackEndpoint() override {
+    auto& eps = medium_->endpoints;
+    eps.erase(std::remove(eps.begin(), eps.end(), this), eps.end());
+  }
+
+  bool send(const CanFrame& frame) override {
+    if (frame.dlc > kCanMaxDlc) {
+      ++counters_.dropped;
+      return false;
+    }
+    ++counters_.tx;
+    for (LoopbackEndpoint* ep : medium_->endpoints) {
+      if (ep != this) ep->deliver(frame);
+    }
+    return true;
+  }
+
+  // Nothing can arrive while this thread waits, so the timeout is not slept:
+  // the in-process SIL stays deterministic and runs as fast as it can.
+  RxStatus receive(CanFrame& out, std::uint32_t /*timeout_us*/) override {
+    if (queue_.empty()) return RxStatus::kTimeout;
+    out = queue_.front();
+    queue_.pop_front();
+    ++counters_.rx;
+    return RxStatus::kFrame;
+  }
+
+  CanCounters counters() const override { return counters_; }
+
+  std::unique_ptr<LinuxCanBus> open_peer(std::string& /*error*/, const BusOptions& options) override {
+    return std::make_unique<LoopbackEndpoint>(medium_, options);
+  }
+  const std::string& spec() const override { return spec_; }
+
+ private:
+  void deliver(const CanFrame& frame) {
+    if (!filter_accepts(options_, frame)) return;
+    if (queue_.size() >= kQueueDepth) {
+      ++counters_.dropped;
+      return;
+    }
+    queue_.push_back(frame);
+  }
+
+  std::shared_ptr<LoopbackMedium> medium_;
+  BusOptions options_;
+  std::deque<CanFrame> queue_;
+  CanCounters counters_{};
+  std::string spec_ = "loopback";
+};
+
+}  // namespace
+
+std::unique_ptr<LinuxCanBus> open_loopback(const BusOptions& options) {
+  return std::make_unique<LoopbackEndpoint>(std::make_shared<LoopbackMedium>(), options);
+}
+
+}  // namespace arcpilot::hal::host

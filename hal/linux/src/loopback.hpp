@@ -1,0 +1,14 @@
+// In-process bus: every endpoint receives what the others send, in order.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "arcpilot/hal/linux/bus.hpp"
+
+namespace arcpilot::hal::host {
+
+std::unique_ptr<LinuxCanBus> open_loopback(const BusOptions& options);
+
+}  // namespace arcpilot::hal::host
