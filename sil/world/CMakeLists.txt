@@ -12,3 +12,7 @@ target_include_directories(arcpilot_world PUBLIC include ${PROJECT_SOURCE_DIR}/f
 target_link_libraries(arcpilot_world PRIVATE PkgConfig::TOMLPP arcpilot_warnings)
 target_compile_definitions(arcpilot_world PRIVATE
   ARCPILOT_SCENARIO_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/sil/scenarios")
+
+# Writes the shipped sil/scenarios/env*.toml (run by hand; the files are committed).
+add_executable(arcpilot-make-envs tools/make_envs.cpp)
+target_link_libraries(arcpilot-make-envs PRIVATE arcpilot_world arcpilot_warnings)

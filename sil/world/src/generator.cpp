@@ -93,8 +93,8 @@ bool place(Layout& l, std::vector<Placed>& placed, const Shape& s, double gap, R
 }
 
 Vec2 random_target(Rng& rng, double size) {
-  return {rng.uniform(kTargetWallMargin, size - kTargetWallMargin),
-          rng.uniform(kTargetWallMargin, size - kTargetWallMargin)};
+  return {round_cm(rng.uniform(kTargetWallMargin, size - kTargetWallMargin)),
+          round_cm(rng.uniform(kTargetWallMargin, size - kTargetWallMargin))};
 }
 
 // Scatters n obstacles of about total_area over the arena.

@@ -51,7 +51,7 @@ inline constexpr double kCircleShare = 0.4;        // share of circles among mix
 inline constexpr int kSimpleMin = 1, kSimpleMax = 2;
 inline constexpr double kSimpleTargetOffCentre = 130.0;  // m, target to arena centre
 inline constexpr double kSimpleStartHalf = 80.0;         // m, half side of the start box
-inline constexpr double kSimpleRadiusMin = 15.0, kSimpleRadiusMax = 40.0;
+inline constexpr double kSimpleRadiusMin = 25.0, kSimpleRadiusMax = 45.0;
 inline constexpr int kComplexMin = 10, kComplexMax = 15;
 inline constexpr double kComplexRadiusMin = 10.0, kComplexRadiusMax = 30.0;
 inline constexpr double kComplexGap = 10.0;

@@ -1,0 +1,220 @@
+#include "arcpilot/cli/scenario_cmd.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "arcpilot/world/generator.hpp"
+#include "arcpilot/world/geometry.hpp"
+#include "arcpilot/world/scenario.hpp"
+
+namespace arcpilot::cli {
+namespace {
+
+namespace w = arcpilot::world;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+[[noreturn]] void die(const std::string& what) {
+  std::fprintf(stderr, "arcpilot scenario: %s\n", what.c_str());
+  throw CLI::RuntimeError(1);
+}
+
+w::Layout load_or_die(const std::string& name_or_path) {
+  w::LoadResult r = w::resolve_scenario(name_or_path);
+  if (!r) die(r.error);
+  return std::move(*r.layout);
+}
+
+json layout_json(const w::Layout& l) {
+  json j;
+  j["name"] = l.name;
+  j["description"] = l.description;
+  j["seed"] = l.seed;
+  j["arena"] = {{"size", l.size}};
+  j["obstacles"] = l.obstacle_count();
+  j["coverage"] = w::coverage(l);
+  j["circles"] = json::array();
+  for (const w::Circle& c : l.circles) j["circles"].push_back({{"center", {c.c.x, c.c.y}}, {"radius", c.r}});
+  j["polygons"] = json::array();
+  for (const w::Polygon& p : l.polygons) {
+    json v = json::array();
+    for (w::Vec2 q : p.v) v.push_back({q.x, q.y});
+    j["polygons"].push_back({{"vertices", v}});
+  }
+  j["target"] = {{"x", l.target.start.x}, {"y", l.target.start.y}, {"speed", l.target.speed}};
+  if (l.target.random_heading) {
+    j["target"]["heading"] = "random";
+  } else {
+    j["target"]["heading"] = l.target.heading;
+  }
+  const w::StartRule& r = l.start_rule;
+  j["start"] = {{"min_clearance", r.min_clearance},
+                {"min_target_distance", r.min_target_distance},
+                {"region", {r.region_min.x, r.region_min.y, r.region_max.x, r.region_max.y}}};
+  j["capture_radius"] = w::kDMin2;
+  j["reachable"] = w::target_reachable(l);
+  return j;
+}
+
+std::string summary_line(const w::Layout& l) {
+  char buf[256];
+  const char* motion = l.target.speed > 0 ? "moving" : "stationary";
+  std::snprintf(buf, sizeof buf, "%-6s %2zu obstacles  coverage %5.2f %%  %s target at (%.1f, %.1f)",
+                l.name.c_str(), l.obstacle_count(), 100 * w::coverage(l), motion, l.target.start.x,
+                l.target.start.y);
+  return buf;
+}
+
+// Runs the plot script on a JSON description; every failure is one clear line.
+void render_png(const w::Layout& l, const fs::path& png) {
+  const std::string python = ARCPILOT_PYTHON;
+  const std::string script = std::string(ARCPILOT_SOURCE_DIR) + "/sil/plot/plot_layout.py";
+  if (access(python.c_str(), X_OK) != 0) die("cannot plot: " + python + " not found (install python3)");
+  if (access(script.c_str(), R_OK) != 0) die("cannot plot: plot tool " + script + " not found");
+  json j = layout_json(l);
+  const w::StartMask m = w::start_mask(l);
+  json rows = json::array();
+  for (int r = 0; r < m.rows; ++r) {
+    std::string row(static_cast<std::size_t>(m.cols), '0');
+    for (int c = 0; c < m.cols; ++c) {
+      if (m.allowed[static_cast<std::size_t>(r) * static_cast<std::size_t>(m.cols) + static_cast<std::size_t>(c)]) {
+        row[static_cast<std::size_t>(c)] = '1';
+      }
+    }
+    rows.push_back(row);
+  }
+  j["start_mask"] = {{"cell", m.cell}, {"cols", m.cols}, {"rows", m.rows}, {"data", rows}};
+
+  static std::atomic<unsigned> counter{0};
+  const fs::path tmp = fs::temp_directory_path() /
+                       ("arcpilot-layout-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".json");
+  {
+    std::ofstream out(tmp);
+    out << j.dump();
+    if (!out) die("cannot write temporary file " + tmp.string());
+  }
+  const std::string png_s = png.string();
+  const std::string tmp_s = tmp.string();
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    fs::remove(tmp);
+    die("cannot start " + python);
+  }
+  if (pid == 0) {
+    const char* args[] = {python.c_str(), script.c_str(), tmp_s.c_str(), png_s.c_str(), nullptr};
+    execv(python.c_str(), const_cast<char* const*>(args));
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+  }
+  std::error_code ec;
+  fs::remove(tmp, ec);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 3) die("cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)");
+  if (code != 0) die("plot tool failed (exit " + std::to_string(code) + ") writing " + png_s);
+}
+
+struct ShowOpts {
+  std::string scenario;
+  bool json = false;
+  std::string png;
+};
+
+struct RenderOpts {
+  std::vector<std::string> names;
+  bool all = false;
+  std::string out;
+};
+
+void show(const ShowOpts& o) {
+  const w::Layout l = load_or_die(o.scenario);
+  if (o.json) {
+    std::printf("%s\n", layout_json(l).dump().c_str());
+  } else {
+    const w::StartRule& r = l.start_rule;
+    std::printf("%s\n", summary_line(l).c_str());
+    if (!l.description.empty()) std::printf("  %s\n", l.description.c_str());
+    std::printf("  arena %g m square, %zu circles, %zu polygons, seed %llu\n", l.size, l.circles.size(),
+                l.polygons.size(), static_cast<unsigned long long>(l.seed));
+    if (l.target.speed > 0) {
+      if (l.target.random_heading) {
+        std::printf("  target speed %g m/s, heading drawn per episode\n", l.target.speed);
+      } else {
+        std::printf("  target speed %g m/s, heading %g rad\n", l.target.speed, l.target.heading);
+      }
+    }
+    std::printf("  start: clearance >= %g m, target distance >= %g m, region [%g, %g]-[%g, %g]\n",
+                r.min_clearance, r.min_target_distance, r.region_min.x, r.region_min.y, r.region_max.x,
+                r.region_max.y);
+    std::printf("  target reachable: %s\n", w::target_reachable(l) ? "yes" : "NO");
+  }
+  if (!o.png.empty()) {
+    render_png(l, o.png);
+    if (!o.json) std::printf("wrote %s\n", o.png.c_str());
+  }
+}
+
+void list() {
+  const auto names = w::shipped_scenarios();
+  if (names.empty()) die("no scenario files in " + w::scenario_dir().string());
+  for (const std::string& n : names) {
+    const w::LoadResult r = w::resolve_scenario(n);
+    if (!r) die(r.error);
+    std::printf("%s  %s\n", summary_line(*r.layout).c_str(), r.layout->description.c_str());
+  }
+}
+
+void render(const RenderOpts& o) {
+  std::vector<std::string> names = o.names;
+  if (o.all) {
+    const auto shipped = w::shipped_scenarios();
+    names.insert(names.end(), shipped.begin(), shipped.end());
+  }
+  if (names.empty()) die("render: name scenarios or pass --all");
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) die("cannot create " + o.out + ": " + ec.message());
+  for (const std::string& n : names) {
+    const w::Layout l = load_or_die(n);
+    const fs::path png = fs::path(o.out) / (fs::path(n).stem().string() + ".png");
+    render_png(l, png);
+    std::printf("wrote %s  (%s)\n", png.string().c_str(), summary_line(l).c_str());
+  }
+}
+
+}  // namespace
+
+void add_scenario_commands(CLI::App& app) {
+  CLI::App* sc = app.add_subcommand("scenario", "Inspect and plot scenario files (env1..env8 or a path)");
+  sc->require_subcommand(1);
+
+  auto so = std::make_shared<ShowOpts>();
+  CLI::App* s = sc->add_subcommand("show", "Summarise a scenario; --json for one JSON object, --png to plot it");
+  s->add_option("scenario", so->scenario, "Shipped name (env1..env8) or a .toml path")->required();
+  s->add_flag("--json", so->json, "Print one JSON object (name, obstacles, coverage, target, geometry)");
+  s->add_option("--png", so->png, "Render arena, obstacles, target and start region to this PNG");
+  s->callback([so] { show(*so); });
+
+  CLI::App* l = sc->add_subcommand("list", "List the shipped scenarios with a one-line summary");
+  l->callback([] { list(); });
+
+  auto ro = std::make_shared<RenderOpts>();
+  CLI::App* r = sc->add_subcommand("render", "Render scenarios to DIR/<name>.png");
+  r->add_option("scenarios", ro->names, "Names or paths");
+  r->add_flag("--all", ro->all, "Every shipped scenario");
+  r->add_option("--out", ro->out, "Output folder")->required();
+  r->callback([ro] { render(*ro); });
+}
+
+}  // namespace arcpilot::cli
