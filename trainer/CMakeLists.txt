@@ -8,8 +8,25 @@ add_library(arcpilot_trainer_opt INTERFACE)
 target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=native -Wno-maybe-uninitialized)
 
 add_library(arcpilot_trainer STATIC
-  src/hparams.cpp)
+  src/hparams.cpp
+  src/replay.cpp
+  src/sensor_path.cpp
+  src/trainer.cpp
+  src/export.cpp
+  src/stats.cpp
+  src/evaluate.cpp)
 target_include_directories(arcpilot_trainer PUBLIC include)
 target_link_libraries(arcpilot_trainer
   PUBLIC Eigen3::Eigen arcpilot_world arcpilot_firmware
   PRIVATE arcpilot_warnings arcpilot_trainer_opt)
+
+add_library(arcpilot_cli_train STATIC cli/train_cmd.cpp)
+target_include_directories(arcpilot_cli_train PUBLIC cli/include)
+target_link_libraries(arcpilot_cli_train PUBLIC CLI11::CLI11
+  PRIVATE arcpilot_trainer nlohmann_json::nlohmann_json arcpilot_warnings arcpilot_trainer_opt)
+target_compile_definitions(arcpilot_cli_train PRIVATE
+  ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
+  ARCPILOT_TRAINER_PLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plot")
+
+add_executable(trainer-bench bench/bench_update.cpp)
+target_link_libraries(trainer-bench PRIVATE arcpilot_trainer benchmark::benchmark arcpilot_warnings arcpilot_trainer_opt)

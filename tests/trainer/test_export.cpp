@@ -1,0 +1,106 @@
+// Export -> fw::Policy::load -> act equals the trainer's own forward pass, and
+// a short training run is deterministic.
+#include <gtest/gtest.h>
+
+#include "arcpilot/fw/policy.hpp"
+#include "arcpilot/trainer/export.hpp"
+#include "arcpilot/trainer/replay.hpp"
+#include "arcpilot/trainer/stats.hpp"
+#include "arcpilot/trainer/trainer.hpp"
+
+namespace at = arcpilot::trainer;
+namespace fw = arcpilot::fw;
+using arcpilot::world::Rng;
+
+namespace {
+
+fw::ObsWindow random_window(Rng& rng) {
+  fw::ObsWindow w{};
+  for (auto& o : w)
+    for (auto& v : o) v = static_cast<float>(rng.uniform());
+  return w;
+}
+
+}  // namespace
+
+class TrainerExport : public ::testing::TestWithParam<at::Algo> {};
+
+TEST_P(TrainerExport, FirmwarePolicyMatchesTrainerForward) {
+  Rng rng(21);
+  const auto hp = *at::make_preset("paper", GetParam());
+  at::Agent<float> ag(GetParam(), hp, rng);
+  // Perturb biases away from zero so that every tensor matters.
+  for (auto& v : ag.params()) v += static_cast<float>(rng.uniform(-0.05, 0.05));
+  const std::vector<std::uint8_t> blob = at::export_f32_blob(ag, {7, 3, "test"});
+  auto policy = std::make_unique<fw::Policy>();
+  ASSERT_EQ(policy->load(blob), fw::BlobError::kOk);
+  EXPECT_EQ(policy->info().seed, 7u);
+  EXPECT_EQ(policy->info().episodes, 3u);
+  at::Workspace<float> w;
+  at::Mat<float> x;
+  for (int i = 0; i < 50; ++i) {
+    const fw::ObsWindow win = random_window(rng);
+    at::windows_to_matrix(&win, 1, ag.steps(), x);
+    const float mine = ag.act(x, w)(0, 0);
+    EXPECT_NEAR(policy->act(win), mine, 1e-5f);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Algos, TrainerExport, ::testing::Values(at::Algo::kArc, at::Algo::kDdpg),
+                         [](const ::testing::TestParamInfo<at::Algo>& pi) { return std::string(at::algo_name(pi.param)); });
+
+TEST(TrainerDeterminism, SameSeedGivesByteIdenticalBlob) {
+  auto hp = *at::make_preset("paper", at::Algo::kArc);
+  hp.max_ticks = 60;
+  auto run = [&](std::uint64_t seed) {
+    at::Trainer t(hp, seed);
+    for (int i = 0; i < 2; ++i) t.run_episode();
+    EXPECT_GT(t.updates(), 0u);
+    return at::export_f32_blob(t.agent(), {seed, t.episodes_done(), "det"});
+  };
+  const auto a = run(5);
+  const auto b = run(5);
+  const auto c = run(6);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+}
+
+TEST(TrainerReplay, SamplesStoredTransitions) {
+  at::Replay r(3);
+  Rng rng(1);
+  fw::ObsWindow w{}, n{};
+  for (int k = 0; k < 5; ++k) {
+    for (std::size_t t = 0; t < w.size(); ++t) w[t].fill(static_cast<float>(k * 10 + static_cast<int>(t)));
+    n = w;
+    n[4].fill(static_cast<float>(k * 10 + 5));
+    r.add(w, static_cast<float>(k), static_cast<float>(-k), n, k % 2 == 0);
+  }
+  EXPECT_EQ(r.size(), 3u);  // capacity: transitions 2, 3, 4 remain
+  at::Batch<float> b;
+  b.resize(12, 5, 16);
+  r.sample(rng, 5, b);
+  for (Eigen::Index j = 0; j < 16; ++j) {
+    const float k = b.a(0, j);
+    EXPECT_GE(k, 2.0f);
+    EXPECT_EQ(b.r(0, j), -k);
+    EXPECT_EQ(b.done(0, j), static_cast<int>(k) % 2 == 0 ? 1.0f : 0.0f);
+    EXPECT_EQ(b.x(0, 4 * 16 + j), k * 10 + 4);   // newest observation of the window
+    EXPECT_EQ(b.xn(0, 4 * 16 + j), k * 10 + 5);
+    EXPECT_EQ(b.x(3, 0 * 16 + j), k * 10 + 0);   // oldest
+  }
+  at::Batch<float> d;
+  d.resize(12, 1, 4);
+  r.sample(rng, 1, d);  // DDPG: the newest observation only
+  for (Eigen::Index j = 0; j < 4; ++j) EXPECT_EQ(d.x(0, j), d.a(0, j) * 10 + 4);
+}
+
+TEST(TrainerStats, WilsonIntervalKnownValues) {
+  // 918 of 1000: the interval is asymmetric around 0.918.
+  const auto [lo, hi] = at::wilson_interval(918, 1000);
+  EXPECT_NEAR(lo, 0.89935, 1e-4);
+  EXPECT_NEAR(hi, 0.93345, 1e-4);
+  const auto [z0, z1] = at::wilson_interval(0, 10);
+  EXPECT_EQ(z0, 0.0);
+  EXPECT_NEAR(z1, 0.27753, 1e-4);
+  EXPECT_EQ(at::wilson_interval(0, 0), (std::pair<double, double>{0.0, 1.0}));
+}

@@ -1,0 +1,10 @@
+// `arcpilot train` and `arcpilot eval` (trainer issue).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace arcpilot::cli {
+
+void add_train_commands(CLI::App& app);
+
+}  // namespace arcpilot::cli

@@ -1,0 +1,312 @@
+#include "arcpilot/cli/train_cmd.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "arcpilot/fw/blob.hpp"
+#include "arcpilot/trainer/evaluate.hpp"
+#include "arcpilot/trainer/export.hpp"
+#include "arcpilot/trainer/hparams.hpp"
+#include "arcpilot/trainer/stats.hpp"
+#include "arcpilot/trainer/trainer.hpp"
+#include "arcpilot/world/scenario.hpp"
+
+namespace arcpilot::cli {
+
+namespace fs = std::filesystem;
+namespace tr = arcpilot::trainer;
+
+namespace {
+
+[[noreturn]] void fail(const char* sub, const std::string& what, int code = 2) {
+  std::fprintf(stderr, "arcpilot %s: %s\n", sub, what.c_str());
+  throw CLI::RuntimeError(code);
+}
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_sigint(int) { g_stop.store(true); }
+
+std::string fmt_duration(double s) {
+  if (!(s >= 0) || s > 1e7) return "?";
+  const auto t = static_cast<long>(s + 0.5);
+  char b[32];
+  std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  return b;
+}
+
+// The out folder must exist (or be creatable) and accept files.
+void check_out_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) fail("train", "cannot create output folder " + dir.string() + (ec ? ": " + ec.message() : ""));
+  const fs::path probe = dir / ".write-probe";
+  {
+    std::ofstream f(probe);
+    f << "x";
+    if (!f) fail("train", "output folder " + dir.string() + " is not writable");
+  }
+  fs::remove(probe, ec);
+}
+
+std::vector<std::uint8_t> read_file(const char* sub, const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) fail(sub, "cannot read " + path);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+struct TrainArgs {
+  std::string algo = "arc";
+  std::string preset = "paper";
+  int episodes = -1;
+  std::uint64_t seed = 1;
+  std::string out;
+  int uavs = -1;
+  int threads = 1;
+  int checkpoint_every = -1;
+  bool json = false;
+  bool quiet = false;
+};
+
+void write_calibration(const fs::path& path, const std::vector<arcpilot::fw::ObsWindow>& w) {
+  std::string bytes(w.size() * sizeof(arcpilot::fw::ObsWindow), '\0');
+  if (!w.empty()) std::memcpy(bytes.data(), w.data(), bytes.size());
+  tr::write_file_atomic(path, bytes);
+}
+
+void run_train(const TrainArgs& a) {
+  const auto algo = tr::parse_algo(a.algo);
+  if (!algo) fail("train", "unknown --algo '" + a.algo + "' (arc, ddpg)");
+  auto hp = tr::make_preset(a.preset, *algo);
+  if (!hp) fail("train", "unknown --preset '" + a.preset + "' (paper)");
+  if (a.episodes != -1) {
+    if (a.episodes < 1) fail("train", "--episodes must be at least 1");
+    hp->episodes = a.episodes;
+  }
+  if (a.uavs != -1) {
+    if (a.uavs < 1 || a.uavs > 64) fail("train", "--uavs must be in 1..64");
+    hp->uavs = a.uavs;
+  }
+  if (a.checkpoint_every != -1) {
+    if (a.checkpoint_every < 1) fail("train", "--checkpoint-every must be at least 1");
+    hp->checkpoint_every = a.checkpoint_every;
+  }
+  if (a.threads < 1) fail("train", "--threads must be at least 1");
+  const fs::path out(a.out);
+  check_out_dir(out);
+
+  std::ofstream csv(out / "training.csv", std::ios::trunc);
+  if (!csv) fail("train", "cannot write " + (out / "training.csv").string());
+  csv << "episode,family,ticks,steps,reward,average_reward,captures,collisions,timeouts,updates,wall_seconds";
+  for (int k = 0; k < hp->uavs; ++k) csv << ",steps_" << k << ",reward_" << k << ",outcome_" << k;
+  csv << '\n' << std::flush;
+
+  g_stop.store(false);
+  auto* const old = std::signal(SIGINT, on_sigint);
+  tr::Trainer trainer(*hp, a.seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t captures = 0, flights = 0;
+  const tr::Provenance prov_base{a.seed, 0, std::string("arcpilot-train ") + a.algo + " " + a.preset};
+  bool interrupted = false;
+  for (int ep = 0; ep < hp->episodes; ++ep) {
+    const tr::EpisodeLog log = trainer.run_episode(&g_stop);
+    if (log.interrupted) {
+      interrupted = true;
+      break;
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    captures += log.count(arcpilot::world::Outcome::kCapture);
+    flights += log.uavs.size();
+    csv << log.episode << ',' << log.family << ',' << log.ticks << ',' << log.steps() << ',' << log.reward() << ','
+        << log.average_reward() << ',' << log.count(arcpilot::world::Outcome::kCapture) << ','
+        << log.count(arcpilot::world::Outcome::kCollision) << ',' << log.count(arcpilot::world::Outcome::kTimeout)
+        << ',' << log.updates << ',' << wall;
+    for (const auto& u : log.uavs)
+      csv << ',' << u.steps << ',' << u.reward << ',' << arcpilot::world::outcome_name(u.outcome);
+    csv << '\n' << std::flush;
+    if (!a.quiet) {
+      const double ups = wall > 0 ? static_cast<double>(trainer.updates()) / wall : 0;
+      const double eta = wall / (ep + 1) * (hp->episodes - ep - 1);
+      std::fprintf(stderr, "\rep %d/%d  steps %u  reward %.1f  avg %.3f  success %.1f%%  upd/s %.0f  ETA %s   ",
+                   ep + 1, hp->episodes, log.steps(), log.reward(), log.average_reward(),
+                   100.0 * static_cast<double>(captures) / static_cast<double>(flights), ups,
+                   fmt_duration(eta).c_str());
+      std::fflush(stderr);
+    }
+    if ((ep + 1) % hp->checkpoint_every == 0) {
+      tr::Provenance p = prov_base;
+      p.episodes = trainer.episodes_done();
+      tr::write_file_atomic(out / "checkpoint-f32.bin", tr::export_f32_blob(trainer.agent(), p));
+    }
+  }
+  std::signal(SIGINT, old);
+  if (!a.quiet) std::fprintf(stderr, "\n");
+  csv.close();
+  if (interrupted) fail("train", "interrupted after " + std::to_string(trainer.episodes_done()) +
+                                     " episodes; training.csv and the last checkpoint are kept", 130);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  tr::Provenance p = prov_base;
+  p.episodes = trainer.episodes_done();
+  tr::write_file_atomic(out / "policy-f32.bin", tr::export_f32_blob(trainer.agent(), p));
+  write_calibration(out / "calibration-windows.f32", trainer.calibration_windows());
+  const std::string plot = std::string(ARCPILOT_PYTHON) + " " + ARCPILOT_TRAINER_PLOT_DIR "/curves.py '" +
+                           (out / "training.csv").string() + "' '" + (out / "curves.png").string() + "' " +
+                           a.algo + " > /dev/null 2>&1";
+  if (std::system(plot.c_str()) != 0) std::fprintf(stderr, "arcpilot train: warning: curves.png not written\n");
+  if (a.json) {
+    nlohmann::json j;
+    j["algo"] = a.algo;
+    j["preset"] = a.preset;
+    j["seed"] = a.seed;
+    j["uavs"] = hp->uavs;
+    j["episodes"] = trainer.episodes_done();
+    j["env_steps"] = trainer.env_steps();
+    j["updates"] = trainer.updates();
+    j["update_seconds"] = trainer.update_seconds();
+    j["updates_per_second"] = trainer.update_seconds() > 0 ? static_cast<double>(trainer.updates()) / trainer.update_seconds() : 0.0;
+    j["wall_seconds"] = wall;
+    j["capture_rate"] = flights > 0 ? static_cast<double>(captures) / static_cast<double>(flights) : 0.0;
+    j["out"] = out.string();
+    std::printf("%s\n", j.dump().c_str());
+  }
+}
+
+struct EvalArgs {
+  std::string blob;
+  std::string scenario;
+  std::uint32_t episodes = 1000;
+  std::uint64_t seed = 0;
+  std::string mode = "capture";
+  std::string algo;
+  std::string trajectories;
+  std::uint32_t trajectory_episodes = 10;
+  bool json = false;
+};
+
+void run_eval(const EvalArgs& a) {
+  tr::EvalOptions opt;
+  if (a.mode == "capture") {
+    opt.mode = tr::EvalMode::kCapture;
+  } else if (a.mode == "tracking") {
+    opt.mode = tr::EvalMode::kTracking;
+  } else {
+    fail("eval", "unknown --mode '" + a.mode + "' (capture, tracking)");
+  }
+  if (a.episodes < 1) fail("eval", "--episodes must be at least 1");
+  const auto loaded = arcpilot::world::resolve_scenario(a.scenario);
+  if (!loaded) fail("eval", "scenario " + a.scenario + ": " + loaded.error);
+  const std::vector<std::uint8_t> raw = read_file("eval", a.blob);
+  // The firmware reads weights in place from 16-byte aligned memory.
+  std::vector<std::uint8_t> blob(raw.begin(), raw.end());
+  arcpilot::fw::BlobInfo info;
+  const auto e = arcpilot::fw::parse_blob(blob, info);
+  if (e != arcpilot::fw::BlobError::kOk)
+    fail("eval", a.blob + ": " + arcpilot::fw::blob_error_message(e));
+  const char* blob_algo = info.algorithm == arcpilot::arch::Algorithm::kArc ? "arc" : "ddpg";
+  if (!a.algo.empty() && a.algo != blob_algo)
+    fail("eval", a.blob + " holds a " + blob_algo + " policy, --algo says " + a.algo);
+  std::ofstream traj;
+  fs::path tdir;
+  if (!a.trajectories.empty()) {
+    tdir = a.trajectories;
+    std::error_code ec;
+    fs::create_directories(tdir, ec);
+    traj.open(tdir / "trajectories.csv", std::ios::trunc);
+    if (!traj) fail("eval", "cannot write " + (tdir / "trajectories.csv").string());
+    traj << tr::trajectory_header() << '\n';
+    traj.precision(9);
+    opt.trajectories = &traj;
+    opt.trajectory_episodes = a.trajectory_episodes;
+  }
+  opt.episodes = a.episodes;
+  opt.seed = a.seed;
+  tr::EvalSummary s;
+  try {
+    s = tr::evaluate(blob, *loaded.layout, opt);
+  } catch (const std::exception& ex) {
+    fail("eval", ex.what());
+  }
+  if (traj.is_open()) {
+    traj.close();
+    const fs::path lay = tdir / "layout.toml";
+    tr::write_file_atomic(lay, arcpilot::world::scenario_to_toml(*loaded.layout));
+    const std::string plot = std::string(ARCPILOT_PYTHON) + " " + ARCPILOT_TRAINER_PLOT_DIR "/trajectories.py '" +
+                             (tdir / "trajectories.csv").string() + "' '" + lay.string() + "' '" + tdir.string() +
+                             "' > /dev/null 2>&1";
+    if (std::system(plot.c_str()) != 0) std::fprintf(stderr, "arcpilot eval: warning: trajectory plots not written\n");
+  }
+  const double n = s.episodes;
+  const auto ci = tr::wilson_interval(s.successes, s.episodes);
+  nlohmann::json j;
+  j["scenario"] = loaded.layout->name;
+  j["blob"] = a.blob;
+  j["algo"] = blob_algo;
+  j["mode"] = a.mode;
+  j["seed"] = a.seed;
+  j["episodes"] = s.episodes;
+  j["success_rate"] = s.successes / n;
+  j["ci95"] = {ci.first, ci.second};
+  j["collision_rate"] = s.collisions / n;
+  j["timeout_rate"] = s.timeouts / n;
+  j["mean_steps"] = static_cast<double>(s.ticks) / n;
+  j["ticks_per_second"] = s.wall_seconds > 0 ? static_cast<double>(s.ticks) / s.wall_seconds : 0.0;
+  if (opt.mode == tr::EvalMode::kTracking) {
+    j["captured_once"] = s.captured_once;
+    j["mean_time_to_first_capture"] = s.mean_first_capture_tick;
+    j["tracking_ratio"] = s.tracking_ratio;
+    j["mean_d0_after_capture"] = s.mean_d0_after_capture;
+    j["max_d0_after_capture"] = s.max_d0_after_capture;
+    j["collisions"] = s.collisions;
+  }
+  if (a.json) {
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("%s: %u episodes, success %.1f %% [%.1f, %.1f], collision %.1f %%, timeout %.1f %%, mean steps %.1f\n",
+                j["scenario"].get<std::string>().c_str(), s.episodes, 100 * s.successes / n, 100 * ci.first,
+                100 * ci.second, 100 * s.collisions / n, 100 * s.timeouts / n, static_cast<double>(s.ticks) / n);
+  }
+}
+
+}  // namespace
+
+void add_train_commands(CLI::App& app) {
+  auto ta = std::make_shared<TrainArgs>();
+  CLI::App* t = app.add_subcommand("train", "train an ARC or DDPG policy (SPEC §3)");
+  t->add_option("--algo", ta->algo, "arc or ddpg")->capture_default_str();
+  t->add_option("--episodes", ta->episodes, "episodes (default: the preset's, 300)");
+  t->add_option("--seed", ta->seed, "training seed")->capture_default_str();
+  t->add_option("--out", ta->out, "output folder")->required();
+  t->add_option("--uavs", ta->uavs, "UAVs per episode (default: the preset's; ARC 4, DDPG 1)");
+  t->add_option("--preset", ta->preset, "hyper-parameter preset")->capture_default_str();
+  t->add_option("--threads", ta->threads, "worker threads (the result depends on it)")->capture_default_str();
+  t->add_option("--checkpoint-every", ta->checkpoint_every, "episodes between checkpoint blobs (default 10)");
+  t->add_flag("--json", ta->json, "print a final JSON object on stdout");
+  t->add_flag("--quiet", ta->quiet, "no progress line");
+  t->callback([ta] { run_train(*ta); });
+
+  auto ea = std::make_shared<EvalArgs>();
+  CLI::App* e = app.add_subcommand("eval", "evaluate a policy blob in process (SPEC §3)");
+  e->add_option("--blob", ea->blob, "weight blob")->required();
+  e->add_option("--scenario", ea->scenario, "shipped scenario name or file")->required();
+  e->add_option("--episodes", ea->episodes, "episodes")->capture_default_str();
+  e->add_option("--seed", ea->seed, "evaluation seed")->capture_default_str();
+  e->add_option("--mode", ea->mode, "capture or tracking")->capture_default_str();
+  e->add_option("--algo", ea->algo, "expected algorithm of the blob (arc, ddpg)");
+  e->add_option("--trajectories", ea->trajectories, "folder for trajectory CSV and plots");
+  e->add_option("--trajectory-episodes", ea->trajectory_episodes, "episodes logged to the CSV")->capture_default_str();
+  e->add_flag("--json", ea->json, "print a JSON object");
+  e->callback([ea] { run_eval(*ea); });
+}
+
+}  // namespace arcpilot::cli
