@@ -3,3 +3,4 @@
 target_sources(arcpilot_firmware PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/src/can_codec.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/bus_decoder.cpp)
+target_sources(arcpilot_firmware PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/flight_app.cpp)

@@ -1,0 +1,145 @@
+#include "arcpilot/fw/flight_app.hpp"
+
+#include "arcpilot/fw/state_machine.hpp"
+
+namespace arcpilot::fw {
+namespace {
+
+// A fixed-size log line (no printf: it would cost the board image flash).
+class Line {
+ public:
+  Line& operator<<(const char* s) {
+    while (s != nullptr && *s != '\0' && n_ + 1 < sizeof buf_) buf_[n_++] = *s++;
+    buf_[n_] = '\0';
+    return *this;
+  }
+  Line& dec(std::uint32_t v) {
+    char tmp[11];
+    std::size_t k = 0;
+    do {
+      tmp[k++] = static_cast<char>('0' + v % 10);
+      v /= 10;
+    } while (v != 0 && k < sizeof tmp);
+    while (k > 0 && n_ + 1 < sizeof buf_) buf_[n_++] = tmp[--k];
+    buf_[n_] = '\0';
+    return *this;
+  }
+  Line& hex(std::uint32_t v) {
+    *this << "0x";
+    for (int shift = 28; shift >= 0 && n_ + 1 < sizeof buf_; shift -= 4) {
+      buf_[n_++] = "0123456789abcdef"[(v >> shift) & 0xFu];
+    }
+    buf_[n_] = '\0';
+    return *this;
+  }
+  const char* c_str() const { return buf_; }
+
+ private:
+  char buf_[160] = {};
+  std::size_t n_ = 0;
+};
+
+std::uint16_t low16(std::uint32_t v) { return static_cast<std::uint16_t>(v & 0xFFFFu); }
+std::uint16_t sat16(std::uint32_t v) { return v > 0xFFFFu ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(v); }
+
+// Rejections that mean a malformed or inconsistent bus, not just another node's traffic.
+std::uint32_t suspicious(const DecoderCounters& c) { return c.rejected() - c.foreign; }
+
+}  // namespace
+
+FlightApp::FlightApp(hal::CanBus& bus, const hal::Clock& clock, hal::Log& log, Controller& controller,
+                     const FlightAppConfig& config)
+    : bus_(bus), clock_(clock), log_(log), controller_(controller), config_(config) {}
+
+BlobError FlightApp::init(std::span<const std::uint8_t> flash) {
+  const BlobError e = controller_.init(flash);
+  const Status& st = controller_.status();
+  if (e == BlobError::kOk) {
+    Line ok;
+    ok << "weight blob valid, crc32 ";
+    ok.hex(st.blob_crc) << "; state " << state_name(st.state);
+    log_.write(hal::LogLevel::kInfo, ok.c_str());
+  } else {
+    Line l;
+    l << "refusing to arm: weight blob rejected (" << blob_error_name(e) << "): " << blob_error_message(e);
+    log_.write(hal::LogLevel::kError, l.c_str());
+  }
+  last_heartbeat_us_ = clock_.now_us();
+  send_status(true);
+  return e;
+}
+
+void FlightApp::poll() {
+  hal::CanFrame frame;
+  std::uint32_t timeout = config_.poll_timeout_us;
+  for (std::uint32_t i = 0; i < config_.max_frames_per_poll; ++i) {
+    if (bus_.receive(frame, timeout) != hal::RxStatus::kFrame) break;
+    handle(frame);
+    timeout = 0;  // drain what is already there, without waiting again
+  }
+  if (config_.status_period_us != 0) {
+    const std::uint64_t now = clock_.now_us();
+    if (now - last_heartbeat_us_ >= config_.status_period_us) {
+      last_heartbeat_us_ = now;
+      ++counters_.heartbeats;
+      send_status(true);
+    }
+  }
+}
+
+void FlightApp::handle(const hal::CanFrame& frame) {
+  const std::uint32_t before = suspicious(decoder_.counters());
+  const FeedResult r = decoder_.feed(frame);
+  if (suspicious(decoder_.counters()) != before) {
+    controller_.note_faults(kFaultBusDecode);
+    log_.write(hal::LogLevel::kDebug, "bus frame rejected");
+  }
+  if (r == FeedResult::kFresh || r == FeedResult::kStale) on_sync(r == FeedResult::kFresh);
+}
+
+void FlightApp::on_sync(bool fresh) {
+  const FwState before = controller_.status().state;
+  const proto::SyncMsg& sync = decoder_.sync();
+  if ((sync.flags & proto::kSyncNewEpisode) != 0) {
+    controller_.reset_episode();
+    ++counters_.episodes;
+  }
+  const Command cmd = fresh ? controller_.step(decoder_.sensor_set()) : controller_.step_stale(sync.tick);
+  last_sync_tick_ = sync.tick;
+  ++counters_.syncs;
+  hal::CanFrame f;
+  send(f, proto::encode(proto::CommandMsg{cmd.tick, cmd.a_lat_mps2, cmd.mode}, f));
+  send_status(false);
+  log_state_change(before);
+}
+
+void FlightApp::send_status(bool with_diag) {
+  const Status& st = controller_.status();
+  hal::CanFrame f;
+  send(f, proto::encode(proto::StatusMsg{last_sync_tick_, st.state, static_cast<std::uint8_t>(st.blob_error), st.faults}, f));
+  send(f, proto::encode(proto::HealthMsg{low16(last_sync_tick_), sat16(st.inference_us), st.blob_crc}, f));
+  if (!with_diag) return;
+  const DecoderCounters& dc = decoder_.counters();
+  const hal::CanCounters bc = bus_.counters();
+  send(f, proto::encode(proto::DiagMsg{low16(last_sync_tick_), low16(dc.rejected()), low16(dc.syncs_stale),
+                                       low16(bc.errors + bc.dropped)},
+                        f));
+}
+
+void FlightApp::send(const hal::CanFrame& frame, proto::EncodeStatus st) {
+  if (st != proto::EncodeStatus::kOk) ++counters_.encode_clamped;
+  if (!bus_.send(frame)) ++counters_.tx_failed;
+}
+
+void FlightApp::log_state_change(FwState before) {
+  const FwState now = controller_.status().state;
+  if (now == before) return;
+  Line l;
+  l << "state " << state_name(before) << " -> " << state_name(now) << " at tick ";
+  l.dec(last_sync_tick_);
+  l << ", faults ";
+  l.hex(controller_.status().faults);
+  log_.write(now == FwState::kFailsafe ? hal::LogLevel::kWarn : hal::LogLevel::kInfo, l.c_str());
+}
+
+}  // namespace arcpilot::fw
