@@ -56,6 +56,18 @@ const toml::table& require_table(const toml::table& root, std::string_view key) 
   return *n->as_table();
 }
 
+std::string fmt_g(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string fmt_point(Vec2 p) {
+  std::ostringstream s;
+  s << "(" << p.x << ", " << p.y << ")";
+  return s.str();
+}
+
 double number(const toml::node& n, std::string_view what) {
   if (!n.is_number()) fail(n, std::string(what) + " must be a number");
   const double v = n.value<double>().value_or(std::nan(""));
@@ -65,7 +77,7 @@ double number(const toml::node& n, std::string_view what) {
 
 double positive(const toml::node& n, std::string_view what) {
   const double v = number(n, what);
-  if (!(v > 0)) fail(n, std::string(what) + " must be > 0 (got " + std::to_string(v) + ")");
+  if (!(v > 0)) fail(n, std::string(what) + " must be > 0 (got " + fmt_g(v) + ")");
   return v;
 }
 
@@ -73,12 +85,6 @@ Vec2 point(const toml::node& n, std::string_view what) {
   const toml::array* a = n.as_array();
   if (!a || a->size() != 2) fail(n, std::string(what) + " must be a [x, y] pair of numbers");
   return {number(*a->get(0), what), number(*a->get(1), what)};
-}
-
-std::string fmt_point(Vec2 p) {
-  std::ostringstream s;
-  s << "(" << p.x << ", " << p.y << ")";
-  return s.str();
 }
 
 void check_header(const toml::table& root) {
@@ -128,8 +134,8 @@ Layout parse(const toml::table& root) {
       const toml::node& r = require(t, "radius", "[[circle]]");
       c.r = positive(r, "circle radius");
       if (c.c.x - c.r < 0 || c.c.x + c.r > l.size || c.c.y - c.r < 0 || c.c.y + c.r > l.size) {
-        fail(t, "circle at " + fmt_point(c.c) + " with radius " + std::to_string(c.r) +
-                    " extends outside the arena [0, " + std::to_string(l.size) + "]");
+        fail(t, "circle at " + fmt_point(c.c) + " with radius " + fmt_g(c.r) +
+                    " extends outside the arena [0, " + fmt_g(l.size) + "]");
       }
       l.circles.push_back(c);
     }

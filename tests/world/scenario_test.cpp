@@ -1,0 +1,217 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "arcpilot/world/geometry.hpp"
+#include "arcpilot/world/scenario.hpp"
+
+namespace arcpilot::world {
+namespace {
+
+// Line numbers matter: the error tests below name them.
+const std::string kBase =
+    "format = \"arcpilot-scenario\"\n"                 // 1
+    "version = 1\n"                                    // 2
+    "name = \"t\"\n"                                   // 3
+    "seed = 1\n"                                       // 4
+    "\n"                                               // 5
+    "[arena]\n"                                        // 6
+    "size = 500.0\n"                                   // 7
+    "\n"                                               // 8
+    "[target]\n"                                       // 9
+    "position = [300.0, 300.0]\n"                      // 10
+    "speed = 0.0\n"                                    // 11
+    "heading = 0.0\n"                                  // 12
+    "\n"                                               // 13
+    "[start]\n"                                        // 14
+    "min_clearance = 10.0\n"                           // 15
+    "min_target_distance = 100.0\n"                    // 16
+    "\n"                                               // 17
+    "[[circle]]\n"                                     // 18
+    "center = [100.0, 100.0]\n"                        // 19
+    "radius = 20.0\n"                                  // 20
+    "\n"                                               // 21
+    "[[polygon]]\n"                                    // 22
+    "vertices = [[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]\n";  // 23
+
+std::string replaced(const std::string& from, const std::string& to) {
+  std::string s = kBase;
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+// Loads `text`, expects failure with exactly "t.toml:line: ..." containing `what`,
+// and nothing half-loaded.
+void expect_error(const std::string& text, int line, const std::string& what) {
+  const LoadResult r = load_scenario_text(text, "t.toml");
+  EXPECT_FALSE(r.ok());
+  EXPECT_FALSE(r.layout.has_value());
+  const std::string prefix = "t.toml:" + std::to_string(line) + ": ";
+  EXPECT_EQ(r.error.rfind(prefix, 0), 0u) << r.error;
+  EXPECT_NE(r.error.find(what), std::string::npos) << r.error;
+}
+
+TEST(Scenario, BaseLoads) {
+  const LoadResult r = load_scenario_text(kBase, "t.toml");
+  ASSERT_TRUE(r.ok()) << r.error;
+  const Layout& l = *r.layout;
+  EXPECT_EQ(l.name, "t");
+  EXPECT_EQ(l.seed, 1u);
+  EXPECT_EQ(l.circles.size(), 1u);
+  ASSERT_EQ(l.polygons.size(), 1u);
+  EXPECT_GT(polygon_area(l.polygons[0]), 0);  // CCW
+  EXPECT_EQ(l.target.start, (Vec2{300, 300}));
+  EXPECT_EQ(l.start_rule.region_max, (Vec2{500, 500}));
+}
+
+TEST(Scenario, ClockwisePolygonIsStoredCounterClockwise) {
+  const LoadResult r = load_scenario_text(
+      replaced("[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]",
+               "[[200.0, 200.0], [200.0, 240.0], [240.0, 240.0], [240.0, 200.0]]"),
+      "t.toml");
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_GT(polygon_area(r.layout->polygons[0]), 0);
+}
+
+TEST(ScenarioErrors, Syntax) { expect_error(replaced("size = 500.0", "size = = 500"), 7, "TOML syntax error"); }
+
+TEST(ScenarioErrors, UnknownKeys) {
+  expect_error(replaced("\n[arena]", "colour = \"red\"\n[arena]"), 5, "unknown key 'colour' in the file");
+  expect_error(replaced("radius = 20.0\n", "radius = 20.0\ncolour = 1\n"), 21, "unknown key 'colour' in [[circle]]");
+  expect_error(replaced("speed = 0.0\n", "speed = 0.0\nsped = 1.0\n"), 12, "unknown key 'sped' in [target]");
+  expect_error(replaced("size = 500.0\n", "size = 500.0\nwalls = true\n"), 8, "unknown key 'walls' in [arena]");
+  expect_error(replaced("min_clearance = 10.0\n", "min_clearance = 10.0\nx = 1\n"), 16, "unknown key 'x' in [start]");
+  expect_error(kBase + "holes = 2\n", 24, "unknown key 'holes' in [[polygon]]");
+}
+
+TEST(ScenarioErrors, MissingKeys) {
+  expect_error(replaced("speed = 0.0\n", ""), 9, "missing key 'speed' in [target]");
+  expect_error(replaced("radius = 20.0\n", ""), 18, "missing key 'radius' in [[circle]]");
+  expect_error(replaced("name = \"t\"\n", ""), 1, "missing key 'name'");
+  expect_error(replaced("seed = 1\n", ""), 1, "missing key 'seed'");
+  expect_error(replaced("[start]\nmin_clearance = 10.0\nmin_target_distance = 100.0\n", ""), 1,
+               "missing table [start]");
+  expect_error(replaced("version = 1\n", ""), 1, "missing key 'version'");
+}
+
+TEST(ScenarioErrors, FormatAndVersion) {
+  expect_error(replaced("version = 1", "version = 2"), 2, "unsupported version 2 (this build reads version 1)");
+  expect_error(replaced("version = 1", "version = \"1\""), 2, "version must be an integer");
+  expect_error(replaced("\"arcpilot-scenario\"", "\"other\""), 1, "format must be \"arcpilot-scenario\"");
+  // A newer file's new keys are reported as a version problem, not unknown keys.
+  expect_error(replaced("version = 1", "version = 2\nwind = 3.0"), 2, "unsupported version 2");
+}
+
+TEST(ScenarioErrors, Polygons) {
+  const std::string square = "[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]";
+  expect_error(replaced(square, "[[200.0, 200.0], [240.0, 200.0], [220.0, 210.0], [240.0, 240.0], [200.0, 240.0]]"),
+               23, "non-convex polygon");
+  expect_error(replaced(square, "[[200.0, 200.0], [240.0, 240.0], [240.0, 200.0], [200.0, 240.0]]"), 23,
+               "self-intersecting polygon");
+  expect_error(replaced(square, "[[200.0, 200.0], [240.0, 200.0]]"), 23, "polygon has 2 vertices (3 to 8 allowed)");
+  expect_error(replaced(square,
+                        "[[210, 200], [220, 200], [228, 205], [232, 215], [230, 225], [220, 232], [210, 232], "
+                        "[202, 225], [200, 212]]"),
+               23, "polygon has 9 vertices");
+  expect_error(replaced(square, "[[200.0, 200.0], [220.0, 200.0], [240.0, 200.0], [220.0, 240.0]]"), 23,
+               "collinear");
+  expect_error(replaced(square, "[[510.0, 10.0], [520.0, 10.0], [515.0, 20.0]]"), 23,
+               "polygon vertex (510, 10) is outside the arena");
+  expect_error(replaced(square, "[[200.0, 200.0], [240.0], [240.0, 240.0]]"), 23, "must be a [x, y] pair");
+}
+
+TEST(ScenarioErrors, Circles) {
+  expect_error(replaced("radius = 20.0", "radius = -5.0"), 20, "circle radius must be > 0");
+  expect_error(replaced("radius = 20.0", "radius = 0"), 20, "circle radius must be > 0");
+  expect_error(replaced("radius = 20.0", "radius = \"big\""), 20, "circle radius must be a number");
+  expect_error(replaced("radius = 20.0", "radius = nan"), 20, "circle radius must be finite");
+  expect_error(replaced("center = [100.0, 100.0]", "center = [490.0, 250.0]"), 18, "extends outside the arena");
+  expect_error(replaced("[[circle]]\ncenter", "[circle]\ncenter"), 18, "'circle' must be an array of tables");
+}
+
+TEST(ScenarioErrors, Target) {
+  expect_error(replaced("position = [300.0, 300.0]", "position = [100.0, 110.0]"), 10,
+               "target position (100, 110) is inside circle 1");
+  expect_error(replaced("position = [300.0, 300.0]", "position = [220.0, 220.0]"), 10,
+               "target position (220, 220) is inside polygon 1");
+  expect_error(replaced("position = [300.0, 300.0]", "position = [600.0, 10.0]"), 10, "is not inside the arena");
+  expect_error(replaced("speed = 0.0", "speed = -1.0"), 11, "target speed must be >= 0");
+  expect_error(replaced("heading = 0.0", "heading = \"north\""), 12, "\"random\"");
+  expect_error(replaced("size = 500.0", "size = -500.0"), 7, "arena size must be > 0");
+}
+
+TEST(ScenarioErrors, StartRegion) {
+  expect_error(replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [10, 10, 5, 50]\n"), 17,
+               "x_min < x_max");
+  expect_error(replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [10, 10, 600, 50]\n"),
+               17, "inside the arena");
+  expect_error(replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [10, 10]\n"), 17,
+               "[x_min, y_min, x_max, y_max]");
+  const LoadResult ok =
+      load_scenario_text(replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [10, 20, 30, 40]\n"),
+                         "t.toml");
+  ASSERT_TRUE(ok.ok()) << ok.error;
+  EXPECT_EQ(ok.layout->start_rule.region_min, (Vec2{10, 20}));
+  EXPECT_EQ(ok.layout->start_rule.region_max, (Vec2{30, 40}));
+}
+
+TEST(ScenarioErrors, UnreadableFile) {
+  const LoadResult r = load_scenario("/nonexistent/dir/x.toml");
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.error.rfind("/nonexistent/dir/x.toml: cannot open scenario file", 0), 0u) << r.error;
+  const LoadResult u = resolve_scenario("env99");
+  EXPECT_FALSE(u.ok());
+  EXPECT_NE(u.error.find("no shipped scenario"), std::string::npos) << u.error;
+}
+
+TEST(Scenario, WriteThenReadGivesTheSameLayout) {
+  for (const std::string& name : shipped_scenarios()) {
+    const LoadResult a = resolve_scenario(name);
+    ASSERT_TRUE(a.ok()) << a.error;
+    const std::string text = scenario_to_toml(*a.layout);
+    const LoadResult b = load_scenario_text(text, name + "-rewritten");
+    ASSERT_TRUE(b.ok()) << b.error;
+    EXPECT_EQ(scenario_to_toml(*b.layout), text);
+    ASSERT_EQ(b.layout->polygons.size(), a.layout->polygons.size());
+    for (std::size_t i = 0; i < a.layout->polygons.size(); ++i) {
+      ASSERT_EQ(b.layout->polygons[i].v.size(), a.layout->polygons[i].v.size());
+      for (std::size_t k = 0; k < a.layout->polygons[i].v.size(); ++k) {
+        EXPECT_EQ(b.layout->polygons[i].v[k], a.layout->polygons[i].v[k]);
+      }
+    }
+  }
+}
+
+TEST(ScenarioDoc, ExampleLoads) {
+  std::ifstream in(std::string(ARCPILOT_SOURCE_DIR) + "/docs/SCENARIO_FORMAT.md");
+  ASSERT_TRUE(in) << "docs/SCENARIO_FORMAT.md missing";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string doc = ss.str();
+  const auto begin = doc.find("<!-- example:begin -->\n```toml\n");
+  const auto end = doc.find("```\n<!-- example:end -->");
+  ASSERT_NE(begin, std::string::npos);
+  ASSERT_NE(end, std::string::npos);
+  const auto from = begin + std::string("<!-- example:begin -->\n```toml\n").size();
+  const std::string text = doc.substr(from, end - from);
+  const LoadResult r = load_scenario_text(text, "SCENARIO_FORMAT.md example");
+  ASSERT_TRUE(r.ok()) << r.error;
+  const Layout& l = *r.layout;
+  EXPECT_EQ(l.name, "example");
+  EXPECT_EQ(l.seed, 42u);
+  EXPECT_EQ(l.circles.size(), 1u);
+  EXPECT_EQ(l.polygons.size(), 1u);
+  EXPECT_EQ(l.polygons[0].v.size(), 5u);
+  EXPECT_DOUBLE_EQ(l.target.speed, 0.8);
+  EXPECT_TRUE(l.target.random_heading);
+  EXPECT_EQ(l.start_rule.region_max, (Vec2{250, 250}));
+  // The written form of the example is byte-identical to the documented text.
+  EXPECT_EQ(scenario_to_toml(l), text);
+}
+
+}  // namespace
+}  // namespace arcpilot::world
