@@ -1,6 +1,7 @@
 // Reset and exception entry for the MPS2-AN386 image: vector table, C/C++ runtime
 // set-up (.data copy, .bss zero, constructors), FPU on, stack paint, SysTick, image_main.
 // There is no crt0 (-nostartfiles) and no heap.
+#include <cstddef>
 #include <cstdint>
 
 #include "arcpilot/hal/mps2/semihost.hpp"
@@ -32,6 +33,18 @@ int __aeabi_atexit(void*, void (*)(void*), void*) { return 0; }
   arcpilot::hal::mps2::semihost_write("FAULT pure virtual call\n");
   arcpilot::hal::mps2::semihost_exit(97);
 }
+}
+
+// The HAL interfaces have virtual destructors, so every vtable names a deleting
+// destructor and with it operator delete. Nothing is ever allocated, so reaching
+// one is a fault; defining them keeps newlib's free() out of the link.
+void operator delete(void*) noexcept {
+  arcpilot::hal::mps2::semihost_write("FAULT operator delete\n");
+  arcpilot::hal::mps2::semihost_exit(96);
+}
+void operator delete(void*, std::size_t) noexcept {
+  arcpilot::hal::mps2::semihost_write("FAULT operator delete\n");
+  arcpilot::hal::mps2::semihost_exit(96);
 }
 
 namespace {

@@ -1,0 +1,35 @@
+# Target tests (label `target`): the Cortex-M4F image, cross-built by this host
+# build as an ExternalProject, run under qemu-system-arm against host golden vectors.
+include(${PROJECT_SOURCE_DIR}/toolchain/budget/budget.cmake)
+include(ExternalProject)
+
+find_program(ARCPILOT_ARM_GXX arm-none-eabi-g++)
+if(NOT ARCPILOT_ARM_GXX OR NOT ARCPILOT_QEMU_ARM)
+  message(WARNING "arm-none-eabi-g++ or qemu-system-arm missing: no target tests (run toolchain/bootstrap)")
+  return()
+endif()
+
+ExternalProject_Add(arcpilot_target_image
+  SOURCE_DIR ${PROJECT_SOURCE_DIR}
+  BINARY_DIR ${ARCPILOT_TARGET_BINARY_DIR}
+  CMAKE_ARGS
+    -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/toolchain/arm-none-eabi-cortex-m4f.cmake
+    -DCMAKE_BUILD_TYPE=Release
+  BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR> --target arcpilot-fw-mps2-an386
+  INSTALL_COMMAND ""
+  BUILD_ALWAYS ON
+  BUILD_BYPRODUCTS ${ARCPILOT_TARGET_IMAGE})
+
+add_executable(target_tests target_test.cpp)
+target_link_libraries(target_tests PRIVATE arcpilot_target_harness arcpilot_image_flash arcpilot_blob_tools
+  arcpilot_cli_budget GTest::gtest_main arcpilot_warnings)
+target_compile_definitions(target_tests PRIVATE
+  ARCPILOT_TARGET_IMAGE="${ARCPILOT_TARGET_IMAGE}"
+  ARCPILOT_TARGET_MAP="${ARCPILOT_TARGET_BINARY_DIR}/bin/arcpilot-fw-mps2-an386.map"
+  ARCPILOT_QEMU="${ARCPILOT_QEMU_ARM}")
+add_dependencies(target_tests arcpilot_target_image)
+gtest_discover_tests(target_tests TEST_PREFIX target. PROPERTIES LABELS target)
+
+# The budget checker end to end: image sections, heap symbols, self-test runs.
+add_test(NAME target.budget COMMAND arcpilot budget --image ${ARCPILOT_TARGET_IMAGE})
+set_tests_properties(target.budget PROPERTIES LABELS target)

@@ -1,0 +1,278 @@
+// The Cortex-M4F image under qemu-system-arm against the host's own Controller:
+// the same golden sensor sequence through both, fixed point bit-exact, f32 within
+// 1e-5; blobs swapped in by patching the image, a corrupt blob never arms.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "arcpilot/fw/blob.hpp"
+#include "arcpilot/fw/controller.hpp"
+#include "arcpilot/target/budget.hpp"
+#include "arcpilot/target/elf_image.hpp"
+#include "arcpilot/target/golden_writer.hpp"
+#include "arcpilot/target/qemu_run.hpp"
+#include "arcpilot/target/selftest_log.hpp"
+#include "arcpilot/tools/blob_tools.hpp"
+#include "image_flash.hpp"
+
+namespace arcpilot::target {
+namespace {
+
+namespace fs = std::filesystem;
+using fw::NumberType;
+
+constexpr std::size_t kTicks = 300;
+
+// A scratch directory per test, removed afterwards.
+class TargetTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("arcpilot-target-" + std::to_string(::getpid()) + "-" + info->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+ public:
+  fs::path path(const std::string& name) const { return dir_ / name; }
+
+  // Image with `blob` flashed (validated) and `golden` patched in.
+  fs::path flashed(const std::string& name, const std::vector<std::uint8_t>& blob,
+                   const std::vector<std::uint8_t>& golden, const fs::path& base = ARCPILOT_TARGET_IMAGE) {
+    std::string error;
+    const auto out = path(name);
+    EXPECT_TRUE(tools::flash_blob_into_image(base, blob, out, error)) << error;
+    EXPECT_TRUE(tools::patch_image_section(out, ".golden", "__golden_window_size", golden, out, error)) << error;
+    return out;
+  }
+
+  SelftestLog run(const fs::path& elf, int expected_exit) {
+    QemuOptions opt;
+    opt.qemu = ARCPILOT_QEMU;
+    QemuResult r;
+    std::string error;
+    EXPECT_TRUE(run_image(elf, opt, r, error)) << error;
+    EXPECT_EQ(r.exit_code, expected_exit) << r.output << r.diagnostics;
+    SelftestLog log;
+    EXPECT_TRUE(parse_selftest_log(r.output, log, error)) << error << "\n" << r.output;
+    return log;
+  }
+
+ private:
+  fs::path dir_;
+};
+
+// The host Controller over the same records: what the image must print.
+std::vector<TickLine> expected_lines(const std::vector<std::uint8_t>& blob, const std::vector<GoldenRecord>& recs) {
+  const auto controller = std::make_unique<fw::Controller>();  // large: off the stack
+  auto& c = *controller;
+  EXPECT_EQ(c.init(blob), fw::BlobError::kOk);
+  std::vector<TickLine> out;
+  for (const auto& r : recs) {
+    if (r.kind == golden::Kind::kRearm) {
+      c.reset_episode();
+      continue;
+    }
+    const auto cmd = r.kind == golden::Kind::kFresh ? c.step(r.set) : c.step_stale(r.set.tick);
+    out.push_back({cmd.tick, std::bit_cast<std::uint32_t>(c.status().last_action),
+                   std::bit_cast<std::uint32_t>(cmd.a_lat_mps2), static_cast<std::uint32_t>(cmd.mode),
+                   c.status().faults});
+  }
+  return out;
+}
+
+void expect_match(const std::vector<TickLine>& want, const std::vector<TickLine>& got, bool exact) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    SCOPED_TRACE("line " + std::to_string(i) + ", tick " + std::to_string(want[i].tick));
+    EXPECT_EQ(got[i].tick, want[i].tick);
+    EXPECT_EQ(got[i].mode, want[i].mode);
+    EXPECT_EQ(got[i].faults, want[i].faults);
+    if (exact) {
+      EXPECT_EQ(got[i].a_n_bits, want[i].a_n_bits);
+      EXPECT_EQ(got[i].a_lat_bits, want[i].a_lat_bits);
+    } else {
+      EXPECT_NEAR(std::bit_cast<float>(got[i].a_n_bits), std::bit_cast<float>(want[i].a_n_bits), 1e-5);
+      EXPECT_NEAR(std::bit_cast<float>(got[i].a_lat_bits), std::bit_cast<float>(want[i].a_lat_bits), 1e-5);
+    }
+  }
+}
+
+std::size_t count_differing(const std::vector<TickLine>& a, const std::vector<TickLine>& b) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) n += a[i].a_n_bits != b[i].a_n_bits ? 1u : 0u;
+  return n;
+}
+
+void golden_case(TargetTest& t, NumberType type, bool exact) {
+  const auto recs = make_flight_sequence(7, kTicks);
+  const auto golden = serialise_golden(recs);
+  const auto blob_a = tools::make_random_blob(101, type, arch::Algorithm::kArc);
+  const auto blob_b = tools::make_random_blob(202, type, arch::Algorithm::kArc);
+  const auto want_a = expected_lines(blob_a, recs);
+  const auto want_b = expected_lines(blob_b, recs);
+  ASSERT_GT(count_differing(want_a, want_b), kTicks / 2) << "the two blobs must command differently";
+  // The sequence exercises the state machine: ACTIVE, FAILSAFE and a fault.
+  std::size_t active = 0, failsafe = 0;
+  for (const auto& l : want_a) {
+    active += l.mode == static_cast<std::uint32_t>(fw::FwState::kActive) ? 1u : 0u;
+    failsafe += l.mode == static_cast<std::uint32_t>(fw::FwState::kFailsafe) ? 1u : 0u;
+  }
+  EXPECT_GT(active, kTicks / 2);
+  EXPECT_GT(failsafe, 0u);
+
+  const auto img_a = t.flashed("a.elf", blob_a, golden);
+  const auto log_a = t.run(img_a, golden::kExitOk);
+  EXPECT_EQ(log_a.boot_blob, "ok");
+  EXPECT_EQ(log_a.boot_state, "STANDBY");
+  ASSERT_EQ(log_a.rearms.size(), 1u);
+  expect_match(want_a, log_a.ticks, exact);
+
+  // Blob B patched into the image that already holds A: no rebuild, B's outputs.
+  const auto img_b = t.flashed("b.elf", blob_b, golden, img_a);
+  const auto log_b = t.run(img_b, golden::kExitOk);
+  expect_match(want_b, log_b.ticks, exact);
+  fw::BlobInfo info_b;
+  ASSERT_EQ(fw::parse_blob(blob_b, info_b), fw::BlobError::kOk);
+  EXPECT_EQ(log_b.boot_crc, info_b.crc32);
+
+  ASSERT_TRUE(log_b.stack_used && log_b.stack_size);
+  EXPECT_GT(*log_b.stack_used, 0u);
+  EXPECT_LT(*log_b.stack_used, *log_b.stack_size) << "painted stack exhausted: overflow";
+  ASSERT_TRUE(log_b.steps);
+  EXPECT_EQ(*log_b.steps, want_b.size());
+}
+
+TEST_F(TargetTest, FixedPointGoldenVectorsBitExactForTwoFlashedBlobs) { golden_case(*this, NumberType::kFixed, true); }
+
+TEST_F(TargetTest, Float32GoldenVectorsWithin1e5ForTwoFlashedBlobs) { golden_case(*this, NumberType::kF32, false); }
+
+TEST_F(TargetTest, CorruptBlobFlashedRawNeverArms) {
+  const auto recs = make_flight_sequence(9, 40);
+  auto blob = tools::make_random_blob(303, NumberType::kF32, arch::Algorithm::kArc);
+  blob[blob.size() / 2] ^= 0x01;  // one payload bit: only the CRC can see it
+  std::string error;
+  // The checked flasher refuses it and leaves no output behind...
+  EXPECT_FALSE(tools::flash_blob_into_image(ARCPILOT_TARGET_IMAGE, blob, path("refused.elf"), error));
+  EXPECT_NE(error.find("CRC"), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(path("refused.elf")));
+  // ...so write it raw, as a failing flash part would leave it.
+  const auto img = path("bad.elf");
+  ASSERT_TRUE(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".weights", "__weights_window_size", blob, img, error))
+      << error;
+  ASSERT_TRUE(tools::patch_image_section(img, ".golden", "__golden_window_size", serialise_golden(recs), img, error))
+      << error;
+  const auto log = run(img, golden::kExitBlobRejected);
+  EXPECT_EQ(log.boot_blob, fw::blob_error_name(fw::BlobError::kBadCrc));
+  EXPECT_EQ(log.boot_state, "BOOT");
+  ASSERT_FALSE(log.ticks.empty());
+  for (const auto& l : log.ticks) {
+    EXPECT_EQ(l.mode, static_cast<std::uint32_t>(fw::FwState::kBoot)) << "tick " << l.tick;
+    EXPECT_NE(l.faults & fw::kFaultBlob, 0u) << "tick " << l.tick;
+  }
+}
+
+TEST_F(TargetTest, UnflashedImageBootsAndRefusesToArm) {
+  const auto log = run(ARCPILOT_TARGET_IMAGE, golden::kExitBlobRejected);
+  EXPECT_NE(log.banner.find("mps2-an386"), std::string::npos);
+  EXPECT_EQ(log.boot_state, "BOOT");
+  EXPECT_NE(log.boot_blob, "ok");
+  EXPECT_TRUE(log.ticks.empty());
+}
+
+TEST_F(TargetTest, MalformedGoldenVectorsAreReported) {
+  auto golden = serialise_golden(make_flight_sequence(3, 20));
+  golden[golden::kHeaderSize + 5] ^= 0x40;  // a record byte: the CRC no longer matches
+  const auto blob = tools::make_random_blob(1, NumberType::kFixed, arch::Algorithm::kArc);
+  const auto img = flashed("g.elf", blob, golden);
+  const auto log = run(img, golden::kExitBadGolden);
+  EXPECT_TRUE(log.ticks.empty());
+  ASSERT_FALSE(log.other.empty());
+  EXPECT_EQ(log.other.back(), "GOLDEN bad: crc");
+}
+
+TEST_F(TargetTest, ImageLinksNoHeap) {
+  ElfImage image;
+  std::string error;
+  ASSERT_TRUE(image.load(ARCPILOT_TARGET_IMAGE, error)) << error;
+  ImageFigures f;
+  ASSERT_TRUE(measure_image(image, f, error)) << error;
+  EXPECT_TRUE(f.heap_symbols.empty()) << f.heap_symbols.front();
+  // The link map names every archive member pulled in: no allocator among them.
+  std::ifstream map(ARCPILOT_TARGET_MAP);
+  ASSERT_TRUE(map) << ARCPILOT_TARGET_MAP;
+  const std::string text{std::istreambuf_iterator<char>(map), std::istreambuf_iterator<char>()};
+  ASSERT_NE(text.find("Memory Configuration"), std::string::npos);
+  for (const char* member : {"(lib_a-malloc", "(lib_a-mallocr", "(lib_a-freer", "(lib_a-sbrkr", "(lib_a-nano-mallocr",
+                             "(new_op.o)", "(new_opv.o)", "(new_opnt.o)"})
+    EXPECT_EQ(text.find(member), std::string::npos) << member;
+}
+
+TEST_F(TargetTest, WeightsSectionAtItsFixedSectorAlignedAddress) {
+  ElfImage image;
+  std::string error;
+  ASSERT_TRUE(image.load(ARCPILOT_TARGET_IMAGE, error)) << error;
+  const auto* w = image.section(".weights");
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->addr, image.symbol_value("__weights_window_start").value());
+  EXPECT_EQ(w->addr % 0x20000u, 0u);
+  EXPECT_EQ(w->load_addr, w->addr);
+  EXPECT_GE(image.symbol_value("__weights_window_size").value(), fw::blob::kMaxBlobSize);
+}
+
+TEST_F(TargetTest, FlasherRejectsBadInputAndKeepsTheOutput) {
+  std::string error;
+  const auto blob = tools::make_random_blob(5, NumberType::kFixed, arch::Algorithm::kArc);
+  const auto out = path("out.elf");
+  {
+    std::ofstream keep(out);
+    keep << "previous";
+  }
+  EXPECT_FALSE(tools::flash_blob_into_image(path("missing.elf"), blob, out, error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos) << error;
+  EXPECT_FALSE(tools::flash_blob_into_image(out, blob, out, error));
+  EXPECT_NE(error.find("not an ELF"), std::string::npos) << error;
+  EXPECT_FALSE(tools::flash_blob_into_image(ARCPILOT_TARGET_IMAGE, {}, out, error));
+  EXPECT_NE(error.find("too_small"), std::string::npos) << error;
+  EXPECT_FALSE(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".golden", "__golden_window_size", {}, out, error));
+  EXPECT_NE(error.find("0 bytes"), std::string::npos) << error;
+  EXPECT_FALSE(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".nosuch", "__golden_window_size", blob, out, error));
+  EXPECT_NE(error.find("no .nosuch section"), std::string::npos) << error;
+  const std::vector<std::uint8_t> huge(512 * 1024, 0);
+  EXPECT_FALSE(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".weights", "__weights_window_size", huge, out, error));
+  EXPECT_NE(error.find("do not fit"), std::string::npos) << error;
+  std::ifstream in(out);
+  std::string content;
+  in >> content;
+  EXPECT_EQ(content, "previous");
+}
+
+TEST_F(TargetTest, FlashedSectionReadsBackExactly) {
+  const auto blob = tools::make_random_blob(8, NumberType::kF32, arch::Algorithm::kArc);
+  std::string error;
+  const auto out = path("f.elf");
+  ASSERT_TRUE(tools::flash_blob_into_image(ARCPILOT_TARGET_IMAGE, blob, out, error)) << error;
+  ElfImage image, original;
+  ASSERT_TRUE(image.load(out, error)) << error;
+  ASSERT_TRUE(original.load(ARCPILOT_TARGET_IMAGE, error)) << error;
+  const auto back = image.section_bytes(".weights");
+  ASSERT_EQ(back.size(), blob.size());
+  EXPECT_TRUE(std::equal(back.begin(), back.end(), blob.begin()));
+  // Code is untouched.
+  const auto t0 = original.section_bytes(".text"), t1 = image.section_bytes(".text");
+  ASSERT_EQ(t0.size(), t1.size());
+  EXPECT_TRUE(std::equal(t0.begin(), t0.end(), t1.begin()));
+}
+
+}  // namespace
+}  // namespace arcpilot::target

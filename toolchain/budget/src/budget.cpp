@@ -1,0 +1,149 @@
+#include "arcpilot/target/budget.hpp"
+
+#include "arcpilot/target/qemu_run.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace arcpilot::target {
+namespace {
+
+// Product flash and data RAM windows of toolchain/mps2-an386.ld, read from the
+// image's own symbols so that the checker follows the linker script.
+struct Windows {
+  std::uint32_t flash_start, flash_size, ram_start = 0x20000000u, ram_size = 0x00400000u;
+};
+
+}  // namespace
+
+const Budget* BudgetFile::find(const std::string& id) const {
+  for (const auto& b : budgets)
+    if (b.id == id) return &b;
+  return nullptr;
+}
+
+bool load_budgets(const std::filesystem::path& path, BudgetFile& out, std::string& error) {
+  std::ifstream in(path);
+  if (!in) {
+    error = "cannot open budgets file " + path.string();
+    return false;
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+    if (j.at("format") != "arcpilot-budgets" || j.at("version") != 1) {
+      error = path.string() + ": not an arcpilot-budgets version 1 file";
+      return false;
+    }
+    out = BudgetFile{};
+    out.target_clock_hz = j.at("target_clock_hz").get<double>();
+    for (const auto& e : j.at("budgets")) {
+      Budget b;
+      b.id = e.at("id").get<std::string>();
+      b.what = e.at("what").get<std::string>();
+      b.unit = e.at("unit").get<std::string>();
+      if (e.contains("max")) b.max = e["max"].get<double>();
+      if (e.contains("min")) b.min = e["min"].get<double>();
+      if (e.contains("benchmark")) b.benchmark = e["benchmark"].get<std::string>();
+      if (!b.max && !b.min) {
+        error = path.string() + ": budget " + b.id + " has neither max nor min";
+        return false;
+      }
+      if (out.find(b.id) != nullptr) {
+        error = path.string() + ": budget " + b.id + " declared twice";
+        return false;
+      }
+      out.budgets.push_back(std::move(b));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    error = path.string() + ": " + e.what();
+    return false;
+  }
+  return true;
+}
+
+const std::vector<std::string>& heap_symbol_names() {
+  static const std::vector<std::string> names = {
+      "malloc", "free", "calloc", "realloc", "_malloc_r", "_free_r", "_calloc_r", "_realloc_r",
+      "_sbrk", "_sbrk_r", "sbrk", "__malloc_av_", "_Znwj", "_Znaj", "_ZnwjRKSt9nothrow_t",
+      "_ZnajRKSt9nothrow_t", "_ZnwjSt11align_val_t", "_ZnajSt11align_val_t", "_Znwm", "_Znam"};
+  return names;
+}
+
+bool measure_image(const ElfImage& image, ImageFigures& out, std::string& error) {
+  const auto flash_start = image.symbol_value("__flash_start");
+  const auto flash_size = image.symbol_value("__flash_size");
+  const auto stack_size = image.symbol_value("__stack_size");
+  if (!flash_start || !flash_size || !stack_size) {
+    error = "image lacks the __flash_start/__flash_size/__stack_size symbols of toolchain/mps2-an386.ld";
+    return false;
+  }
+  const Windows w{*flash_start, *flash_size};
+  const auto in = [](std::uint32_t a, std::uint32_t start, std::uint32_t size) {
+    return a >= start && std::uint64_t{a} < std::uint64_t{start} + size;
+  };
+  out = ImageFigures{};
+  out.stack_reserved_bytes = *stack_size;
+  for (const auto& s : image.sections()) {
+    if ((s.flags & kShfAlloc) == 0 || s.size == 0) continue;
+    const bool loaded = s.type != kShtNobits;
+    if (loaded && in(s.load_addr, w.flash_start, w.flash_size)) {
+      if (s.name == ".weights")
+        out.weights_bytes += s.size;
+      else
+        out.code_flash_bytes += s.size;
+    }
+    if (in(s.addr, w.ram_start, w.ram_size) && s.name != ".stack") out.static_ram_bytes += s.size;
+  }
+  for (const auto& name : heap_symbol_names())
+    if (image.has_defined_symbol(name)) out.heap_symbols.push_back(name);
+  return true;
+}
+
+bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us,
+                         std::string& error) {
+  std::ifstream in(path);
+  if (!in) {
+    error = "cannot open benchmark JSON " + path.string();
+    return false;
+  }
+  try {
+    const auto j = nlohmann::json::parse(in);
+    std::map<std::string, double> plain, median;
+    for (const auto& b : j.at("benchmarks")) {
+      const std::string unit = b.value("time_unit", "ns");
+      const double scale = unit == "ns" ? 1e-3 : unit == "us" ? 1.0 : unit == "ms" ? 1e3 : unit == "s" ? 1e6 : -1;
+      if (scale < 0) {
+        error = path.string() + ": unknown time_unit " + unit;
+        return false;
+      }
+      const double us = b.at("cpu_time").get<double>() * scale;
+      const std::string run = b.value("run_name", b.at("name").get<std::string>());
+      if (b.value("run_type", "iteration") == "aggregate") {
+        if (b.value("aggregate_name", "") == "median") median[run] = us;
+      } else if (!plain.contains(run)) {
+        plain[run] = us;
+      }
+    }
+    out_us = plain;
+    for (const auto& [k, v] : median) out_us[k] = v;
+  } catch (const nlohmann::json::exception& e) {
+    error = path.string() + ": " + e.what();
+    return false;
+  }
+  return true;
+}
+
+bool selftest_figures(const SelftestLog& log, SelftestFigures& out, std::string& error) {
+  if (!log.steps || !log.max_cycles || !log.stack_used) {
+    error = "self-test output has no CYCLES/STACK lines (no golden vectors, or the run stopped early)";
+    return false;
+  }
+  out.max_step_instructions = static_cast<double>(*log.max_cycles) * kInstructionsPerSysTickCount;
+  out.mean_step_instructions =
+      *log.steps == 0 ? 0.0 : static_cast<double>(*log.total_cycles) * kInstructionsPerSysTickCount / static_cast<double>(*log.steps);
+  out.stack_used_bytes = *log.stack_used;
+  return true;
+}
+
+}  // namespace arcpilot::target

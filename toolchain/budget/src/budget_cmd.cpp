@@ -1,0 +1,259 @@
+#include "arcpilot/cli/budget_cmd.hpp"
+
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "arcpilot/fw/blob.hpp"
+#include "arcpilot/target/budget.hpp"
+#include "arcpilot/target/golden_writer.hpp"
+#include "arcpilot/target/qemu_run.hpp"
+#include "arcpilot/tools/blob_tools.hpp"
+#include "image_flash.hpp"
+
+namespace arcpilot::cli {
+namespace {
+
+using target::CheckRow;
+
+struct Options {
+  bool json = false;
+  std::string image = ARCPILOT_DEFAULT_IMAGE;
+  std::vector<std::string> blobs;
+  std::vector<std::string> selftest_logs;
+  std::string bench_json;
+  std::string budgets = ARCPILOT_DEFAULT_BUDGETS;
+  std::string qemu = ARCPILOT_DEFAULT_QEMU;
+  std::uint64_t seed = 1;
+  std::size_t ticks = 300;
+};
+
+[[noreturn]] void fail(const std::string& what, int code = 2) {
+  std::fprintf(stderr, "arcpilot budget: %s\n", what.c_str());
+  throw CLI::RuntimeError(code);
+}
+
+constexpr double kKiB = 1024.0;
+
+std::vector<std::uint8_t> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("cannot open blob " + path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The blob reader wants a 16-byte aligned base, which a byte vector does not promise.
+struct AlignedBlob {
+  std::vector<std::array<std::uint8_t, 16>> chunks;
+  std::size_t size = 0;
+  explicit AlignedBlob(const std::vector<std::uint8_t>& b) : chunks((b.size() + 15) / 16), size(b.size()) {
+    if (size > 0) std::memcpy(chunks.data(), b.data(), size);
+  }
+  std::span<const std::uint8_t> bytes() const { return {reinterpret_cast<const std::uint8_t*>(chunks.data()), size}; }
+};
+
+void print_table(const std::vector<CheckRow>& rows) {
+  std::printf("%-26s %14s %14s  %-6s %s\n", "budget", "figure", "limit", "status", "how");
+  for (const auto& r : rows) {
+    char fig[32] = "n/a", lim[32];
+    if (r.value) std::snprintf(fig, sizeof fig, "%.3f", *r.value);
+    if (r.budget.max)
+      std::snprintf(lim, sizeof lim, "<= %g", *r.budget.max);
+    else
+      std::snprintf(lim, sizeof lim, ">= %g", *r.budget.min);
+    const char* status = !r.value ? "-" : r.exceeded() ? "OVER" : "ok";
+    std::printf("%-26s %10s %-3s %10s %-3s  %-6s %s\n", r.budget.id.c_str(), fig, r.budget.unit.c_str(), lim,
+                r.budget.unit.c_str(), status, r.note.c_str());
+  }
+}
+
+void run(const Options& o) {
+  target::BudgetFile budgets;
+  std::string error;
+  if (!target::load_budgets(o.budgets, budgets, error)) fail(error);
+  std::vector<CheckRow> rows;
+  for (const auto& b : budgets.budgets) rows.push_back({b, std::nullopt, "not measured here"});
+  const auto row = [&](const std::string& id) -> CheckRow& {
+    for (auto& r : rows)
+      if (r.budget.id == id) return r;
+    fail("toolchain budgets file lacks budget " + id);
+  };
+  const auto set_max = [&](const std::string& id, double v, const std::string& note) {
+    auto& r = row(id);
+    if (!r.value || v > *r.value) {
+      r.value = v;
+      r.note = note;
+    }
+  };
+  nlohmann::json details = nlohmann::json::object();
+
+  if (!o.image.empty()) {
+    target::ElfImage image;
+    if (!image.load(o.image, error)) fail(error);
+    target::ImageFigures f;
+    if (!target::measure_image(image, f, error)) fail(error);
+    details["image"] = {{"path", o.image},
+                        {"code_flash_bytes", f.code_flash_bytes},
+                        {"weights_bytes", f.weights_bytes},
+                        {"static_ram_bytes", f.static_ram_bytes},
+                        {"stack_reserved_bytes", f.stack_reserved_bytes},
+                        {"heap_symbols", f.heap_symbols}};
+    row("m4.static_ram").value = static_cast<double>(f.static_ram_bytes) / kKiB;
+    row("m4.static_ram").note = ".data + .bss from the ELF section headers";
+    row("m4.heap").value = static_cast<double>(f.heap_symbols.size());
+    std::string names;
+    for (const auto& n : f.heap_symbols) names += " " + n;
+    row("m4.heap").note = f.heap_symbols.empty() ? "no allocator symbol in the symbol table" : "linked:" + names;
+
+    // Flash per blob type: the image's code plus the blob that .weights would hold.
+    std::vector<std::pair<std::string, std::vector<std::uint8_t>>> blobs;
+    for (const auto& path : o.blobs) blobs.emplace_back(path, read_bytes(path));
+    if (blobs.empty()) {
+      // The image's own blob if it holds one; otherwise random-weight blobs of
+      // both types (sizes and step cost do not depend on the weights' values).
+      const auto w = image.section_bytes(".weights");
+      std::vector<std::uint8_t> own(w.begin(), w.end());
+      fw::BlobInfo info;
+      if (fw::parse_blob(AlignedBlob(own).bytes(), info) == fw::BlobError::kOk) {
+        blobs.emplace_back(o.image + ":.weights", std::move(own));
+      } else {
+        for (const auto type : {fw::NumberType::kF32, fw::NumberType::kFixed})
+          blobs.emplace_back(std::string{"random "} + (type == fw::NumberType::kF32 ? "f32" : "fixed") + " blob, seed " +
+                                 std::to_string(o.seed),
+                             tools::make_random_blob(o.seed, type, arch::Algorithm::kArc));
+      }
+    }
+    nlohmann::json runs = nlohmann::json::array();
+    for (const auto& [name, bytes] : blobs) {
+      const AlignedBlob aligned(bytes);
+      fw::BlobInfo info;
+      const auto berr = fw::parse_blob(aligned.bytes(), info);
+      if (berr != fw::BlobError::kOk) fail("blob " + name + " is not valid: " + fw::blob_error_message(berr));
+      const bool f32 = info.number_type == fw::NumberType::kF32;
+      const double kib = static_cast<double>(f.code_flash_bytes + bytes.size()) / kKiB;
+      set_max(f32 ? "m4.flash.f32" : "m4.flash.fixed", kib,
+              "code " + std::to_string(f.code_flash_bytes) + " B + blob " + std::to_string(bytes.size()) + " B");
+
+      // Run the self-test with this blob for stack and step figures.
+      if (o.qemu.empty()) continue;
+      const auto dir = std::filesystem::temp_directory_path();
+      const auto stem = "arcpilot-budget-" + std::to_string(::getpid()) + (f32 ? "-f32" : "-fixed");
+      const auto flashed = dir / (stem + ".elf");
+      const auto golden = target::serialise_golden(target::make_flight_sequence(o.seed, o.ticks));
+      struct Cleanup {
+        std::filesystem::path p;
+        ~Cleanup() {
+          std::error_code ec;
+          std::filesystem::remove(p, ec);
+        }
+      } cleanup{flashed};
+      if (!tools::flash_blob_into_image(o.image, bytes, flashed, error) ||
+          !tools::patch_image_section(flashed, ".golden", "__golden_window_size", golden, flashed, error))
+        fail(error);
+      target::QemuResult qr;
+      target::QemuOptions qo;
+      qo.qemu = o.qemu;
+      if (!target::run_image(flashed, qo, qr, error)) fail(error);
+      target::SelftestLog log;
+      if (!target::parse_selftest_log(qr.output, log, error)) fail(error);
+      if (qr.exit_code != 0) fail("self-test with blob " + name + " exited " + std::to_string(qr.exit_code));
+      target::SelftestFigures sf;
+      if (!target::selftest_figures(log, sf, error)) fail(error);
+      const double ms = sf.max_step_instructions / budgets.target_clock_hz * 1e3;
+      set_max("m4.control_step", ms,
+              std::to_string(static_cast<long long>(sf.max_step_instructions)) + " instructions max (" +
+                  (f32 ? "f32" : "fixed") + ", qemu -icount shift=0)");
+      set_max("m4.stack", static_cast<double>(sf.stack_used_bytes) / kKiB, "painted high-water mark, QEMU self-test");
+      runs.push_back({{"blob", name},
+                      {"number_type", f32 ? "f32" : "fixed"},
+                      {"flash_bytes", f.code_flash_bytes + bytes.size()},
+                      {"steps", *log.steps},
+                      {"max_step_instructions", sf.max_step_instructions},
+                      {"mean_step_instructions", sf.mean_step_instructions},
+                      {"stack_used_bytes", sf.stack_used_bytes}});
+    }
+    details["selftest_runs"] = runs;
+  }
+
+  for (const auto& path : o.selftest_logs) {
+    std::ifstream in(path);
+    if (!in) fail("cannot open self-test log " + path);
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    target::SelftestLog log;
+    target::SelftestFigures sf;
+    if (!target::parse_selftest_log(text, log, error) || !target::selftest_figures(log, sf, error))
+      fail(path + ": " + error);
+    set_max("m4.control_step", sf.max_step_instructions / budgets.target_clock_hz * 1e3,
+            std::to_string(static_cast<long long>(sf.max_step_instructions)) + " instructions max (" + path + ")");
+    set_max("m4.stack", static_cast<double>(sf.stack_used_bytes) / kKiB, "painted high-water mark (" + path + ")");
+  }
+
+  if (!o.bench_json.empty()) {
+    std::map<std::string, double> us;
+    if (!target::read_benchmark_json(o.bench_json, us, error)) fail(error);
+    for (auto& r : rows) {
+      if (r.budget.benchmark.empty()) continue;
+      const auto it = us.find(r.budget.benchmark);
+      if (it == us.end()) {
+        r.note = "benchmark " + r.budget.benchmark + " not in " + o.bench_json;
+        continue;
+      }
+      r.value = it->second;
+      r.note = "cpu_time of " + r.budget.benchmark;
+    }
+  }
+
+  std::vector<std::string> over;
+  for (const auto& r : rows)
+    if (r.exceeded()) over.push_back(r.budget.id);
+  if (o.json) {
+    nlohmann::json out;
+    out["ok"] = over.empty();
+    out["details"] = details;
+    out["budgets"] = nlohmann::json::array();
+    for (const auto& r : rows) {
+      nlohmann::json e = {{"id", r.budget.id}, {"what", r.budget.what}, {"unit", r.budget.unit}, {"note", r.note}};
+      e["value"] = r.value ? nlohmann::json(*r.value) : nlohmann::json(nullptr);
+      if (r.budget.max) e["max"] = *r.budget.max;
+      if (r.budget.min) e["min"] = *r.budget.min;
+      e["status"] = !r.value ? "not_measured" : r.exceeded() ? "exceeded" : "ok";
+      out["budgets"].push_back(e);
+    }
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    print_table(rows);
+  }
+  if (!over.empty()) {
+    std::string list;
+    for (const auto& id : over) list += (list.empty() ? "" : ", ") + id;
+    fail(std::to_string(over.size()) + " budget(s) exceeded: " + list, 1);
+  }
+}
+
+}  // namespace
+
+void add_budget_commands(CLI::App& app) {
+  auto opt = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand("budget", "Check the SPEC section 6 budgets; non-zero exit when one is exceeded");
+  cmd->add_flag("--json", opt->json, "JSON output");
+  cmd->add_option("--image", opt->image, "Cortex-M4F image (ELF); empty to skip")->capture_default_str();
+  cmd->add_option("--blob", opt->blobs, "weight blob to size and run in the image (repeatable: f32 and fixed)");
+  cmd->add_option("--selftest-log", opt->selftest_logs, "saved self-test output (QEMU -icount shift=0)");
+  cmd->add_option("--bench-json", opt->bench_json, "arcpilot-bench --benchmark_format=json output");
+  cmd->add_option("--budgets", opt->budgets, "budgets file")->capture_default_str();
+  cmd->add_option("--qemu", opt->qemu, "qemu-system-arm; empty to skip the self-test runs")->capture_default_str();
+  cmd->add_option("--seed", opt->seed, "seed of the self-test sensor sequence")->capture_default_str();
+  cmd->add_option("--ticks", opt->ticks, "length of the self-test sensor sequence")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{target::golden::kMaxRecords}))
+      ->capture_default_str();
+  cmd->callback([opt] { run(*opt); });
+}
+
+}  // namespace arcpilot::cli
