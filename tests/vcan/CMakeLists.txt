@@ -1,0 +1,35 @@
+# vcan tests (label vcan): real SocketCAN on vcan0. Where the host kernel has no CAN
+# they run in the QEMU VM of toolchain/vcan-vm (docs/VCAN.md); where it has, directly.
+set(ARCPILOT_VCAN_RUNNER ${PROJECT_SOURCE_DIR}/toolchain/vcan-vm/run-in-vcan-vm)
+# Test binaries that must run where vcan0 exists get the runner as their emulator:
+# listing their tests needs no CAN, running one boots the VM (77 = no QEMU: skipped).
+set(ARCPILOT_VCAN_EMULATOR
+  ${ARCPILOT_PYTHON} ${ARCPILOT_VCAN_RUNNER} --timeout 150 --list-on-host --skip-if-no-qemu --)
+# One VM uses both cores: run one at a time.
+set(ARCPILOT_VCAN_TEST_PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 300 PROCESSORS 2)
+
+# Host side: drives the runner and checks what comes back (can-utils smoke, runner contract).
+add_executable(vcan_runner_tests runner_test.cpp)
+target_link_libraries(vcan_runner_tests PRIVATE GTest::gtest_main arcpilot_warnings)
+target_compile_definitions(vcan_runner_tests PRIVATE
+  ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
+  ARCPILOT_VCAN_RUNNER="${ARCPILOT_VCAN_RUNNER}"
+  ARCPILOT_VCAN_SCRATCH="${CMAKE_CURRENT_BINARY_DIR}/scratch")
+gtest_discover_tests(vcan_runner_tests TEST_PREFIX "vcan."
+  PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
+
+# Guest side: raw AF_CAN sockets on vcan0.
+add_executable(vcan_socket_tests socketcan_test.cpp)
+target_link_libraries(vcan_socket_tests PRIVATE GTest::gtest_main arcpilot_warnings)
+set_target_properties(vcan_socket_tests PROPERTIES CROSSCOMPILING_EMULATOR "${ARCPILOT_VCAN_EMULATOR}")
+gtest_discover_tests(vcan_socket_tests TEST_PREFIX "vcan."
+  PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
+
+# Guest side: the HAL's SocketCAN backend on vcan0.
+if(TARGET arcpilot_hal_linux)
+  add_executable(vcan_hal_tests hal_socketcan_test.cpp)
+  target_link_libraries(vcan_hal_tests PRIVATE arcpilot_hal_linux GTest::gtest_main arcpilot_warnings)
+  set_target_properties(vcan_hal_tests PROPERTIES CROSSCOMPILING_EMULATOR "${ARCPILOT_VCAN_EMULATOR}")
+  gtest_discover_tests(vcan_hal_tests TEST_PREFIX "vcan."
+    PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
+endif()
