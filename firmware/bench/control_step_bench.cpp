@@ -1,0 +1,155 @@
+// arcpilot-bench: one whole firmware control step, as on the bus:
+//   decode (6 frames: nav, target, 3 ranges, SYNC) -> observation -> history
+//   -> inference -> limiter -> encode (command, status, health),
+// plus the network alone, ours against a plain fixed-size Eigen version.
+// Per iteration the only SIL-side work is stamping the tick into the six
+// pre-encoded frames (10 byte stores) so that the decoder accepts them.
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "arcpilot/fw/bus_decoder.hpp"
+#include "arcpilot/fw/can_codec.hpp"
+#include "arcpilot/fw/controller.hpp"
+#include "arcpilot/hal/linux/platform.hpp"
+#include "arcpilot/tools/blob_tools.hpp"
+#include "arcpilot/world/rng.hpp"
+#include "eigen_reference.hpp"
+
+namespace {
+
+using namespace arcpilot;
+namespace proto = fw::proto;
+
+constexpr std::uint64_t kBlobSeed = 1;
+constexpr std::size_t kSets = 256;  // distinct sensor sets, cycled
+constexpr std::size_t kFramesPerTick = 6;
+
+using TickFrames = std::array<hal::CanFrame, kFramesPerTick>;
+
+std::vector<TickFrames> make_frames() {
+  world::Rng rng(77);
+  std::vector<TickFrames> all(kSets);
+  for (auto& f : all) {
+    (void)proto::encode(proto::NavMsg{0, static_cast<float>(rng.uniform(-3.1, 3.1)), 3.0f}, f[0]);
+    (void)proto::encode(
+        proto::TargetMsg{0, static_cast<float>(rng.uniform(-3.1, 3.1)), static_cast<float>(rng.uniform(0, 700))},
+        f[1]);
+    for (std::uint8_t g = 0; g < 3; ++g) {
+      proto::RangesMsg r{g, 0, {}};
+      for (auto& d : r.d_m) d = static_cast<float>(rng.uniform(0.5, 50.0));
+      (void)proto::encode(r, f[2 + g]);
+    }
+    (void)proto::encode(proto::SyncMsg{0, 0, 0}, f[5]);
+  }
+  return all;
+}
+
+void stamp(TickFrames& f, std::uint32_t tick) {
+  const auto t16 = proto::tick16(tick);
+  for (std::size_t i = 0; i < 5; ++i) {
+    f[i].data[0] = static_cast<std::uint8_t>(t16 & 0xFFu);
+    f[i].data[1] = static_cast<std::uint8_t>(t16 >> 8);
+  }
+  for (std::size_t i = 0; i < 4; ++i) f[5].data[i] = static_cast<std::uint8_t>((tick >> (8 * i)) & 0xFFu);
+}
+
+struct Rig {
+  tools::Bytes blob;
+  hal::host::MonotonicClock clock;
+  std::unique_ptr<fw::Controller> controller = std::make_unique<fw::Controller>(&clock);
+  fw::BusDecoder decoder;
+  std::vector<TickFrames> frames = make_frames();
+  std::array<hal::CanFrame, 3> tx{};
+  std::uint32_t tick = 0;
+
+  explicit Rig(fw::NumberType type) : blob(tools::make_random_blob(kBlobSeed, type, arch::Algorithm::kArc)) {}
+
+  // The firmware's side of one tick.
+  void run_tick() {
+    ++tick;
+    TickFrames& f = frames[tick % kSets];
+    stamp(f, tick);
+    fw::Command cmd{};
+    for (const auto& frame : f) {
+      const fw::FeedResult r = decoder.feed(frame);
+      if (r == fw::FeedResult::kFresh) {
+        cmd = controller->step(decoder.sensor_set());
+      } else if (r == fw::FeedResult::kStale) {
+        cmd = controller->step_stale(decoder.sync().tick);
+      }
+    }
+    const fw::Status& st = controller->status();
+    (void)proto::encode(proto::CommandMsg{cmd.tick, cmd.a_lat_mps2, cmd.mode}, tx[0]);
+    (void)proto::encode(
+        proto::StatusMsg{st.tick, st.state, static_cast<std::uint8_t>(st.blob_error), st.faults}, tx[1]);
+    (void)proto::encode(proto::HealthMsg{proto::tick16(st.tick),
+                                         static_cast<std::uint16_t>(st.inference_us > 0xFFFF ? 0xFFFF : st.inference_us),
+                                         st.blob_crc},
+                        tx[2]);
+    benchmark::DoNotOptimize(tx);
+  }
+};
+
+void control_step(benchmark::State& state, fw::NumberType type) {
+  Rig rig(type);
+  if (rig.controller->init(rig.blob) != fw::BlobError::kOk) {
+    state.SkipWithError("blob rejected");
+    return;
+  }
+  for (int i = 0; i < 10; ++i) rig.run_tick();  // arm: STANDBY -> ACTIVE
+  const std::uint32_t fresh_before = rig.decoder.counters().syncs_fresh;
+  for (auto _ : state) rig.run_tick();
+  const auto& st = rig.controller->status();
+  if (st.state != fw::FwState::kActive || rig.decoder.counters().syncs_stale != 0 ||
+      rig.decoder.counters().rejected() != 0) {
+    state.SkipWithError("the loop left ACTIVE or the decoder rejected frames");
+  }
+  state.counters["fresh_syncs"] = static_cast<double>(rig.decoder.counters().syncs_fresh - fresh_before);
+}
+
+const std::vector<fw::ObsWindow>& windows() {
+  static const auto w = tools::random_windows(99, kSets);
+  return w;
+}
+
+void policy_act(benchmark::State& state) {
+  const auto blob = tools::make_random_blob(kBlobSeed, fw::NumberType::kF32, arch::Algorithm::kArc);
+  auto p = std::make_unique<fw::Policy>();
+  if (p->load(blob) != fw::BlobError::kOk) {
+    state.SkipWithError("blob rejected");
+    return;
+  }
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(p->act(windows()[i++ % kSets]));
+}
+
+void eigen_reference(benchmark::State& state) {
+  const auto blob = tools::make_random_blob(kBlobSeed, fw::NumberType::kF32, arch::Algorithm::kArc);
+  const auto net = bench::EigenReference::from_blob(blob);
+  auto p = std::make_unique<fw::Policy>();
+  if (net == nullptr || p->load(blob) != fw::BlobError::kOk) {
+    state.SkipWithError("blob rejected");
+    return;
+  }
+  // Same network, same weights: the outputs must agree before the timing means anything.
+  for (const auto& w : windows()) {
+    if (std::fabs(net->act(w) - p->act(w)) > 1e-5f) {
+      state.SkipWithError("Eigen reference disagrees with Policy::act");
+      return;
+    }
+  }
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(net->act(windows()[i++ % kSets]));
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(control_step, f32, fw::NumberType::kF32)->Name("ControlStep/f32");
+BENCHMARK_CAPTURE(control_step, fixed, fw::NumberType::kFixed)->Name("ControlStep/fixed");
+BENCHMARK(policy_act)->Name("PolicyAct/f32");
+BENCHMARK(eigen_reference)->Name("EigenReference/f32");
+BENCHMARK_MAIN();

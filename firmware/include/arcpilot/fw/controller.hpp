@@ -1,0 +1,80 @@
+// One control step: observation -> history -> inference -> limiter, under the
+// state machine. The bus codec around it (protocol.hpp) calls step() when a
+// SYNC closes a fresh complete sensor set and step_stale() when a SYNC comes
+// without one. No heap: a Controller is a plain object, usually a static.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "arcpilot/fw/flight_params.hpp"
+#include "arcpilot/fw/history.hpp"
+#include "arcpilot/fw/limiter.hpp"
+#include "arcpilot/fw/policy.hpp"
+#include "arcpilot/fw/state_machine.hpp"
+#include "arcpilot/fw/types.hpp"
+#include "arcpilot/hal/clock.hpp"
+
+namespace arcpilot::fw {
+
+// Everything the status and health frames report.
+struct Status {
+  FwState state = FwState::kBoot;
+  std::uint16_t faults = 0;          // FaultBit raised by the latest step (or kFaultBlob)
+  std::uint16_t faults_latched = 0;  // OR of all since the last arm (init / reset_episode)
+  BlobError blob_error = BlobError::kOk;  // result of the last init()
+  std::uint32_t blob_crc = 0;        // CRC32 of the loaded blob, 0 when none
+  std::uint32_t tick = 0;            // tick of the latest step / step_stale
+  std::uint32_t steps = 0;           // step() + step_stale() calls since init, saturating
+  std::uint32_t stale_ticks = 0;     // consecutive ticks without a fresh set
+  std::uint32_t inference_us = 0;    // duration of the latest step()'s compute path
+  float last_action = 0;             // a_n of the latest inference (NaN if it was NaN)
+};
+
+class Controller {
+ public:
+  // `clock` times each step for Status::inference_us; nullptr reports 0.
+  explicit Controller(const hal::Clock* clock = nullptr) : clock_(clock) {}
+
+  // Checks and loads the blob. kOk: STANDBY, the blob's FlightParams in force.
+  // Anything else: BOOT with kFaultBlob, and the error kept in the status.
+  // The policy reads weights in place: `flash` must outlive the Controller.
+  BlobError init(std::span<const std::uint8_t> flash);
+
+  // A fresh complete sensor set for tick s.tick: the whole control step.
+  // STANDBY/FAILSAFE -> ACTIVE with a new history, unless the set or the
+  // policy output raises a fault (-> FAILSAFE, loiter command).
+  Command step(const SensorSet& s);
+
+  // A SYNC for `tick` came without a fresh complete set. ACTIVE holds its
+  // last command, and turns FAILSAFE (loiter) on the cfg::kStaleTicks-th in a row.
+  Command step_stale(std::uint32_t tick);
+
+  // Re-arm for a new episode: STANDBY, history and latched faults cleared,
+  // command reference back to 0. The blob stays loaded.
+  void reset_episode();
+
+  // Report-only faults seen outside the controller (kFaultBusDecode): shown by
+  // the next step's status, no state change.
+  void note_faults(std::uint16_t bits) { pending_faults_ = static_cast<std::uint16_t>(pending_faults_ | bits); }
+
+  const Status& status() const { return status_; }
+  const FlightParams& params() const { return limiter_.params(); }
+  const Policy& policy() const { return policy_; }
+  const History& history() const { return history_; }
+
+ private:
+  Command finish(std::uint32_t tick, float a_lat, std::uint16_t faults);
+  float loiter(std::uint16_t& faults);
+  std::uint64_t now_us() const { return clock_ != nullptr ? clock_->now_us() : 0; }
+
+  const hal::Clock* clock_;
+  Policy policy_{};
+  History history_{};
+  Limiter limiter_{};
+  StateMachine sm_{};
+  Status status_{};
+  std::uint16_t pending_faults_ = 0;
+};
+
+}  // namespace arcpilot::fw

@@ -1,0 +1,110 @@
+#include "arcpilot/fw/controller.hpp"
+
+#include <cstdint>
+
+#include "arcpilot/fw/observation.hpp"
+
+namespace arcpilot::fw {
+namespace {
+
+std::uint16_t bits_or(std::uint16_t a, std::uint16_t b) { return static_cast<std::uint16_t>(a | b); }
+
+std::uint32_t saturating_us(std::uint64_t us) {
+  return us > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(us);
+}
+
+}  // namespace
+
+BlobError Controller::init(std::span<const std::uint8_t> flash) {
+  const BlobError e = policy_.load(flash);
+  const bool ok = e == BlobError::kOk;
+  status_ = Status{};
+  status_.blob_error = e;
+  if (ok) {
+    status_.blob_crc = policy_.info().crc32;
+    limiter_.set_params(policy_.info().params);
+  }
+  sm_.on_blob(ok);
+  history_.reset();
+  limiter_.reset();
+  pending_faults_ = 0;
+  status_.state = sm_.state();
+  status_.faults = ok ? std::uint16_t{0} : std::uint16_t{kFaultBlob};
+  status_.faults_latched = status_.faults;
+  return e;
+}
+
+void Controller::reset_episode() {
+  sm_.rearm();
+  history_.reset();
+  limiter_.reset();
+  pending_faults_ = 0;
+  status_.state = sm_.state();
+  status_.stale_ticks = 0;
+  status_.faults = sm_.state() == FwState::kBoot ? std::uint16_t{kFaultBlob} : std::uint16_t{0};
+  status_.faults_latched = status_.faults;
+}
+
+float Controller::loiter(std::uint16_t& faults) {
+  const LimitResult r = limiter_.limit(lat_acc_from_action(kLoiterActionN, limiter_.params()));
+  faults = bits_or(faults, r.faults);
+  return r.a_lat_mps2;
+}
+
+Command Controller::step(const SensorSet& s) {
+  if (sm_.state() == FwState::kBoot) return finish(s.tick, 0.0f, kFaultBlob);
+  const std::uint64_t t0 = now_us();
+  std::uint16_t faults = 0;
+  float a_lat = 0.0f;
+  const float previous = limiter_.previous();
+
+  Observation o{};
+  if (build_observation(s, limiter_.params(), o) != ObsStatus::kOk) {
+    faults = kFaultSensorRange;
+  } else {
+    if (sm_.needs_new_history()) history_.reset();
+    history_.push(o);
+    const float a_n = policy_.act(history_.window());
+    status_.last_action = a_n;
+    const LimitResult r = limiter_.from_action(a_n);
+    faults = r.faults;
+    a_lat = r.a_lat_mps2;
+  }
+
+  if (sm_.on_fresh(faults) == FwState::kFailsafe) {
+    // The loiter replaces this tick's command: measure its jerk from the last
+    // command actually sent, not from the discarded one.
+    limiter_.reset(previous);
+    a_lat = loiter(faults);
+  }
+  status_.inference_us = saturating_us(now_us() - t0);
+  return finish(s.tick, a_lat, faults);
+}
+
+Command Controller::step_stale(std::uint32_t tick) {
+  if (sm_.state() == FwState::kBoot) return finish(tick, 0.0f, kFaultBlob);
+  std::uint16_t faults = 0;
+  const FwState st = sm_.on_stale();
+  if (sm_.stale_ticks() >= cfg::kStaleTicks) faults = kFaultStale;
+  float a_lat = 0.0f;  // STANDBY: not flying the policy yet
+  if (st == FwState::kActive) {
+    a_lat = limiter_.limit(limiter_.previous()).a_lat_mps2;  // hold
+  } else if (st == FwState::kFailsafe) {
+    a_lat = loiter(faults);
+  }
+  return finish(tick, a_lat, faults);
+}
+
+Command Controller::finish(std::uint32_t tick, float a_lat, std::uint16_t faults) {
+  faults = bits_or(faults, pending_faults_);
+  pending_faults_ = 0;
+  status_.state = sm_.state();
+  status_.faults = faults;
+  status_.faults_latched = bits_or(status_.faults_latched, faults);
+  status_.tick = tick;
+  status_.stale_ticks = sm_.stale_ticks();
+  if (status_.steps != UINT32_MAX) ++status_.steps;
+  return Command{tick, a_lat, status_.state};
+}
+
+}  // namespace arcpilot::fw
