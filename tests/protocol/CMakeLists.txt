@@ -16,4 +16,9 @@ if(TARGET arcpilot_blob_tools)
   target_compile_definitions(test_protocol_fw PRIVATE ARCPILOT_FW_EXE="$<TARGET_FILE:arcpilot-fw>")
   add_dependencies(test_protocol_fw arcpilot-fw)
   gtest_discover_tests(test_protocol_fw PROPERTIES LABELS integration)
+
+  add_executable(test_protocol_app flight_app_test.cpp)
+  target_link_libraries(test_protocol_app PRIVATE arcpilot_firmware arcpilot_blob_tools arcpilot_hal_linux
+    GTest::gtest_main arcpilot_warnings)
+  gtest_discover_tests(test_protocol_app PROPERTIES LABELS unit)
 endif()

@@ -1,0 +1,146 @@
+// FlightApp in process over the loopback bus, with a hand-driven clock.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "arcpilot/fw/flight_app.hpp"
+#include "arcpilot/hal/linux/bus.hpp"
+#include "arcpilot/tools/blob_tools.hpp"
+#include "frames.hpp"
+
+namespace fw = arcpilot::fw;
+namespace proto = arcpilot::fw::proto;
+namespace hal = arcpilot::hal;
+namespace host = arcpilot::hal::host;
+
+namespace {
+
+class FakeClock final : public hal::Clock {
+ public:
+  std::uint64_t now_us() const override { return now; }
+  std::uint64_t now = 1000;
+};
+
+class NullLog final : public hal::Log {
+ public:
+  void write(hal::LogLevel, const char* line) override { lines.emplace_back(line); }
+  std::vector<std::string> lines;
+};
+
+struct Rig {
+  explicit Rig(std::uint64_t seed, std::uint32_t status_period_us = 100000) {
+    std::string error;
+    fw_bus = host::open_bus("loopback", error);
+    sil = fw_bus->open_peer(error);
+    blob = arcpilot::tools::make_random_blob(seed, fw::NumberType::kF32, arcpilot::arch::Algorithm::kArc);
+    fw::FlightAppConfig cfg;
+    cfg.status_period_us = status_period_us;
+    app = std::make_unique<fw::FlightApp>(*fw_bus, clock, log, controller, cfg);
+  }
+  std::vector<hal::CanFrame> drain() {
+    std::vector<hal::CanFrame> out;
+    hal::CanFrame f;
+    while (sil->receive(f, 0) == hal::RxStatus::kFrame) out.push_back(f);
+    return out;
+  }
+  void tick(std::uint32_t t, std::uint8_t flags, bool with_data = true) {
+    if (with_data) {
+      for (const auto& f : arcpilot::test::sensor_frames(arcpilot::test::make_set(t))) sil->send(f);
+    }
+    sil->send(arcpilot::test::sync_frame(t, flags));
+    app->poll();
+  }
+
+  std::unique_ptr<host::LinuxCanBus> fw_bus, sil;
+  FakeClock clock;
+  NullLog log;
+  fw::Controller controller{&clock};
+  std::vector<std::uint8_t> blob;
+  std::unique_ptr<fw::FlightApp> app;
+};
+
+std::vector<std::uint32_t> ids(const std::vector<hal::CanFrame>& frames) {
+  std::vector<std::uint32_t> out;
+  for (const auto& f : frames) out.push_back(f.id);
+  return out;
+}
+
+}  // namespace
+
+TEST(ProtocolFlightApp, InitSendsStatusAndEachSyncIsAnswered) {
+  Rig rig(3);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  EXPECT_EQ(ids(rig.drain()), (std::vector<std::uint32_t>{proto::id::kStatus, proto::id::kHealth, proto::id::kDiag}));
+  rig.tick(1, proto::kSyncNewEpisode);
+  const auto out = rig.drain();
+  ASSERT_EQ(ids(out), (std::vector<std::uint32_t>{proto::id::kCommand, proto::id::kStatus, proto::id::kHealth}));
+  proto::CommandMsg cmd;
+  ASSERT_EQ(proto::decode(out[0], cmd), proto::DecodeStatus::kOk);
+  EXPECT_EQ(cmd.tick, 1u);
+  EXPECT_EQ(cmd.mode, fw::FwState::kActive);
+  EXPECT_EQ(rig.app->counters().syncs, 1u);
+  EXPECT_EQ(rig.app->counters().episodes, 1u);
+}
+
+TEST(ProtocolFlightApp, HeartbeatFollowsTheClock) {
+  Rig rig(3, 50000);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  rig.drain();
+  rig.app->poll();
+  EXPECT_TRUE(rig.drain().empty());  // not due yet
+  rig.clock.now += 49999;
+  rig.app->poll();
+  EXPECT_TRUE(rig.drain().empty());
+  rig.clock.now += 1;
+  rig.app->poll();
+  EXPECT_EQ(ids(rig.drain()), (std::vector<std::uint32_t>{proto::id::kStatus, proto::id::kHealth, proto::id::kDiag}));
+  EXPECT_EQ(rig.app->counters().heartbeats, 1u);
+}
+
+TEST(ProtocolFlightApp, StaleThenNewEpisodeRearms) {
+  Rig rig(4);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  rig.tick(1, proto::kSyncNewEpisode);
+  for (std::uint32_t t = 2; t <= 4; ++t) rig.tick(t, 0, false);
+  EXPECT_EQ(rig.controller.status().state, fw::FwState::kFailsafe);
+  rig.tick(5, proto::kSyncNewEpisode, false);  // a new episode re-arms, even before data
+  EXPECT_EQ(rig.controller.status().state, fw::FwState::kStandby);
+  rig.tick(6, 0);
+  EXPECT_EQ(rig.controller.status().state, fw::FwState::kActive);
+  EXPECT_EQ(rig.app->counters().episodes, 2u);
+}
+
+TEST(ProtocolFlightApp, RejectedFrameRaisesTheReportOnlyFault) {
+  Rig rig(5);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  rig.drain();
+  hal::CanFrame bad;
+  bad.id = 0x7AB;
+  bad.dlc = 8;
+  rig.sil->send(bad);
+  rig.tick(1, proto::kSyncNewEpisode);
+  const auto out = rig.drain();
+  ASSERT_EQ(out.size(), 3u);
+  proto::StatusMsg st;
+  ASSERT_EQ(proto::decode(out[1], st), proto::DecodeStatus::kOk);
+  EXPECT_NE(st.faults & fw::kFaultBusDecode, 0);
+  EXPECT_EQ(st.state, fw::FwState::kActive);
+  EXPECT_EQ(rig.app->decoder().counters().unknown_id, 1u);
+}
+
+TEST(ProtocolFlightApp, EmptyFlashStaysInBootAndAnswers) {
+  Rig rig(6);
+  EXPECT_NE(rig.app->init({}), fw::BlobError::kOk);
+  ASSERT_FALSE(rig.log.lines.empty());
+  EXPECT_EQ(rig.log.lines[0].rfind("refusing to arm: weight blob rejected (", 0), 0u) << rig.log.lines[0];
+  rig.drain();
+  rig.tick(1, proto::kSyncNewEpisode);
+  const auto out = rig.drain();
+  ASSERT_EQ(out.size(), 3u);
+  proto::CommandMsg cmd;
+  ASSERT_EQ(proto::decode(out[0], cmd), proto::DecodeStatus::kOk);
+  EXPECT_EQ(cmd.mode, fw::FwState::kBoot);
+  EXPECT_EQ(cmd.a_lat_mps2, 0.0f);
+}
