@@ -103,7 +103,7 @@ void run_loop(fw::Controller& c, fw::BusDecoder& dec, Visits& v) {
 
 }  // namespace
 
-TEST(ControlAllocFree, HookSeesAllocations) {
+TEST(ControlAllocHook, SeesAllocations) {
   arcpilot::test::arm_alloc_hook();
   auto* volatile p = new int(3);
   delete p;
@@ -112,12 +112,13 @@ TEST(ControlAllocFree, HookSeesAllocations) {
   EXPECT_GE(arcpilot::test::disarm_alloc_hook(), 2u);
 }
 
-TEST(ControlAllocFree, HundredThousandControlStepsAllocateNothing) {
-  auto blob = std::make_unique<arcpilot::test::RandomBlob>();
-  ASSERT_EQ(arcpilot::test::make_random_f32_blob(3, *blob), fw::BlobError::kOk);
+class ControlAllocFree : public ::testing::TestWithParam<fw::NumberType> {};
+
+TEST_P(ControlAllocFree, HundredThousandControlStepsAllocateNothing) {
+  const auto blob = arcpilot::tools::make_random_blob(3, GetParam(), arcpilot::arch::Algorithm::kArc);
   auto c = std::make_unique<fw::Controller>();
   auto dec = std::make_unique<fw::BusDecoder>();
-  ASSERT_EQ(c->init(blob->span()), fw::BlobError::kOk);
+  ASSERT_EQ(c->init(blob), fw::BlobError::kOk);
   Visits v;
 
   arcpilot::test::arm_alloc_hook();
@@ -136,3 +137,6 @@ TEST(ControlAllocFree, HundredThousandControlStepsAllocateNothing) {
   EXPECT_EQ(v.rearms, kSteps / 1000);
   EXPECT_GT(v.rejected, 0u);
 }
+
+INSTANTIATE_TEST_SUITE_P(NumberTypes, ControlAllocFree, ::testing::Values(fw::NumberType::kF32, fw::NumberType::kFixed),
+                         [](const auto& p) { return p.param == fw::NumberType::kF32 ? "f32" : "fixed"; });

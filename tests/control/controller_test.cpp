@@ -51,11 +51,8 @@ fw::ObsWindow padded(const fw::SensorSet& s, const fw::FlightParams& p) {
 
 class ControlController : public ::testing::Test {
  protected:
-  void SetUp() override {
-    ASSERT_EQ(arcpilot::test::make_random_f32_blob(11, *blob_), fw::BlobError::kOk);
-    ASSERT_EQ(ref_->load(blob_->span()), fw::BlobError::kOk);
-  }
-  std::unique_ptr<arcpilot::test::RandomBlob> blob_ = std::make_unique<arcpilot::test::RandomBlob>();
+  void SetUp() override { ASSERT_EQ(ref_->load(blob_), fw::BlobError::kOk); }
+  const arcpilot::tools::Bytes blob_ = arcpilot::test::random_f32_blob(11);
   std::unique_ptr<fw::Policy> ref_ = std::make_unique<fw::Policy>();
   std::unique_ptr<fw::Controller> c_ = std::make_unique<fw::Controller>();
 };
@@ -70,9 +67,9 @@ TEST_F(ControlController, BeforeInitItIsBoot) {
 }
 
 TEST_F(ControlController, BadBlobStaysInBootWithItsError) {
-  auto bad = std::make_unique<arcpilot::test::RandomBlob>(*blob_);
-  bad->bytes[300] ^= 0x01;  // one payload bit: CRC
-  EXPECT_EQ(c_->init(bad->span()), fw::BlobError::kBadCrc);
+  auto bad = blob_;
+  bad[300] ^= 0x01;  // one payload bit: CRC
+  EXPECT_EQ(c_->init(bad), fw::BlobError::kBadCrc);
   EXPECT_EQ(c_->status().state, FwState::kBoot);
   EXPECT_EQ(c_->status().blob_error, fw::BlobError::kBadCrc);
   EXPECT_EQ(c_->status().blob_crc, 0u);
@@ -88,13 +85,13 @@ TEST_F(ControlController, BadBlobStaysInBootWithItsError) {
   EXPECT_EQ(c_->status().state, FwState::kBoot);
   EXPECT_EQ(c_->step(sensors(6)).mode, FwState::kBoot);
   // Truncated flash: a different, specific error.
-  EXPECT_EQ(c_->init(blob_->span().first(100)), fw::BlobError::kTooSmall);
+  EXPECT_EQ(c_->init(std::span<const std::uint8_t>(blob_).first(100)), fw::BlobError::kTooSmall);
   EXPECT_EQ(c_->status().blob_error, fw::BlobError::kTooSmall);
   EXPECT_EQ(c_->status().state, FwState::kBoot);
 }
 
 TEST_F(ControlController, GoodBlobArmsAndFirstSetGoesActive) {
-  ASSERT_EQ(c_->init(blob_->span()), fw::BlobError::kOk);
+  ASSERT_EQ(c_->init(blob_), fw::BlobError::kOk);
   EXPECT_EQ(c_->status().state, FwState::kStandby);
   EXPECT_EQ(c_->status().blob_crc, ref_->info().crc32);
   EXPECT_EQ(c_->status().faults, 0);
@@ -113,7 +110,7 @@ TEST_F(ControlController, GoodBlobArmsAndFirstSetGoesActive) {
 }
 
 TEST_F(ControlController, StepsFollowTheHistory) {
-  ASSERT_EQ(c_->init(blob_->span()), fw::BlobError::kOk);
+  ASSERT_EQ(c_->init(blob_), fw::BlobError::kOk);
   fw::ObsWindow w{};
   float prev = 0.0f;
   for (std::uint32_t t = 0; t < 8; ++t) {
@@ -135,7 +132,7 @@ TEST_F(ControlController, StepsFollowTheHistory) {
 }
 
 TEST_F(ControlController, StaleForExactlyThreeTicksThenLoiterThenRecover) {
-  ASSERT_EQ(c_->init(blob_->span()), fw::BlobError::kOk);
+  ASSERT_EQ(c_->init(blob_), fw::BlobError::kOk);
   c_->step(sensors(1));
   const float held = c_->step(sensors(2)).a_lat_mps2;
   // Ticks 3 and 4 stale: still ACTIVE, holding the last command.
@@ -168,7 +165,7 @@ TEST_F(ControlController, StaleForExactlyThreeTicksThenLoiterThenRecover) {
 }
 
 TEST_F(ControlController, SensorFaultGoesFailsafeAndRecovers) {
-  ASSERT_EQ(c_->init(blob_->span()), fw::BlobError::kOk);
+  ASSERT_EQ(c_->init(blob_), fw::BlobError::kOk);
   c_->step(sensors(1));
   auto bad = sensors(2);
   bad.ranges_m[3] = std::numeric_limits<float>::quiet_NaN();
@@ -189,11 +186,9 @@ TEST_F(ControlController, SensorFaultGoesFailsafeAndRecovers) {
 
 TEST_F(ControlController, NonFinitePolicyOutputIsAFault) {
   // A NaN in the output bias makes a_n NaN on every window.
-  auto nan_blob = std::make_unique<arcpilot::test::RandomBlob>();
-  ASSERT_EQ(arcpilot::test::make_random_f32_blob(5, *nan_blob, fw::FlightParams{},
-                                                 static_cast<int>(arcpilot::arch::Tensor::kDense3B)),
-            fw::BlobError::kOk);
-  ASSERT_EQ(c_->init(nan_blob->span()), fw::BlobError::kOk);
+  const auto nan_blob = arcpilot::test::random_f32_blob(
+      5, fw::FlightParams{}, static_cast<int>(arcpilot::arch::Tensor::kDense3B));
+  ASSERT_EQ(c_->init(nan_blob), fw::BlobError::kOk);
   const auto cmd = c_->step(sensors(1));
   EXPECT_TRUE(std::isnan(c_->status().last_action));
   EXPECT_TRUE(c_->status().faults & fw::kFaultNonFinite);
@@ -204,9 +199,8 @@ TEST_F(ControlController, NonFinitePolicyOutputIsAFault) {
 TEST_F(ControlController, LoiterRespectsTheBlobJerkLimit) {
   fw::FlightParams p;
   p.lat_jerk_limit_mps2 = 0.2f;
-  auto b = std::make_unique<arcpilot::test::RandomBlob>();
-  ASSERT_EQ(arcpilot::test::make_random_f32_blob(11, *b, p), fw::BlobError::kOk);
-  ASSERT_EQ(c_->init(b->span()), fw::BlobError::kOk);
+  const auto b = arcpilot::test::random_f32_blob(11, p);
+  ASSERT_EQ(c_->init(b), fw::BlobError::kOk);
   EXPECT_EQ(c_->params().lat_jerk_limit_mps2, 0.2f);
   float prev = c_->step(sensors(1)).a_lat_mps2;
   ASSERT_LE(std::fabs(prev), 0.2f);
@@ -225,7 +219,7 @@ TEST_F(ControlController, LoiterRespectsTheBlobJerkLimit) {
 }
 
 TEST_F(ControlController, ResetEpisodeRearms) {
-  ASSERT_EQ(c_->init(blob_->span()), fw::BlobError::kOk);
+  ASSERT_EQ(c_->init(blob_), fw::BlobError::kOk);
   c_->step(sensors(1));
   for (std::uint32_t t = 2; t <= 4; ++t) c_->step_stale(t);
   ASSERT_EQ(c_->status().state, FwState::kFailsafe);
@@ -241,7 +235,7 @@ TEST_F(ControlController, ResetEpisodeRearms) {
 }
 
 TEST_F(ControlController, NotedBusFaultsAreReportedOnceWithoutStateChange) {
-  ASSERT_EQ(c_->init(blob_->span()), fw::BlobError::kOk);
+  ASSERT_EQ(c_->init(blob_), fw::BlobError::kOk);
   c_->step(sensors(1));
   c_->note_faults(fw::kFaultBusDecode);
   EXPECT_EQ(c_->step(sensors(2)).mode, FwState::kActive);
@@ -254,9 +248,22 @@ TEST_F(ControlController, NotedBusFaultsAreReportedOnceWithoutStateChange) {
 TEST_F(ControlController, InferenceTimeComesFromTheClock) {
   FakeClock clock;
   auto timed = std::make_unique<fw::Controller>(&clock);
-  ASSERT_EQ(timed->init(blob_->span()), fw::BlobError::kOk);
+  ASSERT_EQ(timed->init(blob_), fw::BlobError::kOk);
   timed->step(sensors(1));
   EXPECT_EQ(timed->status().inference_us, 7u);  // two readings, 7 us apart
   EXPECT_EQ(c_->status().inference_us, 0u);     // no clock: 0
   EXPECT_EQ(timed->status().steps, 1u);
+}
+
+TEST_F(ControlController, DdpgAndFixedBlobsFlyTheSameWay) {
+  for (const auto& blob : {arcpilot::test::random_f32_blob(8, fw::FlightParams{}, -1, arcpilot::arch::Algorithm::kDdpg),
+                           arcpilot::tools::make_random_blob(8, fw::NumberType::kFixed, arcpilot::arch::Algorithm::kArc)}) {
+    auto ref = std::make_unique<fw::Policy>();
+    ASSERT_EQ(ref->load(blob), fw::BlobError::kOk);
+    ASSERT_EQ(c_->init(blob), fw::BlobError::kOk);
+    const auto s = sensors(3);
+    const auto cmd = c_->step(s);
+    EXPECT_EQ(cmd.mode, FwState::kActive);
+    EXPECT_FLOAT_EQ(cmd.a_lat_mps2, expected_a_lat(*ref, padded(s, fw::FlightParams{}), 0.0f, fw::FlightParams{}));
+  }
 }
