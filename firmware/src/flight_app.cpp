@@ -91,7 +91,7 @@ void FlightApp::handle(const hal::CanFrame& frame) {
   const std::uint32_t before = suspicious(decoder_.counters());
   const FeedResult r = decoder_.feed(frame);
   if (suspicious(decoder_.counters()) != before) {
-    controller_.note_faults(kFaultBusDecode);
+    bus_fault_pending_ = true;
     log_.write(hal::LogLevel::kDebug, "bus frame rejected");
   }
   if (r == FeedResult::kFresh || r == FeedResult::kStale) on_sync(r == FeedResult::kFresh);
@@ -104,6 +104,9 @@ void FlightApp::on_sync(bool fresh) {
     controller_.reset_episode();
     ++counters_.episodes;
   }
+  // After the re-arm, which clears pending faults: the report belongs to this tick.
+  if (bus_fault_pending_) controller_.note_faults(kFaultBusDecode);
+  bus_fault_pending_ = false;
   const Command cmd = fresh ? controller_.step(decoder_.sensor_set()) : controller_.step_stale(sync.tick);
   last_sync_tick_ = sync.tick;
   ++counters_.syncs;

@@ -61,6 +61,7 @@ class FlightApp {
   FlightAppCounters counters_{};
   std::uint64_t last_heartbeat_us_ = 0;
   std::uint32_t last_sync_tick_ = 0;
+  bool bus_fault_pending_ = false;  // a frame was rejected since the last SYNC
 };
 
 }  // namespace arcpilot::fw
