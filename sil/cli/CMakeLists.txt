@@ -11,6 +11,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenario_cmd.cpp)
     ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
+add_library(arcpilot_cli_sil STATIC sil_cmd.cpp)
+target_include_directories(arcpilot_cli_sil PUBLIC include)
+target_link_libraries(arcpilot_cli_sil PUBLIC CLI11::CLI11 PRIVATE arcpilot_sil arcpilot_warnings)
+
 add_executable(arcpilot main.cpp)
 target_link_libraries(arcpilot PRIVATE CLI11::CLI11 arcpilot_warnings)
 foreach(name scenario blob train sil budget)

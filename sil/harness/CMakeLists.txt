@@ -1,8 +1,22 @@
-# The SIL harness: dynamics (kinematic, ODE) and, on top, lockstep over CAN and campaigns.
+# The SIL harness: dynamics (kinematic, ODE), how an episode reaches the firmware
+# (in process or over CAN in lockstep), the episode loop, campaigns and plots.
 add_library(arcpilot_sil STATIC
   src/dynamics.cpp
   src/kinematic_dynamics.cpp
-  src/ode_dynamics.cpp)
+  src/ode_dynamics.cpp
+  src/candump_log.cpp
+  src/lockstep.cpp
+  src/flight_computer.cpp
+  src/episode.cpp
+  src/summary.cpp
+  src/plot.cpp
+  src/firmware_process.cpp
+  src/campaign.cpp)
 target_include_directories(arcpilot_sil PUBLIC include)
-target_link_libraries(arcpilot_sil PUBLIC arcpilot_world arcpilot_firmware PkgConfig::ODE
+target_link_libraries(arcpilot_sil
+  PUBLIC arcpilot_world arcpilot_firmware arcpilot_hal_api arcpilot_hal_linux PkgConfig::ODE
+         nlohmann_json::nlohmann_json
   PRIVATE arcpilot_warnings)
+target_compile_definitions(arcpilot_sil PRIVATE
+  ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
+  ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,75 @@
+#include "arcpilot/cli/sil_cmd.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "arcpilot/sil/campaign.hpp"
+
+namespace arcpilot::cli {
+
+namespace {
+
+struct SilArgs {
+  sil::CampaignOptions opt;
+  std::string dynamics = "kinematic";
+  std::string mode = "capture";
+  std::string out;
+  bool json = false;
+  bool quiet = false;
+};
+
+[[noreturn]] void fail(const std::string& what, int code = 2) {
+  std::fprintf(stderr, "arcpilot sil: %s\n", what.c_str());
+  throw CLI::RuntimeError(code);
+}
+
+void run(SilArgs& a) {
+  if (!sil::parse_dynamics(a.dynamics, a.opt.dynamics)) fail("--dynamics must be kinematic or ode, not " + a.dynamics);
+  if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
+  if (!a.out.empty()) a.opt.out_dir = a.out;
+  sil::CampaignResult r;
+  try {
+    r = sil::run_campaign(a.opt, a.quiet || a.json ? nullptr : &std::cerr);
+  } catch (const sil::CampaignError& e) {
+    fail(e.what(), 1);
+  }
+  if (a.json) {
+    std::printf("%s\n", r.to_json().dump().c_str());
+    return;
+  }
+  const auto [lo, hi] = sil::wilson_interval(r.summary.successes, r.summary.episodes);
+  std::printf("%s  %s  %s  %llu episodes: success %.1f %% [%.1f, %.1f], collision %.1f %%, timeout %.1f %%, "
+              "missed deadlines %llu, %.0f ticks/s\n",
+              r.summary.scenario.c_str(), r.dynamics.c_str(), r.bus.c_str(),
+              static_cast<unsigned long long>(r.summary.episodes), 100 * r.summary.success_rate(), 100 * lo, 100 * hi,
+              100.0 * static_cast<double>(r.summary.collisions) / static_cast<double>(r.summary.episodes),
+              100.0 * static_cast<double>(r.summary.timeouts) / static_cast<double>(r.summary.episodes),
+              static_cast<unsigned long long>(r.missed_deadlines),
+              r.summary.wall_seconds > 0 ? static_cast<double>(r.summary.ticks) / r.summary.wall_seconds : 0.0);
+}
+
+}  // namespace
+
+void add_sil_commands(CLI::App& app) {
+  auto a = std::make_shared<SilArgs>();
+  CLI::App* s = app.add_subcommand("sil", "Fly the firmware against the simulated world over a CAN bus (lockstep)");
+  s->add_option("--blob", a->opt.blob, "Weight blob flashed into the firmware")->required();
+  s->add_option("--scenario", a->opt.scenario, "env1..env8 or a scenario file")->required();
+  s->add_option("--episodes", a->opt.episodes, "Episodes to fly")->check(CLI::PositiveNumber);
+  s->add_option("--seed", a->opt.seed, "Seed of the episode starts (the same as `arcpilot eval`'s)");
+  s->add_option("--dynamics", a->dynamics, "kinematic (paper eq. 14) or ode (Open Dynamics Engine)");
+  s->add_option("--mode", a->mode, "capture (capture ends an episode) or tracking (500 ticks)");
+  s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE");
+  s->add_flag("--external-fw", a->opt.external_fw, "A firmware is already on the bus: do not start arcpilot-fw");
+  s->add_option("--fw", a->opt.fw_binary, "arcpilot-fw binary (default: next to arcpilot)");
+  s->add_option("--timeout-ms", a->opt.timeout_ms, "Per-tick deadline for the command")->check(CLI::PositiveNumber);
+  s->add_flag("--realtime", a->opt.realtime, "Pace ticks by the wall clock (a real board on a real bus)");
+  s->add_option("--out", a->out, "Write episodes.jsonl, summary.json, trajectories.csv, bus.log, plots here");
+  s->add_option("--trajectory-episodes", a->opt.trajectory_episodes, "Episodes with trajectory rows in --out");
+  s->add_flag("--json", a->json, "Print one JSON object with the summary");
+  s->add_flag("--quiet", a->quiet, "No progress line");
+  s->callback([a] { run(*a); });
+}
+
+}  // namespace arcpilot::cli

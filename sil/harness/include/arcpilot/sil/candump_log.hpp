@@ -1,0 +1,31 @@
+// The bus traffic in candump's log format (`candump -L`), so can-utils'
+// canplayer and log2asc read it: "(seconds.micros) interface ID#DATA".
+// Timestamps are simulation time, so the same run gives the same log.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "arcpilot/hal/can.hpp"
+
+namespace arcpilot::sil {
+
+std::string candump_line(const hal::CanFrame& f, std::uint64_t time_us, const std::string& iface);
+
+class CandumpLog {
+ public:
+  CandumpLog() = default;
+  // False (with a message) when the file cannot be created.
+  bool open(const std::filesystem::path& path, std::string iface, std::string& error);
+  bool is_open() const { return out_.is_open(); }
+  void write(const hal::CanFrame& f, std::uint64_t time_us);
+  void flush() { out_.flush(); }
+
+ private:
+  std::ofstream out_;
+  std::string iface_;
+};
+
+}  // namespace arcpilot::sil

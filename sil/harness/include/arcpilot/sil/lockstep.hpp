@@ -1,0 +1,71 @@
+// Lockstep over CAN (SPEC §5): the SIL owns time. Each tick it sends the sensor
+// frames and SYNC, waits for the command carrying the same tick, and only then
+// lets the world advance. A missed deadline is counted and the last command held.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+
+#include "arcpilot/fw/can_codec.hpp"
+#include "arcpilot/fw/types.hpp"
+#include "arcpilot/hal/can.hpp"
+#include "arcpilot/sil/candump_log.hpp"
+
+namespace arcpilot::sil {
+
+struct LockstepOptions {
+  std::uint32_t timeout_us = 500'000;  // per tick, for the command
+  bool realtime = false;               // pace ticks by the wall clock (a real board)
+  double dt_s = 1.0;
+};
+
+struct LockstepCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t missed_deadlines = 0;
+  std::uint64_t frames_sent = 0;
+  std::uint64_t frames_received = 0;
+  std::uint64_t foreign_frames = 0;   // frames that were not for us (other IDs, old ticks)
+  std::uint64_t send_failures = 0;
+};
+
+class Lockstep {
+ public:
+  // `pump` runs an in-process firmware until it has answered (loopback bus);
+  // empty for a firmware in another process or on a real board.
+  Lockstep(hal::CanBus& bus, LockstepOptions opt, std::function<void()> pump = {},
+           CandumpLog* log = nullptr);
+
+  // One tick. `new_episode` resets the firmware's history (SYNC flag). On the
+  // bus the tick counts on across episodes; the command returned carries s.tick.
+  fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode);
+
+  // Waits up to timeout_us for any status frame (the firmware is up).
+  bool wait_for_status(std::uint32_t timeout_us);
+
+  const LockstepCounters& counters() const { return counters_; }
+  const fw::proto::StatusMsg& last_status() const { return status_; }
+  const fw::proto::HealthMsg& last_health() const { return health_; }
+  bool command_missed() const { return missed_; }
+
+ private:
+  void send(const hal::CanFrame& f);
+  void note_received(const hal::CanFrame& f);
+  std::uint64_t log_time_us() const;
+
+  hal::CanBus& bus_;
+  LockstepOptions opt_;
+  std::function<void()> pump_;
+  CandumpLog* log_;
+  LockstepCounters counters_;
+  fw::Command held_{};
+  fw::proto::StatusMsg status_{};
+  fw::proto::HealthMsg health_{};
+  bool missed_ = false;
+  std::uint32_t bus_tick_ = 0;  // SYNC tick: monotonic over the whole run
+  std::uint64_t sim_us_ = 0;  // log timestamps: ticks so far * dt, plus 1 us per frame
+  std::uint32_t frame_in_tick_ = 0;
+  std::chrono::steady_clock::time_point next_tick_{};
+};
+
+}  // namespace arcpilot::sil

@@ -1,0 +1,112 @@
+#include "arcpilot/sil/lockstep.hpp"
+
+#include <cmath>
+#include <thread>
+
+namespace arcpilot::sil {
+
+namespace proto = fw::proto;
+using Clock = std::chrono::steady_clock;
+
+Lockstep::Lockstep(hal::CanBus& bus, LockstepOptions opt, std::function<void()> pump, CandumpLog* log)
+    : bus_(bus), opt_(opt), pump_(std::move(pump)), log_(log) {}
+
+std::uint64_t Lockstep::log_time_us() const { return sim_us_ + frame_in_tick_; }
+
+void Lockstep::send(const hal::CanFrame& f) {
+  if (bus_.send(f)) {
+    ++counters_.frames_sent;
+  } else {
+    ++counters_.send_failures;
+  }
+  if (log_) log_->write(f, log_time_us());
+  ++frame_in_tick_;
+}
+
+void Lockstep::note_received(const hal::CanFrame& f) {
+  ++counters_.frames_received;
+  if (log_) log_->write(f, log_time_us());
+  ++frame_in_tick_;
+  proto::StatusMsg st;
+  proto::HealthMsg he;
+  if (proto::decode(f, st) == proto::DecodeStatus::kOk) status_ = st;
+  else if (proto::decode(f, he) == proto::DecodeStatus::kOk) health_ = he;
+}
+
+bool Lockstep::wait_for_status(std::uint32_t timeout_us) {
+  const auto deadline = Clock::now() + std::chrono::microseconds(timeout_us);
+  while (Clock::now() < deadline) {
+    if (pump_) pump_();
+    hal::CanFrame f;
+    if (bus_.receive(f, 10'000) != hal::RxStatus::kFrame) continue;
+    proto::StatusMsg st;
+    if (proto::decode(f, st) == proto::DecodeStatus::kOk) {
+      status_ = st;
+      return true;
+    }
+  }
+  return false;
+}
+
+fw::Command Lockstep::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) {
+  if (opt_.realtime) {
+    const auto now = Clock::now();
+    if (new_episode || next_tick_ == Clock::time_point{}) next_tick_ = now;
+    std::this_thread::sleep_until(next_tick_);
+    next_tick_ += std::chrono::microseconds(static_cast<std::int64_t>(std::llround(opt_.dt_s * 1e6)));
+  }
+  // The log's clock runs on across episodes (SYNC's sim time restarts with each).
+  sim_us_ = counters_.ticks * static_cast<std::uint64_t>(std::llround(opt_.dt_s * 1e6));
+  frame_in_tick_ = 0;
+  ++counters_.ticks;
+
+  // The bus tick runs on across episodes: a tick that went backwards would be
+  // stale data to the firmware's decoder. The episode's own tick stays in `s`.
+  const std::uint32_t bus_tick = bus_tick_++;
+  hal::CanFrame f;
+  const std::uint16_t t16 = proto::tick16(bus_tick);
+  proto::encode(proto::NavMsg{t16, s.psi_rad, s.speed_mps}, f);
+  send(f);
+  proto::encode(proto::TargetMsg{t16, s.chi_rad, s.d0_m}, f);
+  send(f);
+  for (std::uint8_t g = 0; g < proto::kRangeFrames; ++g) {
+    proto::RangesMsg r;
+    r.group = g;
+    r.tick16 = t16;
+    for (std::size_t i = 0; i < proto::kRangesPerFrame; ++i) r.d_m[i] = s.ranges_m[g * proto::kRangesPerFrame + i];
+    proto::encode(r, f);
+    send(f);
+  }
+  proto::encode(proto::SyncMsg{bus_tick, sim_time_ms, new_episode ? proto::kSyncNewEpisode : std::uint8_t{0}}, f);
+  send(f);
+
+  if (pump_) pump_();
+  const auto deadline = Clock::now() + std::chrono::microseconds(opt_.timeout_us);
+  missed_ = true;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - Clock::now()).count();
+    if (left <= 0) break;
+    hal::CanFrame in;
+    const hal::RxStatus rx = bus_.receive(in, static_cast<std::uint32_t>(left));
+    if (rx == hal::RxStatus::kTimeout) break;
+    if (rx != hal::RxStatus::kFrame) continue;
+    proto::CommandMsg cmd;
+    if (proto::decode(in, cmd) == proto::DecodeStatus::kOk) {
+      ++counters_.frames_received;
+      if (log_) log_->write(in, log_time_us());
+      ++frame_in_tick_;
+      if (cmd.tick == bus_tick) {
+        held_ = fw::Command{s.tick, cmd.a_lat_mps2, cmd.mode};
+        missed_ = false;
+        break;
+      }
+      ++counters_.foreign_frames;  // an answer to an older tick
+      continue;
+    }
+    note_received(in);
+  }
+  if (missed_) ++counters_.missed_deadlines;
+  return held_;
+}
+
+}  // namespace arcpilot::sil

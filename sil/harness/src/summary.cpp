@@ -1,0 +1,75 @@
+#include "arcpilot/sil/summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace arcpilot::sil {
+
+std::pair<double, double> wilson_interval(std::uint64_t k, std::uint64_t n, double z) {
+  if (n == 0) return {0.0, 1.0};
+  const double nn = static_cast<double>(n);
+  const double p = static_cast<double>(k) / nn;
+  const double z2 = z * z;
+  const double centre = (p + z2 / (2 * nn)) / (1 + z2 / nn);
+  const double half = z * std::sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn)) / (1 + z2 / nn);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+void Summary::add(const EpisodeResult& r) {
+  ++episodes;
+  ticks += r.steps;
+  successes += r.success ? 1u : 0u;
+  collisions += r.outcome == world::Outcome::kCollision ? 1u : 0u;
+  timeouts += r.outcome == world::Outcome::kTimeout ? 1u : 0u;
+  if (r.first_capture_tick >= 0) {
+    ++captured_once;
+    first_capture_tick_sum += static_cast<double>(r.first_capture_tick);
+  }
+  ticks_after_capture += r.ticks_after_capture;
+  near_ticks_after_capture += r.near_ticks_after_capture;
+  d0_sum_after_capture += r.d0_sum_after_capture;
+  d0_max_after_capture = std::max(d0_max_after_capture, r.d0_max_after_capture);
+}
+
+nlohmann::json Summary::to_json() const {
+  const auto [lo, hi] = wilson_interval(successes, episodes);
+  const double n = episodes ? static_cast<double>(episodes) : 1.0;
+  nlohmann::json j{
+      {"scenario", scenario},
+      {"mode", mode_name(mode)},
+      {"episodes", episodes},
+      {"success_rate", success_rate()},
+      {"ci95", {lo, hi}},
+      {"collision_rate", static_cast<double>(collisions) / n},
+      {"timeout_rate", static_cast<double>(timeouts) / n},
+      {"mean_steps", static_cast<double>(ticks) / n},
+      {"ticks", ticks},
+      {"wall_seconds", wall_seconds},
+      {"ticks_per_second", wall_seconds > 0 ? static_cast<double>(ticks) / wall_seconds : 0.0},
+  };
+  if (mode == EvalMode::kTracking) {
+    j["captured_episodes"] = captured_once;
+    j["mean_time_to_first_capture"] =
+        captured_once ? nlohmann::json(first_capture_tick_sum / static_cast<double>(captured_once)) : nlohmann::json();
+    j["tracking_ratio"] = ticks_after_capture ? static_cast<double>(near_ticks_after_capture) /
+                                                    static_cast<double>(ticks_after_capture)
+                                              : 0.0;
+    j["mean_d0_after_capture"] =
+        ticks_after_capture ? d0_sum_after_capture / static_cast<double>(ticks_after_capture) : 0.0;
+    j["max_d0_after_capture"] = d0_max_after_capture;
+    j["collisions"] = collisions;
+  }
+  return j;
+}
+
+nlohmann::json episode_json(const EpisodeResult& r) {
+  nlohmann::json j{{"episode", r.episode},
+                   {"outcome", world::outcome_name(r.outcome)},
+                   {"success", r.success},
+                   {"steps", r.steps},
+                   {"reward", r.total_reward}};
+  if (r.first_capture_tick >= 0) j["first_capture_tick"] = r.first_capture_tick;
+  return j;
+}
+
+}  // namespace arcpilot::sil

@@ -1,0 +1,140 @@
+// The SIL end to end: the real firmware (in process on the loopback bus, and as
+// arcpilot-fw on a Unix-socket bus) against the world, compared with the same
+// episodes flown with the controller called directly.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "arcpilot/sil/campaign.hpp"
+#include "arcpilot/sil/kinematic_dynamics.hpp"
+#include "arcpilot/tools/blob_tools.hpp"
+
+namespace arcpilot::sil {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("arcpilot-sil-test-" + std::to_string(getpid()) + "-" +
+                                        std::to_string(reinterpret_cast<std::uintptr_t>(this)));
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+fs::path write_blob(const fs::path& dir, std::uint64_t seed, fw::NumberType type) {
+  const auto bytes = tools::make_random_blob(seed, type, arch::Algorithm::kArc);
+  const fs::path p = dir / ("blob-" + std::to_string(seed) + ".bin");
+  tools::write_file(p.string(), bytes);
+  return p;
+}
+
+CampaignOptions options(const fs::path& blob, const std::string& bus) {
+  CampaignOptions o;
+  o.scenario = "env7";
+  o.blob = blob;
+  o.episodes = 8;
+  o.seed = 11;
+  o.bus = bus;
+  o.fw_binary = ARCPILOT_FW_BINARY;
+  o.plots = false;
+  return o;
+}
+
+void expect_same_episodes(const CampaignResult& a, const CampaignResult& b) {
+  ASSERT_EQ(a.episodes.size(), b.episodes.size());
+  for (std::size_t i = 0; i < a.episodes.size(); ++i) {
+    EXPECT_EQ(a.episodes[i].outcome, b.episodes[i].outcome) << "episode " << i;
+    EXPECT_EQ(a.episodes[i].steps, b.episodes[i].steps) << "episode " << i;
+    EXPECT_DOUBLE_EQ(a.episodes[i].total_reward, b.episodes[i].total_reward) << "episode " << i;
+  }
+}
+
+// Over the loopback bus, the firmware decodes exactly what the in-process path
+// rounds through the codec: the same episodes, tick for tick.
+TEST(SilCampaign, KinematicLoopbackEqualsInProcessController) {
+  TempDir tmp;
+  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kF32);
+  const CampaignResult bus = run_campaign(options(blob, "loopback"), nullptr);
+  EXPECT_EQ(bus.missed_deadlines, 0u);
+
+  const auto r = world::resolve_scenario("env7");
+  ASSERT_TRUE(r.ok());
+  const auto bytes = tools::read_file(blob.string());
+  InProcessFirmware fc(bytes);
+  ASSERT_EQ(fc.error(), fw::BlobError::kOk);
+  KinematicDynamics dyn(*r.layout, fw::FlightParams{});
+  EpisodeOptions eo;
+  eo.seed = 11;
+  CampaignResult direct;
+  for (std::uint64_t ep = 0; ep < 8; ++ep) direct.episodes.push_back(run_episode(*r.layout, dyn, fc, ep, eo));
+  expect_same_episodes(bus, direct);
+  std::uint32_t ticks = 0;
+  for (const auto& e : direct.episodes) ticks += e.steps;
+  EXPECT_GT(ticks, 8u * 5) << "episodes must run long enough to compare something";
+}
+
+// arcpilot-fw as its own process on a Unix-socket bus flies the same episodes as
+// the in-process firmware on the loopback bus, for both number types.
+TEST(SilCampaign, UnixSocketBusEqualsLoopback) {
+  TempDir tmp;
+  for (const auto type : {fw::NumberType::kF32, fw::NumberType::kFixed}) {
+    const fs::path blob = write_blob(tmp.path, 9, type);
+    const CampaignResult loop = run_campaign(options(blob, "loopback"), nullptr);
+    CampaignOptions uo = options(blob, "unix:" + (tmp.path / "bus.sock").string());
+    uo.out_dir = tmp.path / "unix-run";
+    const CampaignResult unix_bus = run_campaign(uo, nullptr);
+    EXPECT_EQ(unix_bus.missed_deadlines, 0u);
+    expect_same_episodes(loop, unix_bus);
+    for (const char* f : {"episodes.jsonl", "summary.json", "trajectories.csv", "bus.log", "scenario.toml"}) {
+      EXPECT_TRUE(fs::exists(*uo.out_dir / f)) << f;
+    }
+  }
+}
+
+TEST(SilCampaign, OdeDynamicsIsDeterministic) {
+  TempDir tmp;
+  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kFixed);
+  CampaignOptions o = options(blob, "loopback");
+  o.dynamics = DynamicsKind::kOde;
+  expect_same_episodes(run_campaign(o, nullptr), run_campaign(o, nullptr));
+}
+
+TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
+  TempDir tmp;
+  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kF32);
+  CampaignOptions o = options(blob, "loopback");
+  o.scenario = "env99";
+  EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
+  o = options(tmp.path / "missing.bin", "loopback");
+  try {
+    run_campaign(o, nullptr);
+    FAIL() << "a missing blob must fail";
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot read blob"), std::string::npos) << e.what();
+  }
+  // A corrupted blob: rejected with the reader's specific reason.
+  auto bytes = tools::read_file(blob.string());
+  bytes[bytes.size() / 2] ^= 0x10;
+  tools::write_file((tmp.path / "bad.bin").string(), bytes);
+  o = options(tmp.path / "bad.bin", "loopback");
+  try {
+    run_campaign(o, nullptr);
+    FAIL() << "a corrupted blob must fail";
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("rejected"), std::string::npos) << e.what();
+  }
+  o = options(blob, "nosuchbus:x");
+  EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
+  o = options(blob, "unix:" + (tmp.path / "bus2.sock").string());
+  o.fw_binary = tmp.path / "no-such-firmware";
+  EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
+}
+
+}  // namespace
+}  // namespace arcpilot::sil
