@@ -23,8 +23,8 @@ mount -t devtmpfs devtmpfs /dev || boot_error "mount -t devtmpfs"
 mkdir -p /dev/shm /dev/pts
 mount -t tmpfs tmpfs /dev/shm || boot_error "mount /dev/shm"
 mount -t devpts devpts /dev/pts || boot_error "mount /dev/pts"
-mount -t tmpfs tmpfs /tmp || boot_error "mount /tmp"
-mount -t tmpfs tmpfs /run || boot_error "mount /run"
+# /tmp and /run stay on the initramfs (already RAM): files added under them must show.
+chmod 1777 /tmp
 
 kver=$(cat /etc/arcpilot/kver)
 while read -r mod; do
