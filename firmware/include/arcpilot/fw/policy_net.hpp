@@ -1,0 +1,381 @@
+// The policy network, templated on the number type (RTNeural-like): layers with
+// compile-time sizes, each with one forward(), over a number-type policy that
+// supplies the arithmetic (F32 or Fixed). The topology (SPEC §3) is written once:
+//   ARC:  LSTM 12->20 over the window from zero state, h -> Dense 20->200 ReLU
+//         -> Dense 200->200 ReLU -> Dense 200->1 tanh
+//   DDPG: newest observation -> Dense 12->200 ReLU -> 200->200 ReLU -> 200->1 tanh
+// Gates i, f, c, o (Keras): c = f*c + i*tanh(z_c), h = o*tanh(c).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <span>
+
+#include "arcpilot/fw/activation_f32.hpp"
+#include "arcpilot/fw/activation_tables.hpp"
+#include "arcpilot/fw/arch.hpp"
+#include "arcpilot/fw/blob.hpp"
+#include "arcpilot/fw/fixed_point.hpp"
+
+#if defined(__GNUC__) && (defined(__SSE2__) || defined(__ARM_NEON) || defined(__AVX__))
+#define ARCPILOT_NN_SIMD 1
+#else
+#define ARCPILOT_NN_SIMD 0
+#endif
+
+namespace arcpilot::fw {
+
+using Observation = std::array<float, arch::kObsDim>;
+using ObsWindow = std::array<Observation, arch::kWindow>;  // [0] oldest .. [kWindow-1] newest
+
+namespace nn {
+
+inline constexpr std::size_t kGateRows = arch::kLstmGates * arch::kLstmUnits;
+inline constexpr std::size_t kU = arch::kLstmUnits;
+inline constexpr std::size_t kH = arch::kHidden;
+
+// Largest |value| seen at each activation point (float path), for calibration.
+struct ActRange {
+  std::array<float, kActPointCount> max_abs{};
+  void note(ActPoint p, const float* v, std::size_t n) {
+    float& m = max_abs[static_cast<std::size_t>(p)];
+    for (std::size_t i = 0; i < n; ++i) {
+      const float a = v[i] < 0 ? -v[i] : v[i];
+      m = a > m ? a : m;
+    }
+  }
+};
+
+// ---------------------------------------------------------------- float32
+namespace f32k {
+
+// y = W x (+ y when Accumulate), W row-major [Out][In]; plain loops with four
+// independent partial sums per row (no reassociation needed to vectorise).
+template <std::size_t In, std::size_t Out, bool Accumulate>
+void matvec_scalar(const float* __restrict w, const float* __restrict x, float* __restrict y) {
+  static_assert(In % 4 == 0);
+  for (std::size_t j = 0; j < Out; ++j) {
+    const float* r = w + j * In;
+    float a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+    for (std::size_t i = 0; i < In; i += 4) {
+      a0 += r[i] * x[i];
+      a1 += r[i + 1] * x[i + 1];
+      a2 += r[i + 2] * x[i + 2];
+      a3 += r[i + 3] * x[i + 3];
+    }
+    const float s = (a0 + a1) + (a2 + a3);
+    y[j] = Accumulate ? y[j] + s : s;
+  }
+}
+
+#if ARCPILOT_NN_SIMD
+typedef float v4f __attribute__((vector_size(16)));
+inline v4f load4(const float* p) {
+  v4f v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline float hsum(v4f a) { return (a[0] + a[1]) + (a[2] + a[3]); }
+
+// Same sums, four rows at a time sharing each load of x (GCC vector extensions).
+template <std::size_t In, std::size_t Out, bool Accumulate>
+void matvec_simd(const float* __restrict w, const float* __restrict x, float* __restrict y) {
+  static_assert(In % 4 == 0);
+  constexpr std::size_t kBlocked = Out / 4 * 4;
+  for (std::size_t j = 0; j < kBlocked; j += 4) {
+    const float* r = w + j * In;
+    v4f a0 = {}, a1 = {}, a2 = {}, a3 = {};
+    for (std::size_t i = 0; i < In; i += 4) {
+      const v4f xv = load4(x + i);
+      a0 += load4(r + i) * xv;
+      a1 += load4(r + In + i) * xv;
+      a2 += load4(r + 2 * In + i) * xv;
+      a3 += load4(r + 3 * In + i) * xv;
+    }
+    const float s[4] = {hsum(a0), hsum(a1), hsum(a2), hsum(a3)};
+    for (std::size_t k = 0; k < 4; ++k) y[j + k] = Accumulate ? y[j + k] + s[k] : s[k];
+  }
+  for (std::size_t j = kBlocked; j < Out; ++j) {
+    const float* r = w + j * In;
+    v4f a = {};
+    for (std::size_t i = 0; i < In; i += 4) a += load4(r + i) * load4(x + i);
+    y[j] = Accumulate ? y[j] + hsum(a) : hsum(a);
+  }
+}
+#endif
+
+template <std::size_t In, std::size_t Out, bool Accumulate>
+void matvec(const float* w, const float* x, float* y) {
+#if ARCPILOT_NN_SIMD
+  matvec_simd<In, Out, Accumulate>(w, x, y);
+#else
+  matvec_scalar<In, Out, Accumulate>(w, x, y);
+#endif
+}
+
+}  // namespace f32k
+
+struct F32 {
+  using value = float;
+  using weight = float;
+  static constexpr NumberType kType = NumberType::kF32;
+  struct DenseQ {
+    void set(const QFormats&, arch::Tensor, arch::Tensor, ActPoint, ActPoint) {}
+  };
+  struct LstmQ {
+    void set(const QFormats&) {}
+  };
+
+  static void input(const Observation& o, value* x, const LstmQ&) {
+    for (std::size_t i = 0; i < arch::kObsDim; ++i) x[i] = o[i];
+  }
+  static void input(const Observation& o, value* x, const DenseQ&) {
+    for (std::size_t i = 0; i < arch::kObsDim; ++i) x[i] = o[i];
+  }
+
+  template <std::size_t In, std::size_t Out, bool Relu>
+  static void dense(const weight* w, const weight* b, const DenseQ&, const value* x, value* y) {
+    f32k::matvec<In, Out, false>(w, x, y);
+    for (std::size_t j = 0; j < Out; ++j) {
+      const float v = y[j] + b[j];
+      y[j] = Relu ? (v > 0.0f ? v : (v == v ? 0.0f : v)) : v;  // ReLU; NaN propagates
+    }
+  }
+
+  // z = Wx x + Wh h + b; `first` = h is zero (skip Wh).
+  static void gates(const weight* wx, const weight* wh, const weight* b, const LstmQ&, const value* x,
+                    const value* h, bool first, value* z) {
+    f32k::matvec<arch::kObsDim, kGateRows, false>(wx, x, z);
+    if (!first) f32k::matvec<kU, kGateRows, true>(wh, h, z);
+    for (std::size_t j = 0; j < kGateRows; ++j) z[j] += b[j];
+  }
+
+  // In place: z (gate pre-activations) -> gate values; then c and h updated.
+  static void cell(value* z, value* c, value* h, bool first, const LstmQ&) {
+    for (std::size_t j = 0; j < 2 * kU; ++j) z[j] = act::sigmoid_f32(z[j]);
+    for (std::size_t j = 2 * kU; j < 3 * kU; ++j) z[j] = act::tanh_f32(z[j]);
+    for (std::size_t j = 3 * kU; j < 4 * kU; ++j) z[j] = act::sigmoid_f32(z[j]);
+    for (std::size_t j = 0; j < kU; ++j) {
+      const float fc = first ? 0.0f : z[kU + j] * c[j];
+      c[j] = fc + z[j] * z[2 * kU + j];
+    }
+    for (std::size_t j = 0; j < kU; ++j) h[j] = z[3 * kU + j] * act::tanh_f32(c[j]);
+  }
+
+  static float output(value pre, const DenseQ&) { return act::tanh_f32(pre); }
+};
+
+// ---------------------------------------------------------------- fixed point
+struct Fixed {
+  using value = std::int16_t;
+  using weight = std::int16_t;
+  static constexpr NumberType kType = NumberType::kFixed;
+
+  // y = requant(W x + b): the bias joins the exact sum at the larger fraction.
+  struct DenseQ {
+    int in = 0, out = 0;    // input and output fractions
+    int sum = 0;            // fraction of the combined sum
+    int sum_mul_log2 = 0;   // W x is multiplied by 2^this to reach `sum`
+    int bias_mul_log2 = 0;  // b likewise
+    void set(const QFormats& q, arch::Tensor w, arch::Tensor b, ActPoint x, ActPoint y) {
+      in = q.act[static_cast<std::size_t>(x)];
+      out = q.act[static_cast<std::size_t>(y)];
+      const int fw = q.weight[static_cast<std::size_t>(w)] + in;
+      const int fb = q.weight[static_cast<std::size_t>(b)];
+      sum = fw > fb ? fw : fb;
+      sum_mul_log2 = sum - fw;
+      bias_mul_log2 = sum - fb;
+    }
+  };
+  struct LstmQ {
+    int in = 0, hidden = 0, pre = 0, cell = 0;
+    int sum = 0, x_mul_log2 = 0, h_mul_log2 = 0, b_mul_log2 = 0;
+    void set(const QFormats& q) {
+      in = q.act[static_cast<std::size_t>(ActPoint::kInput)];
+      hidden = q.act[static_cast<std::size_t>(ActPoint::kHidden)];
+      pre = q.act[static_cast<std::size_t>(ActPoint::kGatePre)];
+      cell = q.act[static_cast<std::size_t>(ActPoint::kCell)];
+      const int fx = q.weight[static_cast<std::size_t>(arch::Tensor::kLstmWx)] + in;
+      const int fh = q.weight[static_cast<std::size_t>(arch::Tensor::kLstmWh)] + hidden;
+      const int fb = q.weight[static_cast<std::size_t>(arch::Tensor::kLstmB)];
+      sum = fx > fh ? (fx > fb ? fx : fb) : (fh > fb ? fh : fb);
+      x_mul_log2 = sum - fx;
+      h_mul_log2 = sum - fh;
+      b_mul_log2 = sum - fb;
+    }
+  };
+
+  static void input(const Observation& o, value* x, const LstmQ& q) {
+    for (std::size_t i = 0; i < arch::kObsDim; ++i) x[i] = fx::from_float(o[i], q.in);
+  }
+  static void input(const Observation& o, value* x, const DenseQ& q) {
+    for (std::size_t i = 0; i < arch::kObsDim; ++i) x[i] = fx::from_float(o[i], q.in);
+  }
+
+  template <std::size_t In, std::size_t Out, bool Relu>
+  static void dense(const weight* w, const weight* b, const DenseQ& q, const value* x, value* y) {
+    std::int64_t acc[Out];
+    fx::matvec_exact<In, Out>(w, x, acc);
+    const std::int64_t ms = std::int64_t{1} << q.sum_mul_log2;
+    const std::int64_t mb = std::int64_t{1} << q.bias_mul_log2;
+    for (std::size_t j = 0; j < Out; ++j) {
+      const std::int16_t v = fx::requantize(acc[j] * ms + b[j] * mb, q.sum, q.out);
+      y[j] = Relu ? (v > 0 ? v : std::int16_t{0}) : v;
+    }
+  }
+
+  static void gates(const weight* wx, const weight* wh, const weight* b, const LstmQ& q, const value* x,
+                    const value* h, bool first, value* z) {
+    std::int64_t sx[kGateRows];
+    std::int64_t sh[kGateRows];
+    fx::matvec_exact<arch::kObsDim, kGateRows>(wx, x, sx);
+    if (first) {
+      for (auto& v : sh) v = 0;
+    } else {
+      fx::matvec_exact<kU, kGateRows>(wh, h, sh);
+    }
+    const std::int64_t mx = std::int64_t{1} << q.x_mul_log2;
+    const std::int64_t mh = std::int64_t{1} << q.h_mul_log2;
+    const std::int64_t mb = std::int64_t{1} << q.b_mul_log2;
+    for (std::size_t j = 0; j < kGateRows; ++j) {
+      z[j] = fx::requantize(sx[j] * mx + sh[j] * mh + b[j] * mb, q.sum, q.pre);
+    }
+  }
+
+  static void cell(value* z, value* c, value* h, bool first, const LstmQ& q) {
+    for (std::size_t j = 0; j < 2 * kU; ++j) z[j] = act::sigmoid_q15(z[j], q.pre);
+    for (std::size_t j = 2 * kU; j < 3 * kU; ++j) z[j] = act::tanh_q15(z[j], q.pre);
+    for (std::size_t j = 3 * kU; j < 4 * kU; ++j) z[j] = act::sigmoid_q15(z[j], q.pre);
+    // f*c has fraction 15 + cell, i*g has 30: align f*c up to 30 (cell <= 15).
+    const std::int64_t mc = std::int64_t{1} << (15 - q.cell);
+    for (std::size_t j = 0; j < kU; ++j) {
+      const std::int64_t fc = first ? 0 : std::int64_t{z[kU + j]} * c[j] * mc;
+      c[j] = fx::requantize(fc + std::int64_t{z[j]} * z[2 * kU + j], 30, q.cell);
+    }
+    for (std::size_t j = 0; j < kU; ++j) {
+      const std::int64_t oh = std::int64_t{z[3 * kU + j]} * act::tanh_q15(c[j], q.cell);
+      h[j] = fx::requantize(oh, 30, q.hidden);
+    }
+  }
+
+  static float output(value pre, const DenseQ& q) { return fx::to_float(act::tanh_q15(pre, q.out), 15); }
+};
+
+// ---------------------------------------------------------------- layers
+template <class NT, std::size_t In, std::size_t Out, bool Relu>
+struct Dense {
+  const typename NT::weight* w = nullptr;  // [Out][In]
+  const typename NT::weight* b = nullptr;  // [Out]
+  typename NT::DenseQ q{};
+  void forward(const typename NT::value* x, typename NT::value* y) const { NT::template dense<In, Out, Relu>(w, b, q, x, y); }
+};
+
+template <class NT>
+struct Lstm {
+  const typename NT::weight* wx = nullptr;  // [80][12]
+  const typename NT::weight* wh = nullptr;  // [80][20]
+  const typename NT::weight* b = nullptr;   // [80]
+  typename NT::LstmQ q{};
+  // One step: (x_t, h, c) -> (h, c); z is scratch of kGateRows values.
+  void forward(const typename NT::value* x, typename NT::value* h, typename NT::value* c, bool first,
+               typename NT::value* z, ActRange* rec = nullptr) const {
+    NT::gates(wx, wh, b, q, x, h, first, z);
+    if constexpr (NT::kType == NumberType::kF32) {
+      if (rec != nullptr) rec->note(ActPoint::kGatePre, z, kGateRows);
+    }
+    NT::cell(z, c, h, first, q);
+    if constexpr (NT::kType == NumberType::kF32) {
+      if (rec != nullptr) {
+        rec->note(ActPoint::kInput, x, arch::kObsDim);
+        rec->note(ActPoint::kCell, c, kU);
+        rec->note(ActPoint::kHidden, h, kU);
+      }
+    }
+  }
+};
+
+template <class NT>
+struct Scratch {
+  using V = typename NT::value;
+  alignas(16) V x[arch::kObsDim];
+  alignas(16) V z[kGateRows];
+  alignas(16) V c[kU];
+  alignas(16) V h[kU];
+  alignas(16) V y1[kH];
+  alignas(16) V y2[kH];
+  V out[1];
+};
+
+template <class NT>
+class PolicyNet {
+ public:
+  using W = typename NT::weight;
+
+  // Points the layers at the tensors of a blob that parse_blob accepted (with
+  // info.number_type == NT::kType); `blob` must outlive the net.
+  void bind(const BlobInfo& info, std::span<const std::uint8_t> blob) {
+    algorithm_ = info.algorithm;
+    const auto t = [&](arch::Tensor k) {
+      const std::uint8_t* p = blob.data() + info.tensors[static_cast<std::size_t>(k)].offset;
+      return reinterpret_cast<const W*>(p);  // 16-byte aligned (parse_blob checked)
+    };
+    lstm_.wx = t(arch::Tensor::kLstmWx);
+    lstm_.wh = t(arch::Tensor::kLstmWh);
+    lstm_.b = t(arch::Tensor::kLstmB);
+    lstm_.q.set(info.q);
+    const bool arc = algorithm_ == arch::Algorithm::kArc;
+    d1_arc_.w = d1_ddpg_.w = t(arch::Tensor::kDense1W);
+    d1_arc_.b = d1_ddpg_.b = t(arch::Tensor::kDense1B);
+    d1_arc_.q.set(info.q, arch::Tensor::kDense1W, arch::Tensor::kDense1B, arc ? ActPoint::kHidden : ActPoint::kInput,
+                  ActPoint::kDense1);
+    d1_ddpg_.q = d1_arc_.q;
+    d2_.w = t(arch::Tensor::kDense2W);
+    d2_.b = t(arch::Tensor::kDense2B);
+    d2_.q.set(info.q, arch::Tensor::kDense2W, arch::Tensor::kDense2B, ActPoint::kDense1, ActPoint::kDense2);
+    d3_.w = t(arch::Tensor::kDense3W);
+    d3_.b = t(arch::Tensor::kDense3B);
+    d3_.q.set(info.q, arch::Tensor::kDense3W, arch::Tensor::kDense3B, ActPoint::kDense2, ActPoint::kOutPre);
+  }
+
+  // a_n in [-1, 1]; `rec` (float path only) records activation ranges.
+  float forward(const ObsWindow& window, Scratch<NT>& s, ActRange* rec = nullptr) const {
+    const typename NT::value* head_in = s.h;
+    if (algorithm_ == arch::Algorithm::kArc) {
+      for (std::size_t t = 0; t < arch::kWindow; ++t) {
+        NT::input(window[t], s.x, lstm_.q);
+        lstm_.forward(s.x, s.h, s.c, t == 0, s.z, rec);
+      }
+      d1_arc_.forward(s.h, s.y1);
+    } else {
+      NT::input(window[arch::kWindow - 1], s.x, d1_ddpg_.q);
+      head_in = s.x;
+      d1_ddpg_.forward(head_in, s.y1);
+      if constexpr (NT::kType == NumberType::kF32) {
+        if (rec != nullptr) rec->note(ActPoint::kInput, s.x, arch::kObsDim);
+      }
+    }
+    d2_.forward(s.y1, s.y2);
+    d3_.forward(s.y2, s.out);
+    if constexpr (NT::kType == NumberType::kF32) {
+      if (rec != nullptr) {
+        rec->note(ActPoint::kDense1, s.y1, kH);
+        rec->note(ActPoint::kDense2, s.y2, kH);
+        rec->note(ActPoint::kOutPre, s.out, 1);
+      }
+    }
+    return NT::output(s.out[0], d3_.q);
+  }
+
+ private:
+  arch::Algorithm algorithm_ = arch::Algorithm::kArc;
+  Lstm<NT> lstm_{};
+  Dense<NT, kU, kH, true> d1_arc_{};
+  Dense<NT, arch::kObsDim, kH, true> d1_ddpg_{};
+  Dense<NT, kH, kH, true> d2_{};
+  Dense<NT, kH, 1, false> d3_{};
+};
+
+}  // namespace nn
+}  // namespace arcpilot::fw

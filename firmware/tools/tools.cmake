@@ -1,0 +1,13 @@
+# Host-only blob tools: files, random blobs, quantiser, and the `arcpilot blob` CLI.
+set(_tools ${CMAKE_CURRENT_LIST_DIR})
+# firmware/ is configured before the top level finds host packages.
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+add_library(arcpilot_blob_tools STATIC ${_tools}/src/blob_tools.cpp)
+target_include_directories(arcpilot_blob_tools PUBLIC ${_tools}/include)
+target_link_libraries(arcpilot_blob_tools PUBLIC arcpilot_firmware PRIVATE arcpilot_world arcpilot_warnings)
+
+add_library(arcpilot_cli_blob STATIC ${_tools}/cli/blob_cmd.cpp)
+target_include_directories(arcpilot_cli_blob PUBLIC ${_tools}/include)
+target_link_libraries(arcpilot_cli_blob PUBLIC CLI11::CLI11
+  PRIVATE arcpilot_blob_tools nlohmann_json::nlohmann_json arcpilot_warnings)

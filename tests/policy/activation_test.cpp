@@ -1,0 +1,63 @@
+// Activation functions of both number types against the C library.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "arcpilot/fw/activation_f32.hpp"
+#include "arcpilot/fw/activation_tables.hpp"
+
+namespace {
+
+using namespace arcpilot::fw::act;
+
+TEST(ActivationTable, EveryEntryMatchesTanh) {
+  for (std::size_t k = 0; k <= kTanhSegments; ++k) {
+    const double v = std::floor(std::tanh(static_cast<double>(k) / (1 << kTanhStepLog2)) * 32768.0 + 0.5);
+    ASSERT_EQ(kTanhQ15[k], static_cast<std::int16_t>(std::min(v, 32767.0))) << k;
+  }
+}
+
+TEST(ActivationFixed, TanhAndSigmoidWithinTableError) {
+  double worst_t = 0, worst_s = 0;
+  for (int frac : {8, 11, 12, 13, 15}) {
+    for (std::int32_t x = -32768; x <= 32767; ++x) {
+      const double xv = std::ldexp(double(x), -frac);
+      const double t = tanh_q15(static_cast<std::int16_t>(x), frac) / 32768.0;
+      const double s = sigmoid_q15(static_cast<std::int16_t>(x), frac) / 32768.0;
+      worst_t = std::max(worst_t, std::fabs(t - std::tanh(xv)));
+      worst_s = std::max(worst_s, std::fabs(s - 1.0 / (1.0 + std::exp(-xv))));
+    }
+  }
+  std::printf("fixed tanh max error %.3g, sigmoid %.3g\n", worst_t, worst_s);
+  // Interpolation (step 1/128: 0.77 * h^2 / 8 = 5.9e-6) plus Q15 rounding.
+  EXPECT_LE(worst_t, 4e-5);
+  EXPECT_LE(worst_s, 4e-5);
+}
+
+TEST(ActivationFixed, OddAndMonotonic) {
+  std::int16_t prev = tanh_q15(-32768, 12);
+  for (std::int32_t x = -32767; x <= 32767; ++x) {
+    const auto v = tanh_q15(static_cast<std::int16_t>(x), 12);
+    ASSERT_GE(v, prev) << x;
+    ASSERT_EQ(tanh_q15(static_cast<std::int16_t>(-x), 12), -v);
+    prev = v;
+  }
+}
+
+TEST(ActivationF32, CloseToLibm) {
+  double worst_t = 0, worst_s = 0;
+  for (int i = -2000000; i <= 2000000; i += 7) {
+    const float x = static_cast<float>(i) * 1e-5f;  // [-20, 20]
+    worst_t = std::max(worst_t, std::fabs(double{tanh_f32(x)} - std::tanh(double{x})));
+    worst_s = std::max(worst_s, std::fabs(double{sigmoid_f32(x)} - 1.0 / (1.0 + std::exp(-double{x}))));
+  }
+  std::printf("f32 tanh max abs error %.3g, sigmoid %.3g\n", worst_t, worst_s);
+  EXPECT_LE(worst_t, 3e-7);
+  EXPECT_LE(worst_s, 3e-7);
+  EXPECT_EQ(tanh_f32(1e30f), 1.0f);
+  EXPECT_EQ(tanh_f32(-INFINITY), -1.0f);
+  EXPECT_TRUE(std::isnan(tanh_f32(NAN)));
+  EXPECT_TRUE(std::isnan(sigmoid_f32(NAN)));
+}
+
+}  // namespace
