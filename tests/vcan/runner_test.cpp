@@ -1,8 +1,12 @@
 // The vcan runner seen from the host: can-utils on real vcan0 (the smoke test), and the
-// runner's contract (exit code, separate streams, working directory, timeout, bad input).
+// runner's contract (files in, exit code, separate streams, working directory, timeout,
+// bad input).
+#include <stdlib.h>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -90,15 +94,29 @@ TEST(VcanSmoke, CandumpRecordsTheFrameCansendSendsAndLog2ascReadsTheLog) {
   EXPECT_TRUE(any_line_matches(r.out, std::regex(R"(base hex\s+timestamps absolute)"))) << r.out;
 }
 
-TEST(Runner, ReturnsTheExitCodeKeepsStreamsApartAndUsesTheWorkingDirectory) {
+TEST(Runner, CopiesFilesInReturnsTheExitCodeAndKeepsStreamsApart) {
   const fs::path scratch = scratch_dir();
   const fs::path cwd = scratch / "work dir";
   fs::create_directories(cwd);
-  const Captured r = run_runner({"--timeout", "120", "--cwd", cwd.string()},
-                                {"sh", "-c", "pwd; echo to-stderr >&2; exit 7"}, scratch);
+  // One folder from the build tree, one under /tmp (the guest's /tmp must show it).
+  const fs::path data = scratch / "data";
+  fs::create_directories(data / "sub");
+  std::ofstream(data / "sub" / "a.txt") << "from-build\n";
+  char tmp_template[] = "/tmp/arcpilot-vcan-test-XXXXXX";
+  ASSERT_NE(::mkdtemp(tmp_template), nullptr);
+  const fs::path tmp = tmp_template;
+  std::ofstream(tmp / "b.txt") << "from-tmp\n";
+
+  const Captured r = run_runner(
+      {"--timeout", "120", "--cwd", cwd.string(), "--add", data.string(), "--add", data.string() + ":copy",
+       "--add", (tmp / "b.txt").string()},
+      {"sh", "-c", "pwd; cat \"$1\"/sub/a.txt copy/sub/a.txt \"$2\"; echo to-stderr >&2; exit 7", "sh",
+       data.string(), (tmp / "b.txt").string()},
+      scratch);
+  fs::remove_all(tmp);
   if (r.exit_code == kRunnerSkip) GTEST_SKIP() << r.err;
   EXPECT_EQ(r.exit_code, 7) << r.err;
-  EXPECT_EQ(r.out, cwd.string() + "\n");
+  EXPECT_EQ(r.out, cwd.string() + "\nfrom-build\nfrom-build\nfrom-tmp\n");
   EXPECT_EQ(r.err, "to-stderr\n");
 }
 
