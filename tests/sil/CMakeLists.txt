@@ -7,3 +7,4 @@ target_link_libraries(sil_campaign_tests PRIVATE arcpilot_sil arcpilot_blob_tool
 target_compile_definitions(sil_campaign_tests PRIVATE ARCPILOT_FW_BINARY="$<TARGET_FILE:arcpilot-fw>")
 add_dependencies(sil_campaign_tests arcpilot-fw)
 gtest_discover_tests(sil_campaign_tests PROPERTIES LABELS integration)
+include(${CMAKE_CURRENT_LIST_DIR}/faults.cmake OPTIONAL)
