@@ -18,3 +18,7 @@ target_link_options(${ARCPILOT_IMAGE} PRIVATE
   -T${ARCPILOT_LINKER_SCRIPT} -nostartfiles --specs=nano.specs
   -Wl,-Map=$<TARGET_FILE_DIR:${ARCPILOT_IMAGE}>/${ARCPILOT_IMAGE}.map
   -Wl,--cref -Wl,--no-warn-rwx-segments)
+
+# Per-function frame sizes (.su beside each object) for the whole firmware, to
+# explain the painted stack figure (docs/TARGET.md, "Stack").
+target_compile_options(arcpilot_firmware PRIVATE -fstack-usage)

@@ -214,6 +214,7 @@ TEST_F(TargetTest, ImageLinksNoHeap) {
   const std::string text{std::istreambuf_iterator<char>(map), std::istreambuf_iterator<char>()};
   ASSERT_NE(text.find("Memory Configuration"), std::string::npos);
   for (const char* member : {"(lib_a-malloc", "(lib_a-mallocr", "(lib_a-freer", "(lib_a-sbrkr", "(lib_a-nano-mallocr",
+                             "(lib_a-nano-freer", "(lib_a-nano-callocr", "(lib_a-nano-reallocr",
                              "(new_op.o)", "(new_opv.o)", "(new_opnt.o)"})
     EXPECT_EQ(text.find(member), std::string::npos) << member;
 }
