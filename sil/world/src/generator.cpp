@@ -100,7 +100,13 @@ Vec2 random_target(Rng& rng, double size) {
 // Scatters n obstacles of about total_area over the arena.
 bool scatter(Layout& l, Rng& rng, int n, double total_area, double area_jitter, double gap) {
   std::vector<double> areas;
-  for (int i = 0; i < n; ++i) areas.push_back(total_area / n * rng.uniform(1 - area_jitter, 1 + area_jitter));
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    areas.push_back(rng.uniform(1 - area_jitter, 1 + area_jitter));
+    sum += areas.back();
+  }
+  // Scaled to the exact total: shapes do not overlap, so this is the coverage.
+  for (double& a : areas) a *= total_area / sum;
   std::sort(areas.rbegin(), areas.rend());  // big first packs better
   std::vector<Placed> placed;
   const auto anywhere = [&] { return Vec2{rng.uniform(0, l.size), rng.uniform(0, l.size)}; };

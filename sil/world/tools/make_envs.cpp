@@ -31,7 +31,7 @@ constexpr EnvDef kEnvs[] = {
     {"env5", w::Family::kSimple, true, 508, "target moving at 0.8 m/s, obstacles between the start region and the target"},
     {"env6", w::Family::kComplex, true, 606, "target moving at 0.8 m/s, complex mixed obstacles"},
     {"env7", w::Family::kSparse, false, 709, "stationary target at the centre, sparse obstacles (about 8 % coverage)"},
-    {"env8", w::Family::kDense, false, 812, "stationary target at the centre, dense obstacles (about 23 % coverage), narrow passages"},
+    {"env8", w::Family::kDense, false, 812, "stationary target at the centre, dense obstacles (about 22 % coverage), narrow passages"},
 };
 
 }  // namespace
@@ -54,7 +54,12 @@ int main(int argc, char** argv) {
       l.target.heading = std::round(rng.uniform(-3.14, 3.14) * 100) / 100;
     }
     const std::filesystem::path file = out / (std::string(e.name) + ".toml");
-    std::ofstream(file) << w::scenario_to_toml(l);
+    std::ofstream f(file);
+    f << w::scenario_to_toml(l);
+    if (!f) {
+      std::fprintf(stderr, "cannot write %s\n", file.string().c_str());
+      return 1;
+    }
     std::printf("%s: %zu obstacles, coverage %.4f, target (%.2f, %.2f)\n", e.name, l.obstacle_count(),
                 w::coverage(l), l.target.start.x, l.target.start.y);
   }

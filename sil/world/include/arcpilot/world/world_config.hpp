@@ -23,7 +23,7 @@ inline constexpr int kTargetMaxBounces = 8;  // per step
 inline constexpr double kStartClearance = 10.0;    // m
 inline constexpr double kStartMinD0 = 100.0;       // m
 inline constexpr double kTurnCircleMargin = 1.0;   // m, on top of rho + d_min1
-inline constexpr std::uint64_t kStartMaxAttempts = 1'000'000;
+inline constexpr std::uint64_t kStartMaxAttempts = 100'000;
 // Full-turn radius rho = 0.5 V dt cot(a_max / 2) (paper eq. 17), about 19.1 m.
 inline double turn_radius() { return 0.5 * cfg::kSpeed * cfg::kDt / std::tan(cfg::kActionMax / 2); }
 
@@ -35,7 +35,7 @@ inline constexpr double kAlpha = -0.01;
 
 // Geometry grids.
 inline constexpr double kCoverageCell = 0.5;   // m, coverage raster
-inline constexpr double kReachCell = 1.0;      // m, reachability flood fill
+inline constexpr double kReachCell = 2.0;      // m, reachability flood fill (3 m - half a cell >= d_min1 between centres)
 inline constexpr double kReachClearance = 3.0; // m, a cell centre this clear is passable
 inline constexpr double kPlotStartCell = 5.0;  // m, start-region shading in plots
 
