@@ -23,7 +23,7 @@ target_link_libraries(arcpilot_trainer
 add_library(arcpilot_cli_train STATIC cli/train_cmd.cpp)
 target_include_directories(arcpilot_cli_train PUBLIC cli/include)
 target_link_libraries(arcpilot_cli_train PUBLIC CLI11::CLI11
-  PRIVATE arcpilot_trainer nlohmann_json::nlohmann_json arcpilot_warnings arcpilot_trainer_opt)
+  PRIVATE arcpilot_trainer arcpilot_blob_tools nlohmann_json::nlohmann_json arcpilot_warnings arcpilot_trainer_opt)
 target_compile_definitions(arcpilot_cli_train PRIVATE
   ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
   ARCPILOT_TRAINER_PLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plot")

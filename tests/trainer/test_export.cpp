@@ -2,7 +2,12 @@
 // a short training run is deterministic.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <sstream>
+
 #include "arcpilot/fw/policy.hpp"
+#include "arcpilot/trainer/evaluate.hpp"
+#include "arcpilot/world/scenario.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/replay.hpp"
 #include "arcpilot/trainer/stats.hpp"
@@ -103,4 +108,41 @@ TEST(TrainerStats, WilsonIntervalKnownValues) {
   EXPECT_EQ(z0, 0.0);
   EXPECT_NEAR(z1, 0.27753, 1e-4);
   EXPECT_EQ(at::wilson_interval(0, 0), (std::pair<double, double>{0.0, 1.0}));
+}
+
+TEST(TrainerEval, CountsAddUpAndRepeat) {
+  Rng rng(4);
+  const auto hp = *at::make_preset("paper", at::Algo::kArc);
+  at::Agent<float> ag(at::Algo::kArc, hp, rng);
+  const std::vector<std::uint8_t> blob = at::export_f32_blob(ag, {1, 0, "eval"});
+  const auto layout = arcpilot::world::resolve_scenario("env2");
+  ASSERT_TRUE(layout.ok()) << layout.error;
+  at::EvalOptions opt;
+  opt.episodes = 20;
+  opt.seed = 3;
+  std::ostringstream csv;
+  opt.trajectories = &csv;
+  opt.trajectory_episodes = 2;
+  const at::EvalSummary a = at::evaluate(blob, *layout.layout, opt);
+  EXPECT_EQ(a.episodes, 20u);
+  EXPECT_EQ(a.successes + a.collisions + a.timeouts, 20u);
+  EXPECT_GT(a.ticks, 20u);
+  // Rows carry the header's column count.
+  std::istringstream rows(csv.str());
+  std::string line;
+  std::size_t n = 0;
+  const std::string header = at::trajectory_header();
+  const auto cols = std::count(header.begin(), header.end(), ',');
+  while (std::getline(rows, line)) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), cols);
+    ++n;
+  }
+  EXPECT_GT(n, 1u);
+  opt.trajectories = nullptr;
+  const at::EvalSummary b = at::evaluate(blob, *layout.layout, opt);
+  EXPECT_EQ(a.successes, b.successes);
+  EXPECT_EQ(a.ticks, b.ticks);
+  std::vector<std::uint8_t> bad = blob;
+  bad[bad.size() / 2] ^= 1;  // CRC no longer matches
+  EXPECT_THROW(at::evaluate(bad, *layout.layout, opt), std::runtime_error);
 }

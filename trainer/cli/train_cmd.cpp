@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "arcpilot/fw/blob.hpp"
+#include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/trainer/evaluate.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/hparams.hpp"
@@ -79,10 +80,21 @@ struct TrainArgs {
   bool quiet = false;
 };
 
+// The quantiser's calibration file format: one window per line, 60 numbers.
 void write_calibration(const fs::path& path, const std::vector<arcpilot::fw::ObsWindow>& w) {
-  std::string bytes(w.size() * sizeof(arcpilot::fw::ObsWindow), '\0');
-  if (!w.empty()) std::memcpy(bytes.data(), w.data(), bytes.size());
-  tr::write_file_atomic(path, bytes);
+  std::ostringstream s;
+  s.precision(9);
+  s << "# calibration windows recorded during training: oldest observation first\n";
+  for (const auto& win : w) {
+    const char* sep = "";
+    for (const auto& o : win)
+      for (const float v : o) {
+        s << sep << v;
+        sep = " ";
+      }
+    s << '\n';
+  }
+  tr::write_file_atomic(path, s.str());
 }
 
 void run_train(const TrainArgs& a) {
@@ -158,8 +170,13 @@ void run_train(const TrainArgs& a) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   tr::Provenance p = prov_base;
   p.episodes = trainer.episodes_done();
-  tr::write_file_atomic(out / "policy-f32.bin", tr::export_f32_blob(trainer.agent(), p));
-  write_calibration(out / "calibration-windows.f32", trainer.calibration_windows());
+  const std::vector<std::uint8_t> f32 = tr::export_f32_blob(trainer.agent(), p);
+  tr::write_file_atomic(out / "policy-f32.bin", f32);
+  write_calibration(out / "calibration-windows.txt", trainer.calibration_windows());
+  const auto fixed = arcpilot::tools::quantize_blob(f32, trainer.calibration_windows());
+  if (fixed.error != arcpilot::fw::BlobError::kOk)
+    fail("train", std::string("quantising the policy failed: ") + arcpilot::fw::blob_error_message(fixed.error), 1);
+  tr::write_file_atomic(out / "policy-fixed.bin", fixed.blob);
   const std::string plot = std::string(ARCPILOT_PYTHON) + " " + ARCPILOT_TRAINER_PLOT_DIR "/curves.py '" +
                            (out / "training.csv").string() + "' '" + (out / "curves.png").string() + "' " +
                            a.algo + " > /dev/null 2>&1";
