@@ -122,10 +122,10 @@ TEST(Runner, CopiesFilesInReturnsTheExitCodeAndKeepsStreamsApart) {
 
 TEST(Runner, StopsACommandThatOutlivesTheTimeoutWithItsOwnCode) {
   const fs::path scratch = scratch_dir();
-  const Captured r = run_runner({"--timeout", "20"}, {"sleep", "600"}, scratch);
+  const Captured r = run_runner({"--timeout", "12"}, {"sleep", "600"}, scratch);
   if (r.exit_code == kRunnerSkip) GTEST_SKIP() << r.err;
   EXPECT_EQ(r.exit_code, kRunnerTimeout) << r.err;
-  EXPECT_NE(r.err.find("timed out after 20 s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("timed out after 12 s"), std::string::npos) << r.err;
 }
 
 TEST(Runner, RejectsAMissingFileBeforeStartingAnything) {
