@@ -1,7 +1,8 @@
 // arcpilot-bench: one whole firmware control step, as on the bus:
 //   decode (6 frames: nav, target, 3 ranges, SYNC) -> observation -> history
 //   -> inference -> limiter -> encode (command, status, health),
-// plus the network alone, ours against a plain fixed-size Eigen version.
+// plus the controller without the bus codec, and the network alone, ours
+// against a plain fixed-size Eigen version.
 // Per iteration the only SIL-side work is stamping the tick into the six
 // pre-encoded frames (10 byte stores) so that the decoder accepts them.
 #include <benchmark/benchmark.h>
@@ -111,6 +112,28 @@ void control_step(benchmark::State& state, fw::NumberType type) {
   state.counters["fresh_syncs"] = static_cast<double>(rig.decoder.counters().syncs_fresh - fresh_before);
 }
 
+// The controller alone (observation -> history -> inference -> limiter, two
+// clock reads), to split the step's cost between the bus codec and the rest.
+void controller_only(benchmark::State& state) {
+  Rig rig(fw::NumberType::kF32);
+  if (rig.controller->init(rig.blob) != fw::BlobError::kOk) {
+    state.SkipWithError("blob rejected");
+    return;
+  }
+  std::vector<fw::SensorSet> sets;
+  for (std::size_t i = 0; i < kSets; ++i) {  // decoded once, outside the timing
+    rig.run_tick();
+    sets.push_back(rig.decoder.sensor_set());
+  }
+  std::uint32_t tick = rig.tick;
+  for (auto _ : state) {
+    fw::SensorSet& s = sets[++tick % kSets];
+    s.tick = tick;
+    benchmark::DoNotOptimize(rig.controller->step(s));
+  }
+  if (rig.controller->status().state != fw::FwState::kActive) state.SkipWithError("left ACTIVE");
+}
+
 const std::vector<fw::ObsWindow>& windows() {
   static const auto w = tools::random_windows(99, kSets);
   return w;
@@ -150,6 +173,7 @@ void eigen_reference(benchmark::State& state) {
 
 BENCHMARK_CAPTURE(control_step, f32, fw::NumberType::kF32)->Name("ControlStep/f32");
 BENCHMARK_CAPTURE(control_step, fixed, fw::NumberType::kFixed)->Name("ControlStep/fixed");
+BENCHMARK(controller_only)->Name("ControllerOnly/f32");
 BENCHMARK(policy_act)->Name("PolicyAct/f32");
 BENCHMARK(eigen_reference)->Name("EigenReference/f32");
 BENCHMARK_MAIN();
