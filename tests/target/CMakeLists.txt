@@ -3,6 +3,13 @@
 include(${PROJECT_SOURCE_DIR}/toolchain/budget/budget.cmake)
 include(ExternalProject)
 
+# The checker's input handling, no QEMU needed.
+add_executable(target_budget_tests budget_test.cpp)
+target_link_libraries(target_budget_tests PRIVATE arcpilot_cli_budget GTest::gtest_main arcpilot_warnings)
+target_compile_definitions(target_budget_tests PRIVATE
+  ARCPILOT_BUDGETS_FILE="${PROJECT_SOURCE_DIR}/toolchain/budgets.json")
+gtest_discover_tests(target_budget_tests TEST_PREFIX target. PROPERTIES LABELS unit)
+
 find_program(ARCPILOT_ARM_GXX arm-none-eabi-g++)
 if(NOT ARCPILOT_ARM_GXX OR NOT ARCPILOT_QEMU_ARM)
   message(WARNING "arm-none-eabi-g++ or qemu-system-arm missing: no target tests (run toolchain/bootstrap)")
@@ -29,6 +36,7 @@ target_compile_definitions(target_tests PRIVATE
   ARCPILOT_QEMU="${ARCPILOT_QEMU_ARM}")
 add_dependencies(target_tests arcpilot_target_image)
 gtest_discover_tests(target_tests TEST_PREFIX target. PROPERTIES LABELS target)
+
 
 # The budget checker end to end: image sections, heap symbols, self-test runs.
 add_test(NAME target.budget COMMAND arcpilot budget --image ${ARCPILOT_TARGET_IMAGE})

@@ -1,0 +1,147 @@
+// The budget checker's and self-test parser's handling of their inputs: each bad
+// input gets its own error, good input gives exact figures.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "arcpilot/target/budget.hpp"
+#include "arcpilot/target/elf_image.hpp"
+#include "arcpilot/target/qemu_run.hpp"
+#include "arcpilot/target/selftest_log.hpp"
+
+namespace arcpilot::target {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path write_temp(const std::string& name, const std::string& text) {
+  const auto p = fs::temp_directory_path() / ("arcpilot-budget-test-" + std::to_string(::getpid()) + "-" + name);
+  std::ofstream(p) << text;
+  return p;
+}
+
+TEST(SelftestLogTest, ParsesEveryLineKind) {
+  const std::string text =
+      "ARCPILOT 0.1.0 mps2-an386\n"
+      "BOOT blob=ok crc=deadbeef state=STANDBY\n"
+      "SELFTEST records=3\n"
+      "T 1 3f800000 bf000000 2 0010\n"
+      "R 2\n"
+      "T 3 00000000 00000000 3 0004\n"
+      "CYCLES steps=2 total=100 max=60\n"
+      "STACK used=512 size=4096\n"
+      "[warn] something\n";
+  SelftestLog log;
+  std::string error;
+  ASSERT_TRUE(parse_selftest_log(text, log, error)) << error;
+  EXPECT_EQ(log.boot_blob, "ok");
+  EXPECT_EQ(log.boot_crc, 0xdeadbeefu);
+  EXPECT_EQ(log.boot_state, "STANDBY");
+  ASSERT_EQ(log.ticks.size(), 2u);
+  EXPECT_EQ(log.ticks[0].a_n_bits, 0x3f800000u);
+  EXPECT_EQ(log.ticks[0].a_lat_bits, 0xbf000000u);
+  EXPECT_EQ(log.ticks[0].faults, 0x10u);
+  EXPECT_EQ(log.ticks[1].mode, 3u);
+  EXPECT_EQ(log.rearms, std::vector<std::uint32_t>{2});
+  EXPECT_EQ(*log.max_cycles, 60u);
+  EXPECT_EQ(*log.stack_used, 512u);
+  ASSERT_EQ(log.other.size(), 1u);
+
+  SelftestFigures f;
+  ASSERT_TRUE(selftest_figures(log, f, error)) << error;
+  EXPECT_DOUBLE_EQ(f.max_step_instructions, 60 * kInstructionsPerSysTickCount);
+  EXPECT_DOUBLE_EQ(f.mean_step_instructions, 50 * kInstructionsPerSysTickCount);
+}
+
+TEST(SelftestLogTest, MalformedLineIsNamedWithItsNumber) {
+  SelftestLog log;
+  std::string error;
+  EXPECT_FALSE(parse_selftest_log("ARCPILOT x\nT 1 zz 0 2 0\n", log, error));
+  EXPECT_NE(error.find("line 2"), std::string::npos) << error;
+  EXPECT_FALSE(parse_selftest_log("BOOT blob=ok crc=0 state=BOOT\n", log, error));
+  EXPECT_NE(error.find("no ARCPILOT banner"), std::string::npos) << error;
+}
+
+TEST(SelftestLogTest, FiguresNeedTheCyclesAndStackLines) {
+  SelftestLog log;
+  std::string error;
+  ASSERT_TRUE(parse_selftest_log("ARCPILOT x\n", log, error));
+  SelftestFigures f;
+  EXPECT_FALSE(selftest_figures(log, f, error));
+  EXPECT_NE(error.find("CYCLES"), std::string::npos) << error;
+}
+
+TEST(BudgetFileTest, TheShippedFileDeclaresEverySpecBudget) {
+  BudgetFile b;
+  std::string error;
+  ASSERT_TRUE(load_budgets(ARCPILOT_BUDGETS_FILE, b, error)) << error;
+  EXPECT_EQ(b.target_clock_hz, 168e6);
+  for (const char* id : {"host.control_step.f32", "host.control_step.fixed", "m4.flash.f32", "m4.flash.fixed",
+                         "m4.static_ram", "m4.stack", "m4.heap", "m4.control_step", "trainer.updates_per_s",
+                         "trainer.arc_300_episodes", "sil.ode_loopback", "sil.socket_process"})
+    EXPECT_NE(b.find(id), nullptr) << id;
+  EXPECT_EQ(*b.find("m4.flash.f32")->max, 256);
+  EXPECT_EQ(*b.find("m4.flash.fixed")->max, 160);
+  EXPECT_EQ(*b.find("m4.heap")->max, 0);
+  EXPECT_EQ(*b.find("sil.ode_loopback")->min, 2000);
+}
+
+TEST(BudgetFileTest, BadFilesAreRejectedWithTheReason) {
+  BudgetFile b;
+  std::string error;
+  EXPECT_FALSE(load_budgets("/nonexistent/budgets.json", b, error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos);
+  const auto dup = write_temp("dup.json",
+                              R"({"format":"arcpilot-budgets","version":1,"target_clock_hz":1,"budgets":[
+      {"id":"a","what":"x","unit":"s","max":1},{"id":"a","what":"y","unit":"s","max":2}]})");
+  EXPECT_FALSE(load_budgets(dup, b, error));
+  EXPECT_NE(error.find("declared twice"), std::string::npos) << error;
+  const auto nolimit = write_temp("nolimit.json",
+                                  R"({"format":"arcpilot-budgets","version":1,"target_clock_hz":1,"budgets":[
+      {"id":"a","what":"x","unit":"s"}]})");
+  EXPECT_FALSE(load_budgets(nolimit, b, error));
+  EXPECT_NE(error.find("neither max nor min"), std::string::npos) << error;
+  const auto wrong = write_temp("wrong.json", R"({"format":"other","version":1})");
+  EXPECT_FALSE(load_budgets(wrong, b, error));
+  EXPECT_NE(error.find("not an arcpilot-budgets"), std::string::npos) << error;
+  for (const auto& p : {dup, nolimit, wrong}) fs::remove(p);
+}
+
+TEST(BenchmarkJsonTest, PrefersTheMedianAndConvertsUnits) {
+  const auto p = write_temp("bench.json", R"({"benchmarks":[
+    {"name":"ControlStep/f32","run_name":"ControlStep/f32","run_type":"iteration","cpu_time":2100,"time_unit":"ns"},
+    {"name":"ControlStep/f32_median","run_name":"ControlStep/f32","run_type":"aggregate","aggregate_name":"median","cpu_time":2000,"time_unit":"ns"},
+    {"name":"ControlStep/fixed","run_type":"iteration","cpu_time":4.5,"time_unit":"us"}]})");
+  std::map<std::string, double> us;
+  std::string error;
+  ASSERT_TRUE(read_benchmark_json(p, us, error)) << error;
+  EXPECT_DOUBLE_EQ(us.at("ControlStep/f32"), 2.0);
+  EXPECT_DOUBLE_EQ(us.at("ControlStep/fixed"), 4.5);
+  const auto bad = write_temp("bad.json", R"({"benchmarks":[{"name":"x","cpu_time":1,"time_unit":"fortnight"}]})");
+  EXPECT_FALSE(read_benchmark_json(bad, us, error));
+  EXPECT_NE(error.find("fortnight"), std::string::npos) << error;
+  fs::remove(p);
+  fs::remove(bad);
+}
+
+TEST(ElfImageTest, RejectsWhatIsNotAnArmElf) {
+  ElfImage image;
+  std::string error;
+  const auto text = write_temp("notelf", "hello");
+  EXPECT_FALSE(image.load(text, error));
+  EXPECT_NE(error.find("not an ELF"), std::string::npos) << error;
+  // The host's own test binary: an ELF, but not ARM and not 32-bit.
+  EXPECT_FALSE(image.load("/proc/self/exe", error));
+  EXPECT_NE(error.find("32-bit"), std::string::npos) << error;
+  fs::remove(text);
+}
+
+TEST(ElfImageTest, Crc32MatchesTheStandardCheckValue) {
+  const std::string s = "123456789";
+  EXPECT_EQ(crc32_ieee({reinterpret_cast<const std::uint8_t*>(s.data()), s.size()}), 0xCBF43926u);
+}
+
+}  // namespace
+}  // namespace arcpilot::target
