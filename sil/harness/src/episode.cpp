@@ -71,6 +71,7 @@ EpisodeResult run_episode(const world::Layout& layout, Dynamics& dyn, FlightComp
   dyn.reset(uav);
   std::vector<world::Vec2> path;
   double a_prev = 0;
+  if (traj != nullptr) traj->precision(10);  // sub-micrometre: logs are data, not a summary
   res.outcome = world::Outcome::kTimeout;
   for (std::uint32_t tick = 0; tick < opt.max_ticks; ++tick) {
     const world::Sensors s = measure(dyn, uav, target.p);
