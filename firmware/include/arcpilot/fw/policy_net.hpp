@@ -154,14 +154,17 @@ struct F32 {
 
   // In place: z (gate pre-activations) -> gate values; then c and h updated.
   static void cell(value* z, value* c, value* h, bool first, const LstmQ&) {
-    for (std::size_t j = 0; j < 2 * kU; ++j) z[j] = act::sigmoid_f32(z[j]);
-    for (std::size_t j = 2 * kU; j < 3 * kU; ++j) z[j] = act::tanh_f32(z[j]);
-    for (std::size_t j = 3 * kU; j < 4 * kU; ++j) z[j] = act::sigmoid_f32(z[j]);
+    // sigmoid(x) = 0.5 + 0.5 tanh(x / 2)
+    act::tanh_affine(z, z, 2 * kU, 0.5f, 0.5f, 0.5f);
+    act::tanh_affine(z + 2 * kU, z + 2 * kU, kU, 1.0f, 1.0f, 0.0f);
+    act::tanh_affine(z + 3 * kU, z + 3 * kU, kU, 0.5f, 0.5f, 0.5f);
     for (std::size_t j = 0; j < kU; ++j) {
       const float fc = first ? 0.0f : z[kU + j] * c[j];
       c[j] = fc + z[j] * z[2 * kU + j];
     }
-    for (std::size_t j = 0; j < kU; ++j) h[j] = z[3 * kU + j] * act::tanh_f32(c[j]);
+    float tc[kU];
+    act::tanh_affine(c, tc, kU, 1.0f, 1.0f, 0.0f);
+    for (std::size_t j = 0; j < kU; ++j) h[j] = z[3 * kU + j] * tc[j];
   }
 
   static float output(value pre, const DenseQ&) { return act::tanh_f32(pre); }
