@@ -322,7 +322,7 @@ class PolicyNet {
     algorithm_ = info.algorithm;
     const auto t = [&](arch::Tensor k) {
       const std::uint8_t* p = blob.data() + info.tensors[static_cast<std::size_t>(k)].offset;
-      return reinterpret_cast<const W*>(p);  // 16-byte aligned (parse_blob checked)
+      return static_cast<const W*>(static_cast<const void*>(p));  // 16-byte aligned (parse_blob checked)
     };
     lstm_.wx = t(arch::Tensor::kLstmWx);
     lstm_.wh = t(arch::Tensor::kLstmWh);
