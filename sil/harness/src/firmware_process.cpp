@@ -26,7 +26,9 @@ bool FirmwareProcess::start(const std::filesystem::path& binary, const std::stri
     error = "firmware binary " + binary.string() + " not found or not executable";
     return false;
   }
-  std::vector<std::string> args{binary.string(), "--bus", bus, "--flash", flash.string()};
+  // Its info lines go to the run's firmware.log; on a terminal only warnings.
+  std::vector<std::string> args{binary.string(), "--bus", bus, "--flash", flash.string(), "--log-level",
+                                stderr_log.empty() ? "warn" : "info"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
