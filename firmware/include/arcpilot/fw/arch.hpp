@@ -102,8 +102,8 @@ inline constexpr double kArenaSize = 500.0;     // m, square arena
 inline constexpr double kD0Norm = 707.10678118654752;  // 500 * sqrt(2), m
 // Ray body angles: beta_i = -pi/2 + i*pi/8, i = 0..8 (i = 4 straight ahead).
 inline constexpr double ray_angle(std::size_t i) { return -kPi / 2 + static_cast<double>(i) * kPi / 8; }
-// Limiter defaults: above the policy's own range (2 V tan(a_max/2)/dt = 0.4712 m/s^2,
-// and a full reversal 0.9425 m/s^2 per tick) so that they only act on faults.
+// Limiter defaults: above the policy's own range (2 V tan(a_max/2)/dt = 0.4722 m/s^2,
+// and a full reversal 0.9444 m/s^2 per tick) so that they only act on faults.
 inline constexpr double kLatAccLimit = 0.5;    // m/s^2, airframe
 inline constexpr double kLatJerkLimit = 1.0;   // m/s^2 change per tick
 // State machine (SPEC §4).
