@@ -5,7 +5,7 @@ add_library(arcpilot_trainer_opt INTERFACE)
 # vector units on these targets only.
 # GCC 12 reports false maybe-uninitialized warnings inside its AVX-512 intrinsics
 # when they are inlined into Eigen's kernels.
-target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=native -Wno-maybe-uninitialized)
+target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=x86-64-v3 -Wno-maybe-uninitialized)
 
 add_library(arcpilot_trainer STATIC
   src/hparams.cpp
