@@ -60,7 +60,7 @@ struct AlignedBlob {
 };
 
 void print_table(const std::vector<CheckRow>& rows) {
-  std::printf("%-26s %14s %14s  %-6s %s\n", "budget", "figure", "limit", "status", "how");
+  std::printf("%-26s %10s %-7s %10s %-7s  %-6s %s\n", "budget", "figure", "", "limit", "", "status", "how");
   for (const auto& r : rows) {
     char fig[32] = "n/a", lim[32];
     if (r.value) std::snprintf(fig, sizeof fig, "%.3f", *r.value);
@@ -69,7 +69,7 @@ void print_table(const std::vector<CheckRow>& rows) {
     else
       std::snprintf(lim, sizeof lim, ">= %g", *r.budget.min);
     const char* status = !r.value ? "-" : r.exceeded() ? "OVER" : "ok";
-    std::printf("%-26s %10s %-3s %10s %-3s  %-6s %s\n", r.budget.id.c_str(), fig, r.budget.unit.c_str(), lim,
+    std::printf("%-26s %10s %-7s %10s %-7s  %-6s %s\n", r.budget.id.c_str(), fig, r.budget.unit.c_str(), lim,
                 r.budget.unit.c_str(), status, r.note.c_str());
   }
 }
