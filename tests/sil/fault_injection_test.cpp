@@ -441,7 +441,7 @@ class TextLog final : public hal::Log {
 class InProcessFlightApp final : public FirmwareUnderTest {
  public:
   explicit InProcessFlightApp(const Bytes& blob)
-      : blob_(blob), ctrl_(std::make_unique<fw::Controller>(&clock_)), mirror_(blob, host::BusOptions{}) {
+      : blob_(blob), ctrl_(std::make_unique<fw::Controller>(&clock_)), mirror_(blob_, host::BusOptions{}) {
     std::string error;
     fw_bus_ = host::open_bus("loopback", error);
     sil_ = fw_bus_->open_peer(error);
@@ -548,16 +548,16 @@ void check_diag(FirmwareUnderTest& fw, std::uint32_t tick, const Tally& x, const
   EXPECT_EQ(d->bus_errors, 0) << what;
 }
 
-// Drives the whole script from tick `t0`; leaves the firmware ACTIVE after a
-// fresh tick and `next` at the first unused tick.
-void run_script(FirmwareUnderTest& fw, const Bytes& blob, std::uint32_t t0, std::uint32_t& next, Tally& x) {
+// Drives the whole script from tick `t0`; leaves the firmware ACTIVE after a fresh tick.
+void run_script(FirmwareUnderTest& fw, const Bytes& blob, std::uint32_t t0, Tally& x) {
   Reference ref(blob);
   const auto st0 = fw.first_status();
   ASSERT_TRUE(st0.has_value()) << "no status after init";
   EXPECT_EQ(st0->state, fw::FwState::kStandby);
   EXPECT_EQ(st0->blob_error, 0);
   EXPECT_EQ(st0->faults, 0);
-  const std::uint32_t hidden = fw.filtered() ? 0u : 1u;  // a frame the filter keeps from the decoder
+  // Counted only where no acceptance filter keeps the frame from the decoder.
+  const std::uint32_t hidden = fw.filtered() ? 0u : 1u;
 
   // A normal fresh tick, first of an episode: STANDBY -> ACTIVE.
   std::uint32_t t = t0;
@@ -634,6 +634,13 @@ void run_script(FirmwareUnderTest& fw, const Bytes& blob, std::uint32_t t0, std:
     EXPECT_EQ(proto::read_raw(frames[kTarget], sig(proto::Msg::kTarget, 1)), sig(proto::Msg::kTarget, 1).raw_min);
     EXPECT_EQ(proto::read_raw(frames[kNav], sig(proto::Msg::kNav, 2)), sig(proto::Msg::kNav, 2).raw_max);
     EXPECT_EQ(proto::read_raw(frames[kTarget], sig(proto::Msg::kTarget, 2)), sig(proto::Msg::kTarget, 2).raw_max);
+    for (const auto& m : proto::kMessages) {  // the decode is raw / den: finite at both ends of every field
+      if (m.sender != proto::Node::kSil) continue;
+      for (const auto& sd : proto::signals_of(m)) {
+        EXPECT_TRUE(std::isfinite(proto::to_physical(sd, sd.raw_min)) && std::isfinite(proto::to_physical(sd, sd.raw_max)))
+            << m.name << "." << sd.name;
+      }
+    }
     fw.send_all(frames);
     fw.send(sync_frame(t));
     const fw::Command want = ref.fresh(s);
@@ -824,7 +831,6 @@ void run_script(FirmwareUnderTest& fw, const Bytes& blob, std::uint32_t t0, std:
   const std::string failsafe_line =
       "state ACTIVE -> FAILSAFE at tick " + std::to_string(failsafe_tick) + ", faults 0x00000004";
   EXPECT_NE(log.find(failsafe_line), std::string::npos) << log;
-  next = t + 1;
 }
 
 // ---------------------------------------------------------------- garbage
@@ -945,8 +951,7 @@ TEST(SilFaults, FirmwareProcessOnUnixBus) {
   ASSERT_TRUE(fwp.start(error)) << error;
 
   Tally x;
-  std::uint32_t t = 0;
-  run_script(fwp, blob, 1000, t, x);
+  run_script(fwp, blob, 1000, x);
   ASSERT_FALSE(HasFatalFailure());
   EXPECT_EQ(fwp.mirror().counters().rejected(), x.rejected) << "the mirror counts what was counted by hand";
   EXPECT_EQ(fwp.mirror().counters().syncs_stale, x.stale);
@@ -973,8 +978,7 @@ TEST(SilFaults, InProcessFlightAppOnLoopback) {
   InProcessFlightApp app(blob);
   ASSERT_EQ(app.init_error(), fw::BlobError::kOk);
   Tally x;
-  std::uint32_t t = 0;
-  run_script(app, blob, 65530, t, x);  // the 16-bit tick wraps inside the script
+  run_script(app, blob, 65530, x);  // the 16-bit tick wraps inside the script
   ASSERT_FALSE(HasFatalFailure());
   // The rejections by kind, as injected (no filter: extended, remote and the
   // out-of-window ID reach the decoder as unknown).
