@@ -1,9 +1,9 @@
 # The offline trainer (trainer issue): nets, ARC/DDPG, exploration, evaluation,
 # export, and the `train`/`eval` subcommands.
 add_library(arcpilot_trainer_opt INTERFACE)
-# The trainer's hot loop is dense float algebra: let the compiler use the host's
-# vector units on these targets only.
-# GCC 12 reports false maybe-uninitialized warnings inside its AVX-512 intrinsics
+# The trainer's hot loop is dense float algebra: AVX2/FMA on these targets only
+# (x86-64-v3, not native, so one binary also runs under the vcan VM's CPU model).
+# GCC 12 reports false maybe-uninitialized warnings inside vector intrinsics
 # when they are inlined into Eigen's kernels.
 target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=x86-64-v3 -Wno-maybe-uninitialized)
 
