@@ -17,6 +17,7 @@ struct SilArgs {
   std::string out;
   bool json = false;
   bool quiet = false;
+  bool no_plots = false;
 };
 
 [[noreturn]] void fail(const std::string& what, int code = 2) {
@@ -28,6 +29,7 @@ void run(SilArgs& a) {
   if (!sil::parse_dynamics(a.dynamics, a.opt.dynamics)) fail("--dynamics must be kinematic or ode, not " + a.dynamics);
   if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
   if (!a.out.empty()) a.opt.out_dir = a.out;
+  a.opt.plots = !a.no_plots;
   sil::CampaignResult r;
   try {
     r = sil::run_campaign(a.opt, a.quiet || a.json ? nullptr : &std::cerr);
@@ -67,6 +69,7 @@ void add_sil_commands(CLI::App& app) {
   s->add_flag("--realtime", a->opt.realtime, "Pace ticks by the wall clock (a real board on a real bus)");
   s->add_option("--out", a->out, "Write episodes.jsonl, summary.json, trajectories.csv, bus.log, plots here");
   s->add_option("--trajectory-episodes", a->opt.trajectory_episodes, "Episodes with trajectory rows in --out");
+  s->add_flag("--no-plots", a->no_plots, "Write no PNG plots into --out (hosts without matplotlib)");
   s->add_flag("--json", a->json, "Print one JSON object with the summary");
   s->add_flag("--quiet", a->quiet, "No progress line");
   s->callback([a] { run(*a); });

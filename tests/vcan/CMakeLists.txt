@@ -33,3 +33,10 @@ if(TARGET arcpilot_hal_linux)
   gtest_discover_tests(vcan_hal_tests TEST_PREFIX "vcan."
     PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
 endif()
+
+# Issue 5: the SIL on real vcan0 with arcpilot-fw as its own process, candump recording.
+add_test(NAME vcan.SilOverSocketCanEqualsLoopback
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sil_vcan.sh ${ARCPILOT_PYTHON} ${ARCPILOT_VCAN_RUNNER}
+    $<TARGET_FILE:arcpilot> $<TARGET_FILE:arcpilot-fw> ${PROJECT_SOURCE_DIR}/sil/scenarios
+    ${CMAKE_CURRENT_BINARY_DIR}/scratch/sil)
+set_tests_properties(vcan.SilOverSocketCanEqualsLoopback PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
