@@ -12,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
+#include "arcpilot/cli/budget_cmd.hpp"
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/target/budget.hpp"
@@ -273,6 +276,41 @@ TEST_F(TargetTest, FlashedSectionReadsBackExactly) {
   const auto t0 = original.section_bytes(".text"), t1 = image.section_bytes(".text");
   ASSERT_EQ(t0.size(), t1.size());
   EXPECT_TRUE(std::equal(t0.begin(), t0.end(), t1.begin()));
+}
+
+// Runs `arcpilot budget ARGS...` in-process; returns its exit code.
+int run_budget(std::vector<std::string> args) {
+  CLI::App app;
+  cli::add_budget_commands(app);
+  args.insert(args.begin(), {"arcpilot", "budget"});
+  std::vector<const char*> argv;
+  for (const auto& a : args) argv.push_back(a.c_str());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::Error& e) {
+    return e.get_exit_code();
+  }
+  return 0;
+}
+
+TEST_F(TargetTest, BudgetCommandExitsNonZeroWhenABudgetIsExceeded) {
+  const auto write_budgets = [&](const std::string& name, double ram_kib) {
+    const auto p = path(name);
+    std::ofstream(p) << R"({"format":"arcpilot-budgets","version":1,"target_clock_hz":168000000,"budgets":[
+      {"id":"m4.flash.f32","what":"f","unit":"KiB","max":256},{"id":"m4.flash.fixed","what":"f","unit":"KiB","max":160},
+      {"id":"m4.static_ram","what":"r","unit":"KiB","max":)"
+                     << ram_kib << R"(},{"id":"m4.stack","what":"s","unit":"KiB","max":4},
+      {"id":"m4.heap","what":"h","unit":"symbols","max":0},{"id":"m4.control_step","what":"c","unit":"ms","max":2}]})";
+    return p.string();
+  };
+  // Sizes only (no QEMU runs): the image's 2.96 KiB of static RAM against 16, then 1 KiB.
+  EXPECT_EQ(run_budget({"--image", ARCPILOT_TARGET_IMAGE, "--qemu", "", "--budgets", write_budgets("ok.json", 16)}), 0);
+  EXPECT_EQ(run_budget({"--image", ARCPILOT_TARGET_IMAGE, "--qemu", "", "--budgets", write_budgets("tight.json", 1)}),
+            1);
+  // Bad input is a different exit code from an exceeded budget.
+  std::ofstream(path("junk.blob")) << "not a blob";
+  EXPECT_EQ(run_budget({"--image", ARCPILOT_TARGET_IMAGE, "--qemu", "", "--blob", path("junk.blob").string()}), 2);
+  EXPECT_EQ(run_budget({"--image", path("missing.elf").string()}), 2);
 }
 
 }  // namespace
