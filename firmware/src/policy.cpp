@@ -8,13 +8,15 @@ BlobError Policy::load(std::span<const std::uint8_t> flash) {
   BlobInfo info{};
   const BlobError e = parse_blob(flash, info);
   if (e != BlobError::kOk) return e;
+  // bind re-checks what the kernels rely on (every tensor in bounds at a
+  // 16-byte aligned address) and changes nothing when that fails.
+  const bool bound = info.number_type == NumberType::kF32 ? f32_.bind(info, flash) : fixed_.bind(info, flash);
+  if (!bound) return BlobError::kTensorMisaligned;
   info_ = info;
   if (info_.number_type == NumberType::kF32) {
-    f32_.bind(info_, flash);
     s_f32_ = ::new (static_cast<void*>(scratch_)) nn::Scratch<nn::F32>{};
     s_fixed_ = nullptr;
   } else {
-    fixed_.bind(info_, flash);
     s_fixed_ = ::new (static_cast<void*>(scratch_)) nn::Scratch<nn::Fixed>{};
     s_f32_ = nullptr;
   }

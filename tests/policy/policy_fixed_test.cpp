@@ -71,26 +71,45 @@ TEST(PolicyFixed, FracBitsFitInt16) {
   EXPECT_EQ(tools::frac_bits_for(1e6), 0);
 }
 
-TEST(FixedPoint, MatvecIsExactAtExtremes) {
-  world::Rng rng(8);
-  std::vector<std::int16_t> w(200 * 200), x(200);
-  std::vector<std::int64_t> y(200);
-  for (int pass = 0; pass < 4; ++pass) {
-    for (auto& v : w) v = pass == 0 ? std::int16_t{-32768} : static_cast<std::int16_t>(rng.uniform_int(-32768, 32767));
-    for (auto& v : x) v = pass <= 1 ? std::int16_t{-32768} : static_cast<std::int16_t>(rng.uniform_int(-32768, 32767));
-    if (pass == 3) x.assign(200, 32767);
-    fw::fx::matvec_exact<200, 200>(w.data(), x.data(), y.data());
-    for (std::size_t j = 0; j < 200; ++j) {
-      std::int64_t ref = 0;
-      for (std::size_t i = 0; i < 200; ++i) ref += std::int64_t{w[j * 200 + i]} * x[i];
-      ASSERT_EQ(y[j], ref) << pass << " " << j;
+// Every kernel variant compiled here against the plain int64 sum, at the
+// extremes of int16 (where int32 sums would overflow) and at random values.
+template <std::size_t In, std::size_t Out>
+void matvec_exact_all_kernels(std::uint64_t seed) {
+  world::Rng rng(seed);
+  std::vector<std::int16_t> w(In * Out), x(In);
+  std::vector<std::int64_t> ref(Out), y(Out);
+  const auto r16 = [&] { return static_cast<std::int16_t>(rng.uniform_int(-32768, 32767)); };
+  for (int pass = 0; pass < 6; ++pass) {
+    for (auto& v : w) v = pass == 0 ? std::int16_t{-32768} : (pass == 4 ? std::int16_t{32767} : r16());
+    for (auto& v : x) v = pass <= 1 ? std::int16_t{-32768} : r16();
+    if (pass == 3 || pass == 4) x.assign(In, 32767);
+    if (pass == 5) x.assign(In, 255);  // lo part only
+    for (std::size_t j = 0; j < Out; ++j) {
+      ref[j] = 0;
+      for (std::size_t i = 0; i < In; ++i) ref[j] += std::int64_t{w[j * In + i]} * x[i];
     }
+    const auto check = [&](const char* kernel) {
+      for (std::size_t j = 0; j < Out; ++j) ASSERT_EQ(y[j], ref[j]) << kernel << " " << In << "x" << Out << " pass " << pass << " row " << j;
+      std::fill(y.begin(), y.end(), 0x5A5A5A5A);
+    };
+    fw::fx::matvec_exact<In, Out>(w.data(), x.data(), y.data());
+    check("dispatch");
+    fw::fx::matvec_exact_portable<In, Out>(w.data(), x.data(), y.data());
+    check("portable");
+#if defined(__SSE2__)
+    fw::fx::matvec_exact_sse2<In, Out>(w.data(), x.data(), y.data());
+    check("sse2");
+#endif
   }
-  std::vector<std::int64_t> y1(1);
-  fw::fx::matvec_exact<200, 1>(w.data(), x.data(), y1.data());
-  std::int64_t ref = 0;
-  for (std::size_t i = 0; i < 200; ++i) ref += std::int64_t{w[i]} * x[i];
-  EXPECT_EQ(y1[0], ref);
+}
+
+TEST(FixedPoint, MatvecIsExactAtExtremesForEveryLayerShape) {
+  matvec_exact_all_kernels<200, 200>(8);
+  matvec_exact_all_kernels<20, 200>(9);   // ARC Dense1
+  matvec_exact_all_kernels<12, 200>(10);  // DDPG Dense1
+  matvec_exact_all_kernels<200, 1>(11);   // Dense3
+  matvec_exact_all_kernels<12, 80>(12);   // LSTM Wx
+  matvec_exact_all_kernels<20, 80>(13);   // LSTM Wh
 }
 
 TEST(FixedPoint, FromFloatRoundsHalfAwayAndSaturates) {

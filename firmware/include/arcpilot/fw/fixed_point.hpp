@@ -6,6 +6,10 @@
 #include <cstddef>
 #include <cstdint>
 
+#if defined(__ARM_FEATURE_DSP)
+#include <arm_acle.h>
+#endif
+
 namespace arcpilot::fw::fx {
 
 constexpr std::int16_t sat16(std::int64_t v) {
@@ -42,12 +46,17 @@ inline float to_float(std::int16_t v, int frac) {
   return static_cast<float>(v) * (1.0f / static_cast<float>(std::int32_t{1} << frac));
 }
 
-// y[j] = sum_i W[j][i] * x[i], exactly. x is split as 256 * hi + lo with hi in
-// [-128, 127] and lo in [0, 255]: then both partial sums fit int32 for In <= 256
-// (In * 32768 * 255 < 2^31), which lets the compiler use 16-bit multiply-add
-// instructions, and the int64 result is exact.
+// y[j] = sum_i W[j][i] * x[i], exactly (the int64 sum; every kernel below
+// returns the same integers). W is row-major [Out][In], any alignment of 2.
+//
+// Portable kernel: x is split as 256 * hi + lo with hi in [-128, 127] and lo
+// in [0, 255]. Then |W * hi| <= 2^22 and |W * lo| <= 32768 * 255, so for
+// In <= 256 both partial sums (and any sum of a subset of their terms) stay
+// below 256 * 2^22 = 2^30 and 256 * 32768 * 255 < 2^31: they fit int32, and
+// the int64 result 256 * hi_sum + lo_sum is exact.
 template <std::size_t In, std::size_t Out>
-void matvec_exact(const std::int16_t* __restrict w, const std::int16_t* __restrict x, std::int64_t* __restrict y) {
+void matvec_exact_portable(const std::int16_t* __restrict w, const std::int16_t* __restrict x,
+                           std::int64_t* __restrict y) {
   static_assert(In <= 256, "int32 headroom of the split sums");
   std::int16_t hi[In];
   std::int16_t lo[In];
@@ -85,6 +94,130 @@ void matvec_exact(const std::int16_t* __restrict w, const std::int16_t* __restri
     }
     y[j] = std::int64_t{h} * 256 + l;
   }
+}
+
+#if defined(__SSE2__)
+// x86 (SSE2, the x86-64 baseline): the same split, eight terms per PMADDWD,
+// four rows sharing each x chunk. Each int32 lane of a row's accumulator sums
+// a subset of that row's hi (or lo) terms, so the bounds above hold for every
+// lane and every sum of lanes. GCC vector types rather than <emmintrin.h>:
+// the intrinsics' casts cost GCC 12 a register copy per accumulation.
+namespace sse2 {
+typedef std::int32_t v4si __attribute__((vector_size(16)));
+typedef std::int16_t v8hi __attribute__((vector_size(16)));
+typedef std::int16_t v8hi_u __attribute__((vector_size(16), aligned(2), may_alias));
+// Chunk c of a row: 8 terms, or the last 4 (upper lanes zero) when In % 8 == 4.
+template <std::size_t In>
+inline v8hi chunk(const std::int16_t* r, std::size_t c) {
+  if (In % 8 != 0 && c == In / 8) {
+    v8hi v = {};
+    __builtin_memcpy(&v, r + 8 * c, 4 * sizeof(std::int16_t));
+    return v;
+  }
+  return *static_cast<const v8hi_u*>(static_cast<const void*>(r + 8 * c));
+}
+inline v4si madd(v8hi a, v8hi b) { return __builtin_ia32_pmaddwd128(a, b); }
+// {sum(a), sum(b), sum(c), sum(d)}.
+inline v4si hsum4(v4si a, v4si b, v4si c, v4si d) {
+  const v4si ab = __builtin_shuffle(a, b, v4si{0, 4, 1, 5}) + __builtin_shuffle(a, b, v4si{2, 6, 3, 7});
+  const v4si cd = __builtin_shuffle(c, d, v4si{0, 4, 1, 5}) + __builtin_shuffle(c, d, v4si{2, 6, 3, 7});
+  return __builtin_shuffle(ab, cd, v4si{0, 1, 4, 5}) + __builtin_shuffle(ab, cd, v4si{2, 3, 6, 7});
+}
+}  // namespace sse2
+
+template <std::size_t In, std::size_t Out>
+void matvec_exact_sse2(const std::int16_t* __restrict w, const std::int16_t* __restrict x,
+                       std::int64_t* __restrict y) {
+  using sse2::v4si;
+  using sse2::v8hi;
+  static_assert(In <= 256, "int32 headroom of the split sums");
+  static_assert(In % 4 == 0, "rows are read in chunks of 8 and 4 terms");
+  constexpr std::size_t kChunks = (In + 7) / 8;
+  v8hi xh[kChunks], xl[kChunks];
+  for (std::size_t c = 0; c < kChunks; ++c) {
+    const v8hi v = sse2::chunk<In>(x, c);
+    xh[c] = v >> 8;
+    xl[c] = v & 0xFF;
+  }
+  constexpr std::size_t kBlocked = Out / 4 * 4;
+  for (std::size_t j = 0; j < kBlocked; j += 4) {
+    const std::int16_t* r = w + j * In;
+    v4si h0 = {}, h1 = {}, h2 = {}, h3 = {}, l0 = {}, l1 = {}, l2 = {}, l3 = {};
+    for (std::size_t c = 0; c < kChunks; ++c) {
+      const v8hi w0 = sse2::chunk<In>(r, c), w1 = sse2::chunk<In>(r + In, c);
+      const v8hi w2 = sse2::chunk<In>(r + 2 * In, c), w3 = sse2::chunk<In>(r + 3 * In, c);
+      h0 += sse2::madd(w0, xh[c]);
+      l0 += sse2::madd(w0, xl[c]);
+      h1 += sse2::madd(w1, xh[c]);
+      l1 += sse2::madd(w1, xl[c]);
+      h2 += sse2::madd(w2, xh[c]);
+      l2 += sse2::madd(w2, xl[c]);
+      h3 += sse2::madd(w3, xh[c]);
+      l3 += sse2::madd(w3, xl[c]);
+    }
+    const v4si hs = sse2::hsum4(h0, h1, h2, h3), ls = sse2::hsum4(l0, l1, l2, l3);
+    for (std::size_t k = 0; k < 4; ++k) y[j + k] = std::int64_t{hs[k]} * 256 + ls[k];
+  }
+  for (std::size_t j = kBlocked; j < Out; ++j) {
+    const std::int16_t* r = w + j * In;
+    v4si h = {}, l = {};
+    for (std::size_t c = 0; c < kChunks; ++c) {
+      const v8hi wv = sse2::chunk<In>(r, c);
+      h += sse2::madd(wv, xh[c]);
+      l += sse2::madd(wv, xl[c]);
+    }
+    y[j] = std::int64_t{(h[0] + h[1]) + (h[2] + h[3])} * 256 + ((l[0] + l[1]) + (l[2] + l[3]));
+  }
+}
+#endif
+
+#if defined(__ARM_FEATURE_DSP)
+// Cortex-M4: SMLALD adds two int16 x int16 products to an int64 accumulator
+// exactly (no split needed), two terms per instruction; four rows share each
+// load of x. In is even for every layer, rows start 4-byte aligned (In * 2
+// bytes from a 16-byte aligned tensor) and the core allows unaligned LDR anyway.
+template <std::size_t In, std::size_t Out>
+void matvec_exact_smlald(const std::int16_t* __restrict w, const std::int16_t* __restrict x,
+                         std::int64_t* __restrict y) {
+  static_assert(In % 2 == 0);
+  const auto pair = [](const std::int16_t* p) {
+    std::int32_t v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  constexpr std::size_t kBlocked = Out / 4 * 4;
+  for (std::size_t j = 0; j < kBlocked; j += 4) {
+    const std::int16_t* r = w + j * In;
+    std::int64_t a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+    for (std::size_t i = 0; i < In; i += 2) {
+      const std::int32_t xv = pair(x + i);
+      a0 = __smlald(pair(r + i), xv, a0);
+      a1 = __smlald(pair(r + In + i), xv, a1);
+      a2 = __smlald(pair(r + 2 * In + i), xv, a2);
+      a3 = __smlald(pair(r + 3 * In + i), xv, a3);
+    }
+    y[j] = a0;
+    y[j + 1] = a1;
+    y[j + 2] = a2;
+    y[j + 3] = a3;
+  }
+  for (std::size_t j = kBlocked; j < Out; ++j) {
+    std::int64_t a = 0;
+    for (std::size_t i = 0; i < In; i += 2) a = __smlald(pair(w + j * In + i), pair(x + i), a);
+    y[j] = a;
+  }
+}
+#endif
+
+template <std::size_t In, std::size_t Out>
+void matvec_exact(const std::int16_t* __restrict w, const std::int16_t* __restrict x, std::int64_t* __restrict y) {
+#if defined(__SSE2__)
+  matvec_exact_sse2<In, Out>(w, x, y);
+#elif defined(__ARM_FEATURE_DSP)
+  matvec_exact_smlald<In, Out>(w, x, y);
+#else
+  matvec_exact_portable<In, Out>(w, x, y);
+#endif
 }
 
 }  // namespace arcpilot::fw::fx

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -71,49 +72,91 @@ void matvec_scalar(const float* __restrict w, const float* __restrict x, float* 
 }
 
 #if ARCPILOT_NN_SIMD
+// The same sums as matvec_scalar, bit for bit (lane k of a row's accumulator
+// holds the terms i = k mod 4, reduced as (a0 + a1) + (a2 + a3)), eight rows
+// at a time sharing each load of x, with the bias and ReLU applied on the way
+// out. Every pointer is 16-byte aligned: tensors by parse_blob's check, rows
+// because In * 4 bytes is a multiple of 16, scratch by alignas.
 typedef float v4f __attribute__((vector_size(16)));
-inline v4f load4(const float* p) {
-  v4f v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+typedef std::int32_t v4i __attribute__((vector_size(16)));
+typedef float v4f_alias __attribute__((vector_size(16), may_alias));  // views float arrays
+// Typed aligned access (memcpy would lose the alignment and stop GCC folding
+// the loads into the multiplies).
+inline v4f load4(const float* p) { return *static_cast<const v4f_alias*>(__builtin_assume_aligned(p, 16)); }
+inline void store4(float* p, v4f v) { *static_cast<v4f_alias*>(__builtin_assume_aligned(p, 16)) = v; }
 inline float hsum(v4f a) { return (a[0] + a[1]) + (a[2] + a[3]); }
 
-// Same sums, four rows at a time sharing each load of x (GCC vector extensions).
-template <std::size_t In, std::size_t Out, bool Accumulate>
-void matvec_simd(const float* __restrict w, const float* __restrict x, float* __restrict y) {
-  static_assert(In % 4 == 0);
-  constexpr std::size_t kBlocked = Out / 4 * 4;
-  for (std::size_t j = 0; j < kBlocked; j += 4) {
-    const float* r = w + j * In;
-    v4f a0 = {}, a1 = {}, a2 = {}, a3 = {};
-    for (std::size_t i = 0; i < In; i += 4) {
-      const v4f xv = load4(x + i);
-      a0 += load4(r + i) * xv;
-      a1 += load4(r + In + i) * xv;
-      a2 += load4(r + 2 * In + i) * xv;
-      a3 += load4(r + 3 * In + i) * xv;
-    }
-    const float s[4] = {hsum(a0), hsum(a1), hsum(a2), hsum(a3)};
-    for (std::size_t k = 0; k < 4; ++k) y[j + k] = Accumulate ? y[j + k] + s[k] : s[k];
-  }
-  for (std::size_t j = kBlocked; j < Out; ++j) {
-    const float* r = w + j * In;
-    v4f a = {};
-    for (std::size_t i = 0; i < In; i += 4) a += load4(r + i) * load4(x + i);
-    y[j] = Accumulate ? y[j] + hsum(a) : hsum(a);
-  }
+// {hsum(r0), hsum(r1), hsum(r2), hsum(r3)} with the same additions in the same order.
+inline v4f hsum4(v4f r0, v4f r1, v4f r2, v4f r3) {
+  const v4f s01 = __builtin_shuffle(r0, r1, v4i{0, 2, 4, 6}) + __builtin_shuffle(r0, r1, v4i{1, 3, 5, 7});
+  const v4f s23 = __builtin_shuffle(r2, r3, v4i{0, 2, 4, 6}) + __builtin_shuffle(r2, r3, v4i{1, 3, 5, 7});
+  return __builtin_shuffle(s01, s23, v4i{0, 2, 4, 6}) + __builtin_shuffle(s01, s23, v4i{1, 3, 5, 7});
 }
-#endif
 
-template <std::size_t In, std::size_t Out, bool Accumulate>
-void matvec(const float* w, const float* x, float* y) {
-#if ARCPILOT_NN_SIMD
-  matvec_simd<In, Out, Accumulate>(w, x, y);
-#else
-  matvec_scalar<In, Out, Accumulate>(w, x, y);
-#endif
+// ReLU with NaN propagating and -0 -> +0, as the scalar `v > 0 ? v : (v == v ? 0 : v)`.
+inline v4f relu4(v4f v) { return std::bit_cast<v4f>(std::bit_cast<v4i>(v) & ~(v <= 0.0f)); }
+
+// s[0..1] = row sums of W[8 rows from r] * x, as two vectors of four rows.
+template <std::size_t In>
+inline void rows8(const float* __restrict r, const float* __restrict x, v4f* s) {
+  static_assert(In % 4 == 0);
+  v4f a0 = {}, a1 = {}, a2 = {}, a3 = {}, a4 = {}, a5 = {}, a6 = {}, a7 = {};
+  for (std::size_t i = 0; i < In; i += 4) {
+    const v4f xv = load4(x + i);
+    a0 += load4(r + i) * xv;
+    a1 += load4(r + In + i) * xv;
+    a2 += load4(r + 2 * In + i) * xv;
+    a3 += load4(r + 3 * In + i) * xv;
+    a4 += load4(r + 4 * In + i) * xv;
+    a5 += load4(r + 5 * In + i) * xv;
+    a6 += load4(r + 6 * In + i) * xv;
+    a7 += load4(r + 7 * In + i) * xv;
+  }
+  s[0] = hsum4(a0, a1, a2, a3);
+  s[1] = hsum4(a4, a5, a6, a7);
 }
+
+// y = act(W x + b).
+template <std::size_t In, std::size_t Out, bool Relu>
+void dense_simd(const float* __restrict w, const float* __restrict b, const float* __restrict x, float* __restrict y) {
+  if constexpr (Out % 8 == 0) {
+    for (std::size_t j = 0; j < Out; j += 8) {
+      v4f s[2];
+      rows8<In>(w + j * In, x, s);
+      for (std::size_t k = 0; k < 2; ++k) {
+        const v4f v = s[k] + load4(b + j + 4 * k);
+        store4(y + j + 4 * k, Relu ? relu4(v) : v);
+      }
+    }
+  } else {
+    for (std::size_t j = 0; j < Out; ++j) {
+      v4f a = {};
+      for (std::size_t i = 0; i < In; i += 4) a += load4(w + j * In + i) * load4(x + i);
+      const float v = hsum(a) + b[j];
+      y[j] = Relu ? (v > 0.0f ? v : (v == v ? 0.0f : v)) : v;
+    }
+  }
+}
+
+// z = (Wx x + Wh h) + b, one pass over the gate rows; `first`: h is zero.
+template <std::size_t D, std::size_t U, std::size_t G>
+void gates_simd(const float* __restrict wx, const float* __restrict wh, const float* __restrict b,
+                const float* __restrict x, const float* __restrict h, bool first, float* __restrict z) {
+  static_assert(G % 8 == 0);
+  for (std::size_t j = 0; j < G; j += 8) {
+    v4f s[2];
+    rows8<D>(wx + j * D, x, s);
+    if (!first) {
+      v4f t[2];
+      rows8<U>(wh + j * U, h, t);
+      s[0] += t[0];
+      s[1] += t[1];
+    }
+    store4(z + j, s[0] + load4(b + j));
+    store4(z + j + 4, s[1] + load4(b + j + 4));
+  }
+}
+#endif
 
 }  // namespace f32k
 
@@ -137,19 +180,27 @@ struct F32 {
 
   template <std::size_t In, std::size_t Out, bool Relu>
   static void dense(const weight* w, const weight* b, const DenseQ&, const value* x, value* y) {
-    f32k::matvec<In, Out, false>(w, x, y);
+#if ARCPILOT_NN_SIMD
+    f32k::dense_simd<In, Out, Relu>(w, b, x, y);
+#else
+    f32k::matvec_scalar<In, Out, false>(w, x, y);
     for (std::size_t j = 0; j < Out; ++j) {
       const float v = y[j] + b[j];
       y[j] = Relu ? (v > 0.0f ? v : (v == v ? 0.0f : v)) : v;  // ReLU; NaN propagates
     }
+#endif
   }
 
   // z = Wx x + Wh h + b; `first` = h is zero (skip Wh).
   static void gates(const weight* wx, const weight* wh, const weight* b, const LstmQ&, const value* x,
                     const value* h, bool first, value* z) {
-    f32k::matvec<arch::kObsDim, kGateRows, false>(wx, x, z);
-    if (!first) f32k::matvec<kU, kGateRows, true>(wh, h, z);
+#if ARCPILOT_NN_SIMD
+    f32k::gates_simd<arch::kObsDim, kU, kGateRows>(wx, wh, b, x, h, first, z);
+#else
+    f32k::matvec_scalar<arch::kObsDim, kGateRows, false>(wx, x, z);
+    if (!first) f32k::matvec_scalar<kU, kGateRows, true>(wh, h, z);
     for (std::size_t j = 0; j < kGateRows; ++j) z[j] += b[j];
+#endif
   }
 
   // In place: z (gate pre-activations) -> gate values; then c and h updated.
@@ -315,14 +366,24 @@ template <class NT>
 class PolicyNet {
  public:
   using W = typename NT::weight;
+  static constexpr std::size_t kTensorAlign = 16;
 
   // Points the layers at the tensors of a blob that parse_blob accepted (with
-  // info.number_type == NT::kType); `blob` must outlive the net.
-  void bind(const BlobInfo& info, std::span<const std::uint8_t> blob) {
+  // info.number_type == NT::kType); `blob` must outlive the net. The kernels
+  // read the tensors as 16-byte aligned typed arrays in place: parse_blob
+  // rejects a tensor whose address is not a multiple of 16, and bind checks it
+  // again (false, net unchanged) rather than trust its caller.
+  bool bind(const BlobInfo& info, std::span<const std::uint8_t> blob) {
+    for (std::size_t k = 0; k < arch::kTensorCount; ++k) {
+      const TensorRef& r = info.tensors[k];
+      if (r.count == 0) continue;
+      if (r.offset > blob.size() || (blob.size() - r.offset) / sizeof(W) < r.count) return false;
+      if (reinterpret_cast<std::uintptr_t>(blob.data() + r.offset) % kTensorAlign != 0) return false;
+    }
     algorithm_ = info.algorithm;
     const auto t = [&](arch::Tensor k) {
-      const std::uint8_t* p = blob.data() + info.tensors[static_cast<std::size_t>(k)].offset;
-      return static_cast<const W*>(static_cast<const void*>(p));  // 16-byte aligned (parse_blob checked)
+      const void* p = blob.data() + info.tensors[static_cast<std::size_t>(k)].offset;
+      return static_cast<const W*>(__builtin_assume_aligned(p, kTensorAlign));
     };
     lstm_.wx = t(arch::Tensor::kLstmWx);
     lstm_.wh = t(arch::Tensor::kLstmWh);
@@ -340,6 +401,7 @@ class PolicyNet {
     d3_.w = t(arch::Tensor::kDense3W);
     d3_.b = t(arch::Tensor::kDense3B);
     d3_.q.set(info.q, arch::Tensor::kDense3W, arch::Tensor::kDense3B, ActPoint::kDense2, ActPoint::kOutPre);
+    return true;
   }
 
   // a_n in [-1, 1]; `rec` (float path only) records activation ranges.
