@@ -7,7 +7,9 @@ add_library(arcpilot_blob_tools STATIC ${_tools}/src/blob_tools.cpp)
 target_include_directories(arcpilot_blob_tools PUBLIC ${_tools}/include)
 target_link_libraries(arcpilot_blob_tools PUBLIC arcpilot_firmware PRIVATE arcpilot_world arcpilot_warnings)
 
+include(${_tools}/image_flash.cmake)
+
 add_library(arcpilot_cli_blob STATIC ${_tools}/cli/blob_cmd.cpp)
 target_include_directories(arcpilot_cli_blob PUBLIC ${_tools}/include)
 target_link_libraries(arcpilot_cli_blob PUBLIC CLI11::CLI11
-  PRIVATE arcpilot_blob_tools nlohmann_json::nlohmann_json arcpilot_warnings)
+  PRIVATE arcpilot_blob_tools arcpilot_image_flash nlohmann_json::nlohmann_json arcpilot_warnings)

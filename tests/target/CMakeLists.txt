@@ -41,3 +41,10 @@ gtest_discover_tests(target_tests TEST_PREFIX target. PROPERTIES LABELS target)
 # The budget checker end to end: image sections, heap symbols, self-test runs.
 add_test(NAME target.budget COMMAND arcpilot budget --image ${ARCPILOT_TARGET_IMAGE})
 set_tests_properties(target.budget PROPERTIES LABELS target)
+
+# `arcpilot blob flash` end to end: the image's .weights section, read back with
+# binutils, starts with exactly the blob's bytes; a bad blob leaves no output.
+add_test(NAME target.BlobFlashCli
+  COMMAND sh -c "set -e; rm -f \"$3\".*; \"$1\" blob new --random --seed 41 --type fixed --out \"$3.blob\" >/dev/null; \"$1\" blob flash --image \"$2\" --blob \"$3.blob\" --out \"$3.elf\"; arm-none-eabi-objcopy -O binary --only-section=.weights \"$3.elf\" \"$3.weights\"; cmp -n \$(stat -c %s \"$3.blob\") \"$3.blob\" \"$3.weights\"; printf junk > \"$3.bad\"; if \"$1\" blob flash --image \"$2\" --blob \"$3.bad\" --out \"$3.bad.elf\" 2>/dev/null; then exit 1; fi; test ! -e \"$3.bad.elf\""
+    sh $<TARGET_FILE:arcpilot> ${ARCPILOT_TARGET_IMAGE} ${CMAKE_CURRENT_BINARY_DIR}/blob-flash-cli)
+set_tests_properties(target.BlobFlashCli PROPERTIES LABELS target)

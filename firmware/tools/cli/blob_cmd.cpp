@@ -6,6 +6,7 @@
 #include <string>
 
 #include "arcpilot/tools/blob_tools.hpp"
+#include "image_flash.hpp"
 
 namespace arcpilot::cli {
 namespace {
@@ -179,6 +180,23 @@ void add_blob_commands(CLI::App& app) {
     }
     std::printf("%s: fixed blob, %zu bytes, %zu calibration windows + 4096 random\n", qopt->out.c_str(), r.blob.size(),
                 calib.size());
+  });
+
+  struct FlashOpts {
+    std::string image, blob, out;
+  };
+  auto fopt = std::make_shared<FlashOpts>();
+  auto* cf = blob->add_subcommand("flash", "Patch a blob into a Cortex-M4F image's .weights section, verified");
+  cf->add_option("--image", fopt->image, "Existing image (arcpilot-fw-mps2-an386.elf)")->required();
+  cf->add_option("--blob", fopt->blob, "Blob to flash")->required();
+  cf->add_option("--out", fopt->out, "Patched image (written only once verified)")->required();
+  cf->callback([fopt] {
+    const auto b = load(fopt->blob);
+    const fw::BlobInfo info = parse_or_fail(fopt->blob, b);
+    std::string err;
+    if (!tools::flash_blob_into_image(fopt->image, b, fopt->out, err)) fail(err, 1);
+    std::printf("%s: %s %s blob, crc32 %s, flashed and read back\n", fopt->out.c_str(), type_name(info.number_type),
+                algo_name(info.algorithm), hex32(info.crc32).c_str());
   });
 }
 
