@@ -15,6 +15,35 @@ TEST(ActivationTable, EveryEntryMatchesTanh) {
     const double v = std::floor(std::tanh(static_cast<double>(k) / (1 << kTanhStepLog2)) * 32768.0 + 0.5);
     ASSERT_EQ(kTanhQ15[k], static_cast<std::int16_t>(std::min(v, 32767.0))) << k;
   }
+  EXPECT_EQ(kTanhQ15[kTanhSegments + 1], kTanhQ15[kTanhSegments]);  // the padding entry
+}
+
+// The interpolation as the format documents it (docs/BLOB_FORMAT.md), with a
+// 64-bit position and an explicit end test: the branch-free tanh_q15 must give
+// exactly this at every input.
+std::int16_t tanh_q15_spec(std::int16_t x, int frac) {
+  const std::int64_t ax = x < 0 ? -std::int64_t{x} : std::int64_t{x};
+  const std::int64_t pos = ax << (kTanhStepLog2 + 16 - frac);
+  const std::int64_t idx = pos >> 16;
+  std::int64_t r = kTanhQ15[kTanhSegments];
+  if (idx < static_cast<std::int64_t>(kTanhSegments)) {
+    const std::int64_t lo = kTanhQ15[idx], hi = kTanhQ15[idx + 1];
+    r = lo + (((hi - lo) * (pos & 0xFFFF) + 0x8000) >> 16);
+  }
+  return static_cast<std::int16_t>(x < 0 ? -r : r);
+}
+
+TEST(ActivationFixed, TanhIsTheDocumentedInterpolationEverywhere) {
+  for (int frac = 0; frac <= 16; ++frac) {
+    for (std::int32_t x = -32768; x <= 32767; ++x) {
+      const auto v = static_cast<std::int16_t>(x);
+      ASSERT_EQ(tanh_q15(v, frac), tanh_q15_spec(v, frac)) << x << " " << frac;
+      if (frac <= 15) {
+        const std::int32_t s = (32768 + tanh_q15_spec(v, frac + 1) + 1) >> 1;
+        ASSERT_EQ(sigmoid_q15(v, frac), std::min(s, 32767)) << x << " " << frac;
+      }
+    }
+  }
 }
 
 TEST(ActivationFixed, TanhAndSigmoidWithinTableError) {

@@ -112,6 +112,38 @@ TEST(FixedPoint, MatvecIsExactAtExtremesForEveryLayerShape) {
   matvec_exact_all_kernels<20, 80>(13);   // LSTM Wh
 }
 
+// The vector requantisation against the scalar one, over shifts, signs and
+// sums that saturate either way or sit at the rounding boundary.
+template <std::size_t N, bool Relu>
+void requantize_sums_agree(std::uint64_t seed) {
+  world::Rng rng(seed);
+  std::vector<std::int64_t> a(N), a2(N);
+  std::vector<std::int16_t> b(N), want(N), got(N);
+  for (int pass = 0; pass < 400; ++pass) {
+    const int from = static_cast<int>(rng.uniform_int(0, 45)), to = static_cast<int>(rng.uniform_int(0, 15));
+    const int ka = static_cast<int>(rng.uniform_int(0, 8)), ka2 = static_cast<int>(rng.uniform_int(0, 8));
+    const int kb = static_cast<int>(rng.uniform_int(0, 30));
+    const int mag = static_cast<int>(rng.uniform_int(0, 50));  // |a| up to 2^mag
+    for (std::size_t j = 0; j < N; ++j) {
+      const std::int64_t m = std::int64_t{1} << mag;
+      a[j] = rng.uniform_int(-m, m);
+      a2[j] = rng.uniform_int(-m, m);
+      if (j % 7 == 0 && from > to) a[j] = (std::int64_t{1} << (from - to - 1)) * (2 * rng.uniform_int(-20, 20) + 1);
+      b[j] = static_cast<std::int16_t>(rng.uniform_int(-32768, 32767));
+    }
+    const std::int64_t* second = pass % 2 == 0 ? a2.data() : nullptr;
+    fw::fx::requantize_sums_portable<N, Relu>(a.data(), ka, second, ka2, b.data(), kb, from, to, want.data());
+    fw::fx::requantize_sums<N, Relu>(a.data(), ka, second, ka2, b.data(), kb, from, to, got.data());
+    ASSERT_EQ(got, want) << "pass " << pass << " from " << from << " to " << to;
+  }
+}
+
+TEST(FixedPoint, VectorRequantizationMatchesScalar) {
+  requantize_sums_agree<200, true>(31);
+  requantize_sums_agree<80, false>(32);
+  requantize_sums_agree<1, false>(33);
+}
+
 TEST(FixedPoint, FromFloatRoundsHalfAwayAndSaturates) {
   using fw::fx::from_float;
   EXPECT_EQ(from_float(0.5f, 0), 1);

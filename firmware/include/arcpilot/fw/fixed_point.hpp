@@ -105,14 +105,16 @@ void matvec_exact_portable(const std::int16_t* __restrict w, const std::int16_t*
 namespace sse2 {
 typedef std::int32_t v4si __attribute__((vector_size(16)));
 typedef std::int16_t v8hi __attribute__((vector_size(16)));
+typedef std::int64_t v2di __attribute__((vector_size(16)));
 typedef std::int16_t v8hi_u __attribute__((vector_size(16), aligned(2), may_alias));
 // Chunk c of a row: 8 terms, or the last 4 (upper lanes zero) when In % 8 == 4.
 template <std::size_t In>
 inline v8hi chunk(const std::int16_t* r, std::size_t c) {
   if (In % 8 != 0 && c == In / 8) {
-    v8hi v = {};
-    __builtin_memcpy(&v, r + 8 * c, 4 * sizeof(std::int16_t));
-    return v;
+    // One 64-bit load (MOVQ); building the vector in memory would stall store forwarding.
+    std::int64_t t;
+    __builtin_memcpy(&t, r + 8 * c, sizeof t);
+    return reinterpret_cast<v8hi>(v2di{t, 0});
   }
   return *static_cast<const v8hi_u*>(static_cast<const void*>(r + 8 * c));
 }
@@ -122,6 +124,18 @@ inline v4si hsum4(v4si a, v4si b, v4si c, v4si d) {
   const v4si ab = __builtin_shuffle(a, b, v4si{0, 4, 1, 5}) + __builtin_shuffle(a, b, v4si{2, 6, 3, 7});
   const v4si cd = __builtin_shuffle(c, d, v4si{0, 4, 1, 5}) + __builtin_shuffle(c, d, v4si{2, 6, 3, 7});
   return __builtin_shuffle(ab, cd, v4si{0, 1, 4, 5}) + __builtin_shuffle(ab, cd, v4si{2, 3, 6, 7});
+}
+// y[0..3] = 256 * h + l in int64. SSE2 has no 32 -> 64 bit sign extension:
+// each value is interleaved with its sign mask.
+inline void store_combined(v4si h, v4si l, std::int64_t* y) {
+  const v4si zero = {};
+  const v4si hm = h < zero, lm = l < zero;
+  const v2di lo2 = (reinterpret_cast<v2di>(__builtin_shuffle(h, hm, v4si{0, 4, 1, 5})) << 8) +
+                   reinterpret_cast<v2di>(__builtin_shuffle(l, lm, v4si{0, 4, 1, 5}));
+  const v2di hi2 = (reinterpret_cast<v2di>(__builtin_shuffle(h, hm, v4si{2, 6, 3, 7})) << 8) +
+                   reinterpret_cast<v2di>(__builtin_shuffle(l, lm, v4si{2, 6, 3, 7}));
+  __builtin_memcpy(y, &lo2, sizeof lo2);
+  __builtin_memcpy(y + 2, &hi2, sizeof hi2);
 }
 }  // namespace sse2
 
@@ -143,9 +157,14 @@ void matvec_exact_sse2(const std::int16_t* __restrict w, const std::int16_t* __r
   for (std::size_t j = 0; j < kBlocked; j += 4) {
     const std::int16_t* r = w + j * In;
     v4si h0 = {}, h1 = {}, h2 = {}, h3 = {}, l0 = {}, l1 = {}, l2 = {}, l3 = {};
+#pragma GCC unroll 5
     for (std::size_t c = 0; c < kChunks; ++c) {
-      const v8hi w0 = sse2::chunk<In>(r, c), w1 = sse2::chunk<In>(r + In, c);
-      const v8hi w2 = sse2::chunk<In>(r + 2 * In, c), w3 = sse2::chunk<In>(r + 3 * In, c);
+      v8hi w0 = sse2::chunk<In>(r, c), w1 = sse2::chunk<In>(r + In, c);
+      v8hi w2 = sse2::chunk<In>(r + 2 * In, c), w3 = sse2::chunk<In>(r + 3 * In, c);
+      // Each weight chunk is loaded once and copied for its second PMADDWD
+      // (which overwrites its operand): GCC would load it again, and loads
+      // are what bounds this loop.
+      asm("" : "+x"(w0), "+x"(w1), "+x"(w2), "+x"(w3));
       h0 += sse2::madd(w0, xh[c]);
       l0 += sse2::madd(w0, xl[c]);
       h1 += sse2::madd(w1, xh[c]);
@@ -155,8 +174,7 @@ void matvec_exact_sse2(const std::int16_t* __restrict w, const std::int16_t* __r
       h3 += sse2::madd(w3, xh[c]);
       l3 += sse2::madd(w3, xl[c]);
     }
-    const v4si hs = sse2::hsum4(h0, h1, h2, h3), ls = sse2::hsum4(l0, l1, l2, l3);
-    for (std::size_t k = 0; k < 4; ++k) y[j + k] = std::int64_t{hs[k]} * 256 + ls[k];
+    sse2::store_combined(sse2::hsum4(h0, h1, h2, h3), sse2::hsum4(l0, l1, l2, l3), y + j);
   }
   for (std::size_t j = kBlocked; j < Out; ++j) {
     const std::int16_t* r = w + j * In;
@@ -208,6 +226,94 @@ void matvec_exact_smlald(const std::int16_t* __restrict w, const std::int16_t* _
   }
 }
 #endif
+
+// A layer's requantisation: y[j] = relu?(requantize(a[j] * 2^ka + a2[j] * 2^ka2
+// + b[j] * 2^kb, from, to)) for j < N, a2 optional (nullptr: zero). Shifts >= 0;
+// callers keep every sum below 2^62 (the Q-format rules).
+template <std::size_t N, bool Relu>
+void requantize_sums_portable(const std::int64_t* a, int ka, const std::int64_t* a2, int ka2, const std::int16_t* b,
+                              int kb, int from_frac, int to_frac, std::int16_t* y) {
+  for (std::size_t j = 0; j < N; ++j) {
+    const std::int64_t v = a[j] * (std::int64_t{1} << ka) + (a2 != nullptr ? a2[j] * (std::int64_t{1} << ka2) : 0) +
+                           b[j] * (std::int64_t{1} << kb);
+    const std::int16_t q = requantize(v, from_frac, to_frac);
+    y[j] = Relu ? (q > 0 ? q : std::int16_t{0}) : q;
+  }
+}
+
+#if defined(__SSE2__)
+namespace sse2 {
+typedef std::uint64_t v2du __attribute__((vector_size(16)));
+typedef std::int64_t v2di_u __attribute__((vector_size(16), aligned(8), may_alias));
+inline v2di load2(const std::int64_t* p) { return *static_cast<const v2di_u*>(static_cast<const void*>(p)); }
+// Four int16 as int64 pairs {b0, b1}, {b2, b3} (sign masks interleaved).
+inline void widen4(const std::int16_t* p, v2di& b01, v2di& b23) {
+  std::int64_t t;
+  __builtin_memcpy(&t, p, sizeof t);
+  const v8hi v = reinterpret_cast<v8hi>(v2di{t, 0});
+  const v4si w = reinterpret_cast<v4si>(__builtin_shuffle(v, v8hi{} > v, v8hi{0, 8, 1, 9, 2, 10, 3, 11}));
+  const v4si m = v4si{} > w;
+  b01 = reinterpret_cast<v2di>(__builtin_shuffle(w, m, v4si{0, 4, 1, 5}));
+  b23 = reinterpret_cast<v2di>(__builtin_shuffle(w, m, v4si{2, 6, 3, 7}));
+}
+// v >> r, arithmetic, 1 <= r <= 63 (SSE2 shifts 64-bit lanes logically only):
+// with u = v + 2^63 (the sign bit flipped), floor(v / 2^r) = (u >> r) - 2^(63 - r).
+inline v2di sra(v2di v, int r) {
+  constexpr std::uint64_t kSign = std::uint64_t{1} << 63;
+  const v2du u = reinterpret_cast<v2du>(v) ^ kSign;
+  return reinterpret_cast<v2di>((u >> r) - (v2du{kSign, kSign} >> r));
+}
+// Four int64 to int16, saturating: a value outside int32 (high word not the
+// low word's sign) becomes INT32_MIN or INT32_MAX by its sign, then PACKSSDW.
+inline v8hi sat16x4(v2di s01, v2di s23) {
+  const v4si x01 = reinterpret_cast<v4si>(s01), x23 = reinterpret_cast<v4si>(s23);
+  const v4si lo = __builtin_shuffle(x01, x23, v4si{0, 2, 4, 6});
+  const v4si hi = __builtin_shuffle(x01, x23, v4si{1, 3, 5, 7});
+  const v4si fits = hi == (lo >> 31);
+  const v4si sat = (hi >> 31) ^ 0x7FFFFFFF;
+  const v4si r = (lo & fits) | (sat & ~fits);
+  return reinterpret_cast<v8hi>(__builtin_ia32_packssdw128(r, r));
+}
+}  // namespace sse2
+
+template <std::size_t N, bool Relu>
+void requantize_sums_sse2(const std::int64_t* a, int ka, const std::int64_t* a2, int ka2, const std::int16_t* b, int kb,
+                          int from_frac, int to_frac, std::int16_t* y) {
+  using sse2::v2di;
+  using sse2::v8hi;
+  const int right = from_frac - to_frac;
+  if (right < 1 || right > 62 || N % 4 != 0) {
+    requantize_sums_portable<N, Relu>(a, ka, a2, ka2, b, kb, from_frac, to_frac, y);
+    return;
+  }
+  const std::int64_t half = std::int64_t{1} << (right - 1);
+  for (std::size_t j = 0; j < N; j += 4) {
+    v2di s01 = sse2::load2(a + j) << ka, s23 = sse2::load2(a + j + 2) << ka;
+    if (a2 != nullptr) {
+      s01 += sse2::load2(a2 + j) << ka2;
+      s23 += sse2::load2(a2 + j + 2) << ka2;
+    }
+    v2di b01, b23;
+    sse2::widen4(b + j, b01, b23);
+    s01 = sse2::sra(s01 + (b01 << kb) + half, right);
+    s23 = sse2::sra(s23 + (b23 << kb) + half, right);
+    v8hi r = sse2::sat16x4(s01, s23);
+    if (Relu) r = r > v8hi{} ? r : v8hi{};
+    const std::int64_t out = reinterpret_cast<v2di>(r)[0];
+    __builtin_memcpy(y + j, &out, sizeof out);
+  }
+}
+#endif
+
+template <std::size_t N, bool Relu>
+void requantize_sums(const std::int64_t* a, int ka, const std::int64_t* a2, int ka2, const std::int16_t* b, int kb,
+                     int from_frac, int to_frac, std::int16_t* y) {
+#if defined(__SSE2__)
+  requantize_sums_sse2<N, Relu>(a, ka, a2, ka2, b, kb, from_frac, to_frac, y);
+#else
+  requantize_sums_portable<N, Relu>(a, ka, a2, ka2, b, kb, from_frac, to_frac, y);
+#endif
+}
 
 template <std::size_t In, std::size_t Out>
 void matvec_exact(const std::int16_t* __restrict w, const std::int16_t* __restrict x, std::int64_t* __restrict y) {

@@ -272,12 +272,7 @@ struct Fixed {
   static void dense(const weight* w, const weight* b, const DenseQ& q, const value* x, value* y) {
     std::int64_t acc[Out];
     fx::matvec_exact<In, Out>(w, x, acc);
-    const std::int64_t ms = std::int64_t{1} << q.sum_mul_log2;
-    const std::int64_t mb = std::int64_t{1} << q.bias_mul_log2;
-    for (std::size_t j = 0; j < Out; ++j) {
-      const std::int16_t v = fx::requantize(acc[j] * ms + b[j] * mb, q.sum, q.out);
-      y[j] = Relu ? (v > 0 ? v : std::int16_t{0}) : v;
-    }
+    fx::requantize_sums<Out, Relu>(acc, q.sum_mul_log2, nullptr, 0, b, q.bias_mul_log2, q.sum, q.out, y);
   }
 
   static void gates(const weight* wx, const weight* wh, const weight* b, const LstmQ& q, const value* x,
@@ -285,17 +280,9 @@ struct Fixed {
     std::int64_t sx[kGateRows];
     std::int64_t sh[kGateRows];
     fx::matvec_exact<arch::kObsDim, kGateRows>(wx, x, sx);
-    if (first) {
-      for (auto& v : sh) v = 0;
-    } else {
-      fx::matvec_exact<kU, kGateRows>(wh, h, sh);
-    }
-    const std::int64_t mx = std::int64_t{1} << q.x_mul_log2;
-    const std::int64_t mh = std::int64_t{1} << q.h_mul_log2;
-    const std::int64_t mb = std::int64_t{1} << q.b_mul_log2;
-    for (std::size_t j = 0; j < kGateRows; ++j) {
-      z[j] = fx::requantize(sx[j] * mx + sh[j] * mh + b[j] * mb, q.sum, q.pre);
-    }
+    if (!first) fx::matvec_exact<kU, kGateRows>(wh, h, sh);
+    fx::requantize_sums<kGateRows, false>(sx, q.x_mul_log2, first ? nullptr : sh, q.h_mul_log2, b, q.b_mul_log2,
+                                          q.sum, q.pre, z);
   }
 
   static void cell(value* z, value* c, value* h, bool first, const LstmQ& q) {
