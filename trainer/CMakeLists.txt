@@ -13,11 +13,10 @@ add_library(arcpilot_trainer STATIC
   src/sensor_path.cpp
   src/trainer.cpp
   src/export.cpp
-  src/stats.cpp
   src/evaluate.cpp)
 target_include_directories(arcpilot_trainer PUBLIC include)
 target_link_libraries(arcpilot_trainer
-  PUBLIC Eigen3::Eigen arcpilot_world arcpilot_firmware
+  PUBLIC Eigen3::Eigen arcpilot_world arcpilot_firmware arcpilot_sil
   PRIVATE arcpilot_warnings arcpilot_trainer_opt)
 
 add_library(arcpilot_cli_train STATIC cli/train_cmd.cpp)

@@ -17,3 +17,10 @@ add_test(NAME SilBusLog.ReadByCanUtilsAndCanmatrix
     ${CMAKE_CURRENT_SOURCE_DIR}/bus_log_interop.py ${PROJECT_SOURCE_DIR}/firmware/protocol/arcpilot.dbc
     ${ARCPILOT_LOG2ASC})
 set_tests_properties(SilBusLog.ReadByCanUtilsAndCanmatrix PROPERTIES LABELS integration)
+
+# Issue 5: with kinematic dynamics, the loopback bus and an f32 blob, `arcpilot sil`
+# flies exactly the episodes of `arcpilot eval` (outcomes, steps, rewards).
+add_test(NAME SilCli.KinematicLoopbackEqualsEval
+  COMMAND sh -c "set -e; rm -rf \"$2\"; mkdir -p \"$2\"; \"$1\" blob new --random --seed 8 --type f32 --out \"$2/b.bin\" >/dev/null; \"$1\" eval --blob \"$2/b.bin\" --scenario env8 --episodes 40 --seed 6 --episodes-out \"$2/eval.jsonl\" >/dev/null; \"$1\" sil --blob \"$2/b.bin\" --scenario env8 --episodes 40 --seed 6 --dynamics kinematic --bus loopback --out \"$2/sil\" --no-plots --quiet >/dev/null; test \$(wc -l < \"$2/eval.jsonl\") -eq 40; cmp \"$2/eval.jsonl\" \"$2/sil/episodes.jsonl\""
+    sh $<TARGET_FILE:arcpilot> ${CMAKE_CURRENT_BINARY_DIR}/eval-vs-sil)
+set_tests_properties(SilCli.KinematicLoopbackEqualsEval PROPERTIES LABELS integration)

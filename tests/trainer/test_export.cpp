@@ -10,7 +10,7 @@
 #include "arcpilot/world/scenario.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/replay.hpp"
-#include "arcpilot/trainer/stats.hpp"
+#include "arcpilot/sil/summary.hpp"
 #include "arcpilot/trainer/trainer.hpp"
 
 namespace at = arcpilot::trainer;
@@ -101,13 +101,13 @@ TEST(TrainerReplay, SamplesStoredTransitions) {
 
 TEST(TrainerStats, WilsonIntervalKnownValues) {
   // 918 of 1000: the interval is asymmetric around 0.918.
-  const auto [lo, hi] = at::wilson_interval(918, 1000);
+  const auto [lo, hi] = arcpilot::sil::wilson_interval(918, 1000);
   EXPECT_NEAR(lo, 0.89935, 1e-4);
   EXPECT_NEAR(hi, 0.93345, 1e-4);
-  const auto [z0, z1] = at::wilson_interval(0, 10);
+  const auto [z0, z1] = arcpilot::sil::wilson_interval(0, 10);
   EXPECT_EQ(z0, 0.0);
   EXPECT_NEAR(z1, 0.27753, 1e-4);
-  EXPECT_EQ(at::wilson_interval(0, 0), (std::pair<double, double>{0.0, 1.0}));
+  EXPECT_EQ(arcpilot::sil::wilson_interval(0, 0), (std::pair<double, double>{0.0, 1.0}));
 }
 
 TEST(TrainerEval, CountsAddUpAndRepeat) {
@@ -123,7 +123,7 @@ TEST(TrainerEval, CountsAddUpAndRepeat) {
   std::ostringstream csv;
   opt.trajectories = &csv;
   opt.trajectory_episodes = 2;
-  const at::EvalSummary a = at::evaluate(blob, *layout.layout, opt);
+  const arcpilot::sil::Summary a = at::evaluate(blob, *layout.layout, opt).summary;
   EXPECT_EQ(a.episodes, 20u);
   EXPECT_EQ(a.successes + a.collisions + a.timeouts, 20u);
   EXPECT_GT(a.ticks, 20u);
@@ -131,7 +131,7 @@ TEST(TrainerEval, CountsAddUpAndRepeat) {
   std::istringstream rows(csv.str());
   std::string line;
   std::size_t n = 0;
-  const std::string header = at::trajectory_header();
+  const std::string header = arcpilot::sil::trajectory_header();
   const auto cols = std::count(header.begin(), header.end(), ',');
   while (std::getline(rows, line)) {
     EXPECT_EQ(std::count(line.begin(), line.end(), ','), cols);
@@ -139,7 +139,7 @@ TEST(TrainerEval, CountsAddUpAndRepeat) {
   }
   EXPECT_GT(n, 1u);
   opt.trajectories = nullptr;
-  const at::EvalSummary b = at::evaluate(blob, *layout.layout, opt);
+  const arcpilot::sil::Summary b = at::evaluate(blob, *layout.layout, opt).summary;
   EXPECT_EQ(a.successes, b.successes);
   EXPECT_EQ(a.ticks, b.ticks);
   std::vector<std::uint8_t> bad = blob;

@@ -20,7 +20,7 @@
 #include "arcpilot/trainer/evaluate.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/hparams.hpp"
-#include "arcpilot/trainer/stats.hpp"
+#include "arcpilot/sil/plot.hpp"
 #include "arcpilot/trainer/trainer.hpp"
 #include "arcpilot/world/scenario.hpp"
 
@@ -208,28 +208,28 @@ struct EvalArgs {
   std::string algo;
   std::string trajectories;
   std::uint32_t trajectory_episodes = 10;
+  std::string episodes_out;
   bool json = false;
 };
 
 void run_eval(const EvalArgs& a) {
   tr::EvalOptions opt;
-  if (a.mode == "capture") {
-    opt.mode = tr::EvalMode::kCapture;
-  } else if (a.mode == "tracking") {
-    opt.mode = tr::EvalMode::kTracking;
-  } else {
-    fail("eval", "unknown --mode '" + a.mode + "' (capture, tracking)");
-  }
+  if (!arcpilot::sil::parse_mode(a.mode, opt.mode)) fail("eval", "unknown --mode '" + a.mode + "' (capture, tracking)");
   if (a.episodes < 1) fail("eval", "--episodes must be at least 1");
   const auto loaded = arcpilot::world::resolve_scenario(a.scenario);
   if (!loaded) fail("eval", "scenario " + a.scenario + ": " + loaded.error);
-  const std::vector<std::uint8_t> raw = read_file("eval", a.blob);
-  // The firmware reads weights in place from 16-byte aligned memory.
-  std::vector<std::uint8_t> blob(raw.begin(), raw.end());
+  const std::vector<std::uint8_t> blob = read_file("eval", a.blob);
   arcpilot::fw::BlobInfo info;
-  const auto e = arcpilot::fw::parse_blob(blob, info);
-  if (e != arcpilot::fw::BlobError::kOk)
-    fail("eval", a.blob + ": " + arcpilot::fw::blob_error_message(e));
+  {
+    // parse_blob wants 16-byte aligned bytes: check a copy in aligned storage.
+    struct alignas(16) Block {
+      std::uint8_t b[16];
+    };
+    std::vector<Block> aligned((blob.size() + 15) / 16);
+    if (!blob.empty()) std::memcpy(aligned.data(), blob.data(), blob.size());
+    const auto e = arcpilot::fw::parse_blob({reinterpret_cast<const std::uint8_t*>(aligned.data()), blob.size()}, info);
+    if (e != arcpilot::fw::BlobError::kOk) fail("eval", a.blob + ": " + arcpilot::fw::blob_error_message(e));
+  }
   const char* blob_algo = info.algorithm == arcpilot::arch::Algorithm::kArc ? "arc" : "ddpg";
   if (!a.algo.empty() && a.algo != blob_algo)
     fail("eval", a.blob + " holds a " + blob_algo + " policy, --algo says " + a.algo);
@@ -241,57 +241,48 @@ void run_eval(const EvalArgs& a) {
     fs::create_directories(tdir, ec);
     traj.open(tdir / "trajectories.csv", std::ios::trunc);
     if (!traj) fail("eval", "cannot write " + (tdir / "trajectories.csv").string());
-    traj << tr::trajectory_header() << '\n';
-    traj.precision(9);
+    traj << arcpilot::sil::trajectory_header() << '\n';
     opt.trajectories = &traj;
     opt.trajectory_episodes = a.trajectory_episodes;
   }
+  std::ofstream per_episode;
+  if (!a.episodes_out.empty()) {
+    per_episode.open(a.episodes_out, std::ios::trunc);
+    if (!per_episode) fail("eval", "cannot write " + a.episodes_out);
+  }
   opt.episodes = a.episodes;
   opt.seed = a.seed;
-  tr::EvalSummary s;
+  tr::EvalResult r;
   try {
-    s = tr::evaluate(blob, *loaded.layout, opt);
+    r = tr::evaluate(blob, *loaded.layout, opt);
   } catch (const std::exception& ex) {
     fail("eval", ex.what());
   }
+  for (const auto& e : r.episodes) {
+    if (per_episode.is_open()) per_episode << arcpilot::sil::episode_json(e).dump() << '\n';
+  }
   if (traj.is_open()) {
     traj.close();
-    const fs::path lay = tdir / "layout.toml";
+    const fs::path lay = tdir / "scenario.toml";
     tr::write_file_atomic(lay, arcpilot::world::scenario_to_toml(*loaded.layout));
-    const std::string plot = std::string(ARCPILOT_PYTHON) + " " + ARCPILOT_TRAINER_PLOT_DIR "/trajectories.py '" +
-                             (tdir / "trajectories.csv").string() + "' '" + lay.string() + "' '" + tdir.string() +
-                             "' > /dev/null 2>&1";
-    if (std::system(plot.c_str()) != 0) std::fprintf(stderr, "arcpilot eval: warning: trajectory plots not written\n");
+    std::string err;
+    if (!arcpilot::sil::run_plot("plot_run.py", {lay.string(), (tdir / "trajectories.csv").string(), tdir.string()}, err))
+      std::fprintf(stderr, "arcpilot eval: warning: trajectory plots not written: %s\n", err.c_str());
   }
-  const double n = s.episodes;
-  const auto ci = tr::wilson_interval(s.successes, s.episodes);
-  nlohmann::json j;
-  j["scenario"] = loaded.layout->name;
+  const arcpilot::sil::Summary& s = r.summary;
+  nlohmann::json j = s.to_json();
   j["blob"] = a.blob;
   j["algo"] = blob_algo;
-  j["mode"] = a.mode;
   j["seed"] = a.seed;
-  j["episodes"] = s.episodes;
-  j["success_rate"] = s.successes / n;
-  j["ci95"] = {ci.first, ci.second};
-  j["collision_rate"] = s.collisions / n;
-  j["timeout_rate"] = s.timeouts / n;
-  j["mean_steps"] = static_cast<double>(s.ticks) / n;
-  j["ticks_per_second"] = s.wall_seconds > 0 ? static_cast<double>(s.ticks) / s.wall_seconds : 0.0;
-  if (opt.mode == tr::EvalMode::kTracking) {
-    j["captured_once"] = s.captured_once;
-    j["mean_time_to_first_capture"] = s.mean_first_capture_tick;
-    j["tracking_ratio"] = s.tracking_ratio;
-    j["mean_d0_after_capture"] = s.mean_d0_after_capture;
-    j["max_d0_after_capture"] = s.max_d0_after_capture;
-    j["collisions"] = s.collisions;
-  }
   if (a.json) {
     std::printf("%s\n", j.dump().c_str());
   } else {
-    std::printf("%s: %u episodes, success %.1f %% [%.1f, %.1f], collision %.1f %%, timeout %.1f %%, mean steps %.1f\n",
-                j["scenario"].get<std::string>().c_str(), s.episodes, 100 * s.successes / n, 100 * ci.first,
-                100 * ci.second, 100 * s.collisions / n, 100 * s.timeouts / n, static_cast<double>(s.ticks) / n);
+    const auto ci = arcpilot::sil::wilson_interval(s.successes, s.episodes);
+    const double n = static_cast<double>(s.episodes);
+    std::printf("%s: %llu episodes, success %.1f %% [%.1f, %.1f], collision %.1f %%, timeout %.1f %%, mean steps %.1f\n",
+                s.scenario.c_str(), static_cast<unsigned long long>(s.episodes), 100 * s.success_rate(),
+                100 * ci.first, 100 * ci.second, 100 * static_cast<double>(s.collisions) / n,
+                100 * static_cast<double>(s.timeouts) / n, static_cast<double>(s.ticks) / n);
   }
 }
 
@@ -322,6 +313,7 @@ void add_train_commands(CLI::App& app) {
   e->add_option("--algo", ea->algo, "expected algorithm of the blob (arc, ddpg)");
   e->add_option("--trajectories", ea->trajectories, "folder for trajectory CSV and plots");
   e->add_option("--trajectory-episodes", ea->trajectory_episodes, "episodes logged to the CSV")->capture_default_str();
+  e->add_option("--episodes-out", ea->episodes_out, "write one JSON line per episode (outcome, steps) to this file");
   e->add_flag("--json", ea->json, "print a JSON object");
   e->callback([ea] { run_eval(*ea); });
 }
