@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "arcpilot/fw/activation_f32.hpp"
 #include "arcpilot/fw/activation_tables.hpp"
@@ -61,6 +62,20 @@ TEST(ActivationFixed, TanhAndSigmoidWithinTableError) {
   // Interpolation (step 1/128: 0.77 * h^2 / 8 = 5.9e-6) plus Q15 rounding.
   EXPECT_LE(worst_t, 4e-5);
   EXPECT_LE(worst_s, 4e-5);
+}
+
+// The layer-wide (vector) activations against the scalar ones at every input.
+TEST(ActivationFixed, LayerKernelMatchesScalarEverywhere) {
+  constexpr std::size_t kAll = 65536 + 5;  // a tail past the vector blocks too
+  std::vector<std::int16_t> x(kAll), y(kAll);
+  for (std::size_t i = 0; i < kAll; ++i) x[i] = static_cast<std::int16_t>(static_cast<std::int32_t>(i % 65536) - 32768);
+  for (int frac = 0; frac <= 16; ++frac) {
+    activate_q15<kAll, false>(x.data(), y.data(), frac);
+    for (std::size_t i = 0; i < kAll; ++i) ASSERT_EQ(y[i], tanh_q15(x[i], frac)) << x[i] << " " << frac;
+    if (frac > 15) continue;
+    activate_q15<kAll, true>(x.data(), y.data(), frac);
+    for (std::size_t i = 0; i < kAll; ++i) ASSERT_EQ(y[i], sigmoid_q15(x[i], frac)) << x[i] << " " << frac;
+  }
 }
 
 TEST(ActivationFixed, OddAndMonotonic) {

@@ -1,6 +1,8 @@
 // Sigmoid and tanh for the float32 path: branch-free so that loops over a layer
 // vectorise. tanh(x) = (1 - e) / (1 + e), e = exp(-2|x|) by Cody-Waite range
 // reduction and a degree-6 polynomial; absolute error below 3e-7. NaN propagates.
+// The scalar and vector versions perform the same IEEE operations in the same
+// order, so host (vector) and Cortex-M4 (scalar) agree bit for bit.
 #pragma once
 
 #include <bit>
@@ -9,6 +11,20 @@
 #include <cstdint>
 
 namespace arcpilot::fw::act {
+
+// e^r for |r| <= ln2/2: the degree-6 Taylor polynomial by Estrin's scheme
+// (three levels deep instead of Horner's six, for latency; the LSTM is a
+// chain of activations). Generic so that the vector and scalar paths evaluate
+// it with the same operations in the same order.
+template <class T>
+inline T exp_poly(T r) {
+  const T r2 = r * r;
+  const T r4 = r2 * r2;
+  const T p01 = r + 1.0f;
+  const T p23 = r * (1.0f / 6.0f) + 0.5f;
+  const T p456 = (r * (1.0f / 120.0f) + 1.0f / 24.0f) + r2 * (1.0f / 720.0f);
+  return (p01 + r2 * p23) + r4 * p456;
+}
 
 inline float tanh_f32(float x) {
   float a = std::fabs(x);
@@ -20,13 +36,7 @@ inline float tanh_f32(float x) {
   const std::int32_t n = static_cast<std::int32_t>(t + 0.5f);
   const float nf = static_cast<float>(n);
   const float r = (y + nf * 0.693145751953125f) + nf * 1.428606820309417e-6f;  // |r| <= ln2/2
-  float p = 1.0f / 720.0f;
-  p = p * r + 1.0f / 120.0f;
-  p = p * r + 1.0f / 24.0f;
-  p = p * r + 1.0f / 6.0f;
-  p = p * r + 0.5f;
-  p = p * r + 1.0f;
-  p = p * r + 1.0f;
+  const float p = exp_poly(r);
   const float scale = std::bit_cast<float>((127 - n) << 23);  // 2^-n, n in [0, 26]
   const float e = p * scale;
   return std::copysign((1.0f - e) / (1.0f + e), x);
@@ -39,24 +49,27 @@ inline float sigmoid_f32(float x) { return 0.5f + 0.5f * tanh_f32(0.5f * x); }
 // default -ftrapping-math GCC does not vectorise the scalar loop by itself.
 typedef float v4f_act __attribute__((vector_size(16)));
 typedef std::int32_t v4i_act __attribute__((vector_size(16)));
+// The clamps of tanh_f32 with its NaN behaviour: min(9, a) keeps a NaN a,
+// max(t, 0) turns a NaN t into 0 (and -0 into +0, which rounds to the same n).
+#if defined(__SSE__)
+inline v4f_act min_keep_nan(v4f_act c, v4f_act a) { return __builtin_ia32_minps(c, a); }  // c < a ? c : a
+inline v4f_act max_drop_nan(v4f_act t, v4f_act c) { return __builtin_ia32_maxps(t, c); }  // t > c ? t : c
+#else
+inline v4f_act min_keep_nan(v4f_act c, v4f_act a) { return c < a ? c : a; }
+inline v4f_act max_drop_nan(v4f_act t, v4f_act c) { return t > c ? t : c; }
+#endif
 inline v4f_act tanh_v4(v4f_act x) {
   const v4i_act sign = std::bit_cast<v4i_act>(x) & static_cast<std::int32_t>(0x80000000u);
   v4f_act a = std::bit_cast<v4f_act>(std::bit_cast<v4i_act>(x) & 0x7FFFFFFF);
-  a = a > 9.0f ? v4f_act{} + 9.0f : a;  // NaN lanes compare false and stay NaN
+  a = min_keep_nan(v4f_act{} + 9.0f, a);  // a > 9 ? 9 : a
   const v4f_act y = -2.0f * a;
   v4f_act t = a * 2.88539008f;
-  t = t >= 0.0f ? t : v4f_act{};
-  t = t > 26.0f ? v4f_act{} + 26.0f : t;
+  t = max_drop_nan(t, v4f_act{});          // t >= 0 ? t : 0
+  t = min_keep_nan(v4f_act{} + 26.0f, t);  // t > 26 ? 26 : t (t is no NaN here)
   const v4i_act n = __builtin_convertvector(t + 0.5f, v4i_act);
   const v4f_act nf = __builtin_convertvector(n, v4f_act);
   const v4f_act r = (y + nf * 0.693145751953125f) + nf * 1.428606820309417e-6f;
-  v4f_act p = v4f_act{} + 1.0f / 720.0f;
-  p = p * r + 1.0f / 120.0f;
-  p = p * r + 1.0f / 24.0f;
-  p = p * r + 1.0f / 6.0f;
-  p = p * r + 0.5f;
-  p = p * r + 1.0f;
-  p = p * r + 1.0f;
+  const v4f_act p = exp_poly(r);
   const v4f_act e = p * std::bit_cast<v4f_act>((127 - n) << 23);
   const v4f_act m = (1.0f - e) / (1.0f + e);
   return std::bit_cast<v4f_act>(std::bit_cast<v4i_act>(m) | sign);

@@ -41,4 +41,55 @@ inline std::int16_t sigmoid_q15(std::int16_t x, int frac) {
   return static_cast<std::int16_t>(s > 32767 ? 32767 : s);
 }
 
+// out[i] = tanh_q15(in[i], frac), or sigmoid_q15 when Sigmoid, for N values.
+// SSE2: the same integer steps eight lanes at a time, only the table reads
+// scalar (no gather in SSE2): |x| and the position in 32-bit lanes, the
+// interpolation product (hi - lo) * f < 2^24 as its two 16-bit halves
+// (PMULHUW, PMULLW), the rounding (+2^15, >> 16) as high half + top bit of the
+// low half; sigmoid's (32768 + t + 1) >> 1 is PAVGW of t + 32768 and 0, and
+// its cap at 32767 subtracts the one value 32768 can have in its top bit.
+template <std::size_t N, bool Sigmoid>
+inline void activate_q15(const std::int16_t* in, std::int16_t* out, int frac) {
+  constexpr std::size_t kVec = N / 8 * 8;
+#if defined(__SSE2__)
+  typedef std::int16_t v8hi __attribute__((vector_size(16)));
+  typedef std::uint16_t v8hu __attribute__((vector_size(16)));
+  typedef std::int32_t v4si __attribute__((vector_size(16)));
+  typedef std::int16_t v8hi_u __attribute__((vector_size(16), aligned(2), may_alias));
+  const int f_tab = Sigmoid ? frac + 1 : frac;
+  const int sh = kTanhStepLog2 + 16 - f_tab;
+  const std::int32_t lim = std::int32_t{1} << (3 + f_tab);
+  for (std::size_t i = 0; i < kVec; i += 8) {
+    const v8hi x = *static_cast<const v8hi_u*>(static_cast<const void*>(in + i));
+    const v8hi sign = x >> 15;
+    const v8hi ax16 = (x ^ sign) - sign;  // |x| as uint16 (32768 for -32768)
+    v4si a0 = reinterpret_cast<v4si>(__builtin_shuffle(ax16, v8hi{}, v8hi{0, 8, 1, 9, 2, 10, 3, 11}));
+    v4si a1 = reinterpret_cast<v4si>(__builtin_shuffle(ax16, v8hi{}, v8hi{4, 12, 5, 13, 6, 14, 7, 15}));
+    a0 = a0 < lim ? a0 : v4si{} + lim;
+    a1 = a1 < lim ? a1 : v4si{} + lim;
+    const v4si p0 = a0 << sh, p1 = a1 << sh;  // <= 2^26
+    const v8hi idx = __builtin_ia32_packssdw128(p0 >> 16, p1 >> 16);  // <= 1024
+    const v8hu f = reinterpret_cast<v8hu>(__builtin_ia32_packssdw128((p0 << 16) >> 16, (p1 << 16) >> 16));
+    const v8hi lo = {kTanhQ15[idx[0]], kTanhQ15[idx[1]], kTanhQ15[idx[2]], kTanhQ15[idx[3]],
+                     kTanhQ15[idx[4]], kTanhQ15[idx[5]], kTanhQ15[idx[6]], kTanhQ15[idx[7]]};
+    const v8hi hi = {kTanhQ15[idx[0] + 1], kTanhQ15[idx[1] + 1], kTanhQ15[idx[2] + 1], kTanhQ15[idx[3] + 1],
+                     kTanhQ15[idx[4] + 1], kTanhQ15[idx[5] + 1], kTanhQ15[idx[6] + 1], kTanhQ15[idx[7] + 1]};
+    const v8hu d = reinterpret_cast<v8hu>(hi - lo);  // [0, 256]
+    const v8hu prod_hi = reinterpret_cast<v8hu>(__builtin_ia32_pmulhuw128(reinterpret_cast<v8hi>(d), reinterpret_cast<v8hi>(f)));
+    const v8hu prod_lo = d * f;
+    const v8hi r = lo + reinterpret_cast<v8hi>(prod_hi + (prod_lo >> 15));
+    v8hi t = (r ^ sign) - sign;
+    if (Sigmoid) {
+      const v8hu u = reinterpret_cast<v8hu>(t) ^ 0x8000;  // t + 32768 in [1, 65535]
+      const v8hu s = reinterpret_cast<v8hu>(__builtin_ia32_pavgw128(reinterpret_cast<v8hi>(u), v8hi{}));  // [1, 32768]
+      t = reinterpret_cast<v8hi>(s - (s >> 15));
+    }
+    *static_cast<v8hi_u*>(static_cast<void*>(out + i)) = t;
+  }
+#else
+  for (std::size_t i = 0; i < kVec; ++i) out[i] = Sigmoid ? sigmoid_q15(in[i], frac) : tanh_q15(in[i], frac);
+#endif
+  for (std::size_t i = kVec; i < N; ++i) out[i] = Sigmoid ? sigmoid_q15(in[i], frac) : tanh_q15(in[i], frac);
+}
+
 }  // namespace arcpilot::fw::act

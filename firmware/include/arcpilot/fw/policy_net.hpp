@@ -101,6 +101,7 @@ template <std::size_t In>
 inline void rows8(const float* __restrict r, const float* __restrict x, v4f* s) {
   static_assert(In % 4 == 0);
   v4f a0 = {}, a1 = {}, a2 = {}, a3 = {}, a4 = {}, a5 = {}, a6 = {}, a7 = {};
+#pragma GCC unroll 2
   for (std::size_t i = 0; i < In; i += 4) {
     const v4f xv = load4(x + i);
     a0 += load4(r + i) * xv;
@@ -286,17 +287,19 @@ struct Fixed {
   }
 
   static void cell(value* z, value* c, value* h, bool first, const LstmQ& q) {
-    for (std::size_t j = 0; j < 2 * kU; ++j) z[j] = act::sigmoid_q15(z[j], q.pre);
-    for (std::size_t j = 2 * kU; j < 3 * kU; ++j) z[j] = act::tanh_q15(z[j], q.pre);
-    for (std::size_t j = 3 * kU; j < 4 * kU; ++j) z[j] = act::sigmoid_q15(z[j], q.pre);
+    act::activate_q15<2 * kU, true>(z, z, q.pre);
+    act::activate_q15<kU, false>(z + 2 * kU, z + 2 * kU, q.pre);
+    act::activate_q15<kU, true>(z + 3 * kU, z + 3 * kU, q.pre);
     // f*c has fraction 15 + cell, i*g has 30: align f*c up to 30 (cell <= 15).
     const std::int64_t mc = std::int64_t{1} << (15 - q.cell);
     for (std::size_t j = 0; j < kU; ++j) {
       const std::int64_t fc = first ? 0 : std::int64_t{z[kU + j]} * c[j] * mc;
       c[j] = fx::requantize(fc + std::int64_t{z[j]} * z[2 * kU + j], 30, q.cell);
     }
+    std::int16_t tc[kU];
+    act::activate_q15<kU, false>(c, tc, q.cell);
     for (std::size_t j = 0; j < kU; ++j) {
-      const std::int64_t oh = std::int64_t{z[3 * kU + j]} * act::tanh_q15(c[j], q.cell);
+      const std::int64_t oh = std::int64_t{z[3 * kU + j]} * tc[j];
       h[j] = fx::requantize(oh, 30, q.hidden);
     }
   }
