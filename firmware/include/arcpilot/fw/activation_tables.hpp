@@ -62,7 +62,8 @@ inline void activate_q15(const std::int16_t* in, std::int16_t* out, int frac) {
   for (std::size_t i = 0; i < kVec; i += 8) {
     const v8hi x = *static_cast<const v8hi_u*>(static_cast<const void*>(in + i));
     const v8hi sign = x >> 15;
-    const v8hi ax16 = (x ^ sign) - sign;  // |x| as uint16 (32768 for -32768)
+    const v8hu usign = reinterpret_cast<v8hu>(sign);
+    const v8hi ax16 = reinterpret_cast<v8hi>((reinterpret_cast<v8hu>(x) ^ usign) - usign);  // |x| as uint16
     v4si a0 = reinterpret_cast<v4si>(__builtin_shuffle(ax16, v8hi{}, v8hi{0, 8, 1, 9, 2, 10, 3, 11}));
     v4si a1 = reinterpret_cast<v4si>(__builtin_shuffle(ax16, v8hi{}, v8hi{4, 12, 5, 13, 6, 14, 7, 15}));
     a0 = a0 < lim ? a0 : v4si{} + lim;
