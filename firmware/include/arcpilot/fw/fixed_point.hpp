@@ -159,12 +159,8 @@ void matvec_exact_sse2(const std::int16_t* __restrict w, const std::int16_t* __r
     v4si h0 = {}, h1 = {}, h2 = {}, h3 = {}, l0 = {}, l1 = {}, l2 = {}, l3 = {};
 #pragma GCC unroll 5
     for (std::size_t c = 0; c < kChunks; ++c) {
-      v8hi w0 = sse2::chunk<In>(r, c), w1 = sse2::chunk<In>(r + In, c);
-      v8hi w2 = sse2::chunk<In>(r + 2 * In, c), w3 = sse2::chunk<In>(r + 3 * In, c);
-      // Each weight chunk is loaded once and copied for its second PMADDWD
-      // (which overwrites its operand): GCC would load it again, and loads
-      // are what bounds this loop.
-      asm("" : "+x"(w0), "+x"(w1), "+x"(w2), "+x"(w3));
+      const v8hi w0 = sse2::chunk<In>(r, c), w1 = sse2::chunk<In>(r + In, c);
+      const v8hi w2 = sse2::chunk<In>(r + 2 * In, c), w3 = sse2::chunk<In>(r + 3 * In, c);
       h0 += sse2::madd(w0, xh[c]);
       l0 += sse2::madd(w0, xl[c]);
       h1 += sse2::madd(w1, xh[c]);
