@@ -20,6 +20,7 @@
 #include "arcpilot/trainer/evaluate.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/hparams.hpp"
+#include "arcpilot/sil/aligned_blob.hpp"
 #include "arcpilot/sil/plot.hpp"
 #include "arcpilot/trainer/trainer.hpp"
 #include "arcpilot/world/scenario.hpp"
@@ -220,16 +221,8 @@ void run_eval(const EvalArgs& a) {
   if (!loaded) fail("eval", "scenario " + a.scenario + ": " + loaded.error);
   const std::vector<std::uint8_t> blob = read_file("eval", a.blob);
   arcpilot::fw::BlobInfo info;
-  {
-    // parse_blob wants 16-byte aligned bytes: check a copy in aligned storage.
-    struct alignas(16) Block {
-      std::uint8_t b[16];
-    };
-    std::vector<Block> aligned((blob.size() + 15) / 16);
-    if (!blob.empty()) std::memcpy(aligned.data(), blob.data(), blob.size());
-    const auto e = arcpilot::fw::parse_blob({reinterpret_cast<const std::uint8_t*>(aligned.data()), blob.size()}, info);
-    if (e != arcpilot::fw::BlobError::kOk) fail("eval", a.blob + ": " + arcpilot::fw::blob_error_message(e));
-  }
+  const auto e = arcpilot::fw::parse_blob(arcpilot::sil::AlignedBlob(blob).bytes(), info);
+  if (e != arcpilot::fw::BlobError::kOk) fail("eval", a.blob + ": " + arcpilot::fw::blob_error_message(e));
   const char* blob_algo = info.algorithm == arcpilot::arch::Algorithm::kArc ? "arc" : "ddpg";
   if (!a.algo.empty() && a.algo != blob_algo)
     fail("eval", a.blob + " holds a " + blob_algo + " policy, --algo says " + a.algo);
@@ -258,8 +251,8 @@ void run_eval(const EvalArgs& a) {
   } catch (const std::exception& ex) {
     fail("eval", ex.what());
   }
-  for (const auto& e : r.episodes) {
-    if (per_episode.is_open()) per_episode << arcpilot::sil::episode_json(e).dump() << '\n';
+  for (const auto& ep : r.episodes) {
+    if (per_episode.is_open()) per_episode << arcpilot::sil::episode_json(ep).dump() << '\n';
   }
   if (traj.is_open()) {
     traj.close();

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <unistd.h>
 #include <fstream>
 #include <iterator>
@@ -13,6 +12,7 @@
 #include "arcpilot/fw/protocol.hpp"
 #include "arcpilot/hal/linux/bus.hpp"
 #include "arcpilot/hal/linux/platform.hpp"
+#include "arcpilot/sil/aligned_blob.hpp"
 #include "arcpilot/sil/candump_log.hpp"
 #include "arcpilot/sil/firmware_process.hpp"
 #include "arcpilot/sil/lockstep.hpp"
@@ -37,13 +37,8 @@ std::vector<std::uint8_t> read_blob(const fs::path& p) {
   if (!in) throw CampaignError("cannot read blob " + p.string());
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // Checked here too, so that a bad blob is reported before any bus is opened.
-  struct alignas(16) Block {
-    std::uint8_t b[16];
-  };
-  std::vector<Block> aligned((bytes.size() + 15) / 16);
-  if (!bytes.empty()) std::memcpy(aligned.data(), bytes.data(), bytes.size());
   fw::BlobInfo info;
-  const fw::BlobError e = fw::parse_blob({reinterpret_cast<const std::uint8_t*>(aligned.data()), bytes.size()}, info);
+  const fw::BlobError e = fw::parse_blob(AlignedBlob(bytes).bytes(), info);
   if (e != fw::BlobError::kOk) throw CampaignError("blob " + p.string() + " rejected: " + fw::blob_error_message(e));
   return bytes;
 }
@@ -61,10 +56,7 @@ struct InProcessApp {
   std::unique_ptr<fw::Controller> ctrl = std::make_unique<fw::Controller>(&clock);
   std::unique_ptr<hal::host::LinuxCanBus> bus;
   std::unique_ptr<fw::FlightApp> app;
-  struct alignas(16) Block {
-    std::uint8_t b[16];
-  };
-  std::vector<Block> flash;
+  std::unique_ptr<AlignedBlob> flash;
 };
 
 }  // namespace
@@ -111,9 +103,8 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     cfg.poll_timeout_us = 0;
     cfg.status_period_us = 0;
     local.app = std::make_unique<fw::FlightApp>(*local.bus, local.clock, local.log, *local.ctrl, cfg);
-    local.flash.resize((blob.size() + 15) / 16);
-    std::memcpy(local.flash.data(), blob.data(), blob.size());
-    local.app->init({reinterpret_cast<const std::uint8_t*>(local.flash.data()), blob.size()});
+    local.flash = std::make_unique<AlignedBlob>(blob);
+    local.app->init(local.flash->bytes());
     pump = [&local] { local.app->poll(); };
   } else if (!opt.external_fw) {
     const fs::path dir = opt.out_dir ? *opt.out_dir : fs::temp_directory_path();

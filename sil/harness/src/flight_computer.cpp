@@ -1,6 +1,5 @@
 #include "arcpilot/sil/flight_computer.hpp"
 
-#include <cstring>
 
 #include "arcpilot/fw/can_codec.hpp"
 
@@ -9,32 +8,19 @@ namespace arcpilot::sil {
 namespace proto = fw::proto;
 
 fw::SensorSet through_codec(const fw::SensorSet& s) {
-  const std::uint16_t t16 = proto::tick16(s.tick);
-  hal::CanFrame f;
   fw::SensorSet out = s;
-  proto::NavMsg nav;
-  proto::encode(proto::NavMsg{t16, s.psi_rad, s.speed_mps}, f);
-  if (proto::decode(f, nav) == proto::DecodeStatus::kOk) {
-    out.psi_rad = nav.psi_rad;
-    out.speed_mps = nav.speed_mps;
-  }
-  proto::TargetMsg tgt;
-  proto::encode(proto::TargetMsg{t16, s.chi_rad, s.d0_m}, f);
-  if (proto::decode(f, tgt) == proto::DecodeStatus::kOk) {
-    out.chi_rad = tgt.chi_rad;
-    out.d0_m = tgt.d0_m;
-  }
-  for (std::uint8_t g = 0; g < proto::kRangeFrames; ++g) {
+  for (const hal::CanFrame& f : sensor_frames(s, s.tick)) {
+    proto::NavMsg nav;
+    proto::TargetMsg tgt;
     proto::RangesMsg r;
-    r.group = g;
-    r.tick16 = t16;
-    for (std::size_t i = 0; i < proto::kRangesPerFrame; ++i) r.d_m[i] = s.ranges_m[g * proto::kRangesPerFrame + i];
-    proto::encode(r, f);
-    proto::RangesMsg back;
-    if (proto::decode(f, back) == proto::DecodeStatus::kOk) {
-      for (std::size_t i = 0; i < proto::kRangesPerFrame; ++i) {
-        out.ranges_m[g * proto::kRangesPerFrame + i] = back.d_m[i];
-      }
+    if (proto::decode(f, nav) == proto::DecodeStatus::kOk) {
+      out.psi_rad = nav.psi_rad;
+      out.speed_mps = nav.speed_mps;
+    } else if (proto::decode(f, tgt) == proto::DecodeStatus::kOk) {
+      out.chi_rad = tgt.chi_rad;
+      out.d0_m = tgt.d0_m;
+    } else if (proto::decode(f, r) == proto::DecodeStatus::kOk) {
+      for (std::size_t i = 0; i < proto::kRangesPerFrame; ++i) out.ranges_m[r.group * proto::kRangesPerFrame + i] = r.d_m[i];
     }
   }
   return out;
@@ -48,10 +34,7 @@ float through_codec(float a_lat_mps2) {
 }
 
 InProcessFirmware::InProcessFirmware(std::span<const std::uint8_t> blob)
-    : flash_((blob.size() + 15) / 16), ctrl_(std::make_unique<fw::Controller>()) {
-  if (!blob.empty()) std::memcpy(flash_.data(), blob.data(), blob.size());
-  error_ = ctrl_->init({reinterpret_cast<const std::uint8_t*>(flash_.data()), blob.size()});
-}
+    : flash_(blob), ctrl_(std::make_unique<fw::Controller>()), error_(ctrl_->init(flash_.bytes())) {}
 
 fw::Command InProcessFirmware::exchange(const fw::SensorSet& s, std::uint32_t, bool new_episode) {
   if (new_episode) ctrl_->reset_episode();

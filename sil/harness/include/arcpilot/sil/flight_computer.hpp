@@ -12,6 +12,7 @@
 
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/fw/types.hpp"
+#include "arcpilot/sil/aligned_blob.hpp"
 #include "arcpilot/sil/lockstep.hpp"
 
 namespace arcpilot::sil {
@@ -39,10 +40,7 @@ class InProcessFirmware final : public FlightComputer {
   fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
 
  private:
-  struct alignas(16) Block {
-    std::uint8_t b[16];
-  };
-  std::vector<Block> flash_;
+  AlignedBlob flash_;
   std::unique_ptr<fw::Controller> ctrl_;  // large: scratch for both number types
   fw::BlobError error_;
 };

@@ -3,6 +3,7 @@
 // lets the world advance. A missed deadline is counted and the last command held.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -13,6 +14,10 @@
 #include "arcpilot/sil/candump_log.hpp"
 
 namespace arcpilot::sil {
+
+// A tick's sensor frames (NavState, TargetRel, RangesA/B/C) stamped with `bus_tick`.
+inline constexpr std::size_t kSensorFrames = 2 + fw::proto::kRangeFrames;
+std::array<hal::CanFrame, kSensorFrames> sensor_frames(const fw::SensorSet& s, std::uint32_t bus_tick);
 
 struct LockstepOptions {
   std::uint32_t timeout_us = 500'000;  // per tick, for the command
