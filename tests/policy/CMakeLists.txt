@@ -7,3 +7,9 @@ add_executable(policy_bench policy_bench.cpp)
 target_link_libraries(policy_bench PRIVATE arcpilot_blob_tools arcpilot_firmware Eigen3::Eigen benchmark::benchmark arcpilot_warnings)
 # Eigen's gemv trips a false GCC 12 loop warning.
 target_compile_options(policy_bench PRIVATE -Wno-aggressive-loop-optimizations)
+
+# Instruction counts under callgrind (not a test; see the file's header).
+add_executable(policy_count policy_count.cpp ${PROJECT_SOURCE_DIR}/firmware/bench/eigen_reference.cpp)
+target_include_directories(policy_count PRIVATE ${PROJECT_SOURCE_DIR}/firmware/bench)
+target_link_libraries(policy_count PRIVATE arcpilot_blob_tools arcpilot_firmware Eigen3::Eigen arcpilot_warnings)
+target_compile_options(policy_count PRIVATE -Wno-aggressive-loop-optimizations)
