@@ -144,6 +144,36 @@ TEST(FixedPoint, VectorRequantizationMatchesScalar) {
   requantize_sums_agree<1, false>(33);
 }
 
+// The LSTM cell update against the int64 formula it implements, at random and
+// extreme gate pre-activations and cell states, over Q formats.
+TEST(FixedPoint, LstmCellMatchesTheInt64Formula) {
+  using fw::nn::kU;
+  world::Rng rng(41);
+  const auto r16 = [&] { return static_cast<std::int16_t>(rng.uniform_int(-32768, 32767)); };
+  for (int pass = 0; pass < 3000; ++pass) {
+    fw::nn::Fixed::LstmQ q;
+    q.pre = static_cast<int>(rng.uniform_int(0, 15));
+    q.cell = static_cast<int>(rng.uniform_int(0, 15));
+    q.hidden = static_cast<int>(rng.uniform_int(0, 15));
+    const bool first = pass % 5 == 0;
+    alignas(16) std::int16_t z[fw::nn::kGateRows], c[kU], h[kU], c_want[kU], h_want[kU];
+    for (auto& v : z) v = pass % 7 == 1 ? static_cast<std::int16_t>(rng.uniform_int(0, 1) != 0 ? 32767 : -32768) : r16();
+    for (auto& v : c) v = pass % 7 == 2 ? std::int16_t{-32768} : r16();
+    for (std::size_t j = 0; j < kU; ++j) {
+      const std::int64_t i = fw::act::sigmoid_q15(z[j], q.pre), f = fw::act::sigmoid_q15(z[kU + j], q.pre);
+      const std::int64_t g = fw::act::tanh_q15(z[2 * kU + j], q.pre), o = fw::act::sigmoid_q15(z[3 * kU + j], q.pre);
+      const std::int64_t fc = first ? 0 : f * c[j] * (std::int64_t{1} << (15 - q.cell));
+      c_want[j] = fw::fx::requantize(fc + i * g, 30, q.cell);
+      h_want[j] = fw::fx::requantize(o * fw::act::tanh_q15(c_want[j], q.cell), 30, q.hidden);
+    }
+    fw::nn::Fixed::cell(z, c, h, first, q);
+    for (std::size_t j = 0; j < kU; ++j) {
+      ASSERT_EQ(c[j], c_want[j]) << "pass " << pass << " unit " << j;
+      ASSERT_EQ(h[j], h_want[j]) << "pass " << pass << " unit " << j;
+    }
+  }
+}
+
 TEST(FixedPoint, FromFloatRoundsHalfAwayAndSaturates) {
   using fw::fx::from_float;
   EXPECT_EQ(from_float(0.5f, 0), 1);

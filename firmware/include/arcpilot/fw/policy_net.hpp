@@ -290,6 +290,9 @@ struct Fixed {
     act::activate_q15<2 * kU, true>(z, z, q.pre);
     act::activate_q15<kU, false>(z + 2 * kU, z + 2 * kU, q.pre);
     act::activate_q15<kU, true>(z + 3 * kU, z + 3 * kU, q.pre);
+#if defined(__SSE2__)
+    cell_update_sse2(z, c, h, first, q);
+#else
     // f*c has fraction 15 + cell, i*g has 30: align f*c up to 30 (cell <= 15).
     const std::int64_t mc = std::int64_t{1} << (15 - q.cell);
     for (std::size_t j = 0; j < kU; ++j) {
@@ -302,7 +305,50 @@ struct Fixed {
       const std::int64_t oh = std::int64_t{z[3 * kU + j]} * tc[j];
       h[j] = fx::requantize(oh, 30, q.hidden);
     }
+#endif
   }
+
+#if defined(__SSE2__)
+  // The same integers as the portable loops, four units at a time in int32.
+  // With k = 15 - cell, c = sat16(floor((f*c * 2^k + i*g + 2^(14+k)) / 2^(15+k)))
+  // = sat16(floor((f*c + floor(i*g / 2^k) + 2^14) / 2^15)) (nested floors; the
+  // dropped terms are multiples of 2^k). The gates bound the terms: i, f, o are
+  // sigmoids in [1, 32767], g and tanh(c) in [-32767, 32767], c any int16, so
+  // |f*c| <= 32767 * 32768, |i*g| <= 32767^2 and the sum plus 2^14 stays below
+  // 2^31; |o * tanh(c)| + 2^(29 - hidden) < 2^30 + 2^29. PACKSSDW is sat16.
+  static void cell_update_sse2(const value* z, value* c, value* h, bool first, const LstmQ& q) {
+    typedef std::int16_t v8hi __attribute__((vector_size(16)));
+    typedef std::int32_t v4si __attribute__((vector_size(16)));
+    typedef std::int64_t v2di __attribute__((vector_size(16)));
+    static_assert(kU % 4 == 0);
+    const auto load4 = [](const value* p) {
+      std::int64_t t;
+      __builtin_memcpy(&t, p, sizeof t);
+      return reinterpret_cast<v8hi>(v2di{t, 0});
+    };
+    const auto store4 = [](value* p, v4si v) {
+      const std::int64_t t = reinterpret_cast<v2di>(__builtin_ia32_packssdw128(v, v))[0];
+      __builtin_memcpy(p, &t, sizeof t);
+    };
+    // a[k] * b[k] as int32 for the four low lanes: PMADDWD of (a, 0) and (b, 0) pairs.
+    const auto mul4 = [](v8hi a, v8hi b) {
+      const v8hi ilv = {0, 8, 1, 9, 2, 10, 3, 11};
+      return __builtin_ia32_pmaddwd128(__builtin_shuffle(a, v8hi{}, ilv), __builtin_shuffle(b, v8hi{}, ilv));
+    };
+    const int k = 15 - q.cell;
+    for (std::size_t j = 0; j < kU; j += 4) {
+      const v4si fc = first ? v4si{} : mul4(load4(z + kU + j), load4(c + j));
+      const v4si ig = mul4(load4(z + j), load4(z + 2 * kU + j));
+      store4(c + j, (fc + (ig >> k) + (1 << 14)) >> 15);
+    }
+    alignas(16) value tc[kU];
+    act::activate_q15<kU, false>(c, tc, q.cell);
+    const int r = 30 - q.hidden;
+    const std::int32_t half = std::int32_t{1} << (r - 1);
+    for (std::size_t j = 0; j < kU; j += 4) store4(h + j, (mul4(load4(z + 3 * kU + j), load4(tc + j)) + half) >> r);
+  }
+#endif
+
 
   static float output(value pre, const DenseQ& q) { return fx::to_float(act::tanh_q15(pre, q.out), 15); }
 };
