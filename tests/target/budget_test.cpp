@@ -126,6 +126,26 @@ TEST(BenchmarkJsonTest, PrefersTheMedianAndConvertsUnits) {
   fs::remove(bad);
 }
 
+// Throughput budgets read a benchmark's user counter; the median aggregate wins.
+TEST(BudgetTest, BenchmarkCountersAreReadPerRun) {
+  const auto p = write_temp("counters.json", R"({"benchmarks":[
+    {"name":"Update/arc","run_name":"Update/arc","run_type":"iteration","cpu_time":450,"time_unit":"us","updates_per_s":2100.5},
+    {"name":"SilTicks/ode_loopback/real_time","run_name":"SilTicks/ode_loopback/real_time","run_type":"iteration","iterations":3,"cpu_time":80,"time_unit":"ms","ticks_per_second":15000},
+    {"name":"SilTicks/ode_loopback/real_time_median","run_name":"SilTicks/ode_loopback/real_time","run_type":"aggregate","aggregate_name":"median","cpu_time":81,"time_unit":"ms","ticks_per_second":16000},
+    {"name":"SilTicks/ode_loopback/real_time_stddev","run_name":"SilTicks/ode_loopback/real_time","run_type":"aggregate","aggregate_name":"stddev","cpu_time":1,"time_unit":"ms","ticks_per_second":10}]})");
+  std::map<std::string, double> c;
+  std::string error;
+  ASSERT_TRUE(read_benchmark_counters(p, c, error)) << error;
+  EXPECT_DOUBLE_EQ(c.at("Update/arc/updates_per_s"), 2100.5);
+  EXPECT_DOUBLE_EQ(c.at("SilTicks/ode_loopback/real_time/ticks_per_second"), 16000);
+  EXPECT_FALSE(c.contains("Update/arc/cpu_time"));
+  EXPECT_FALSE(c.contains("SilTicks/ode_loopback/real_time/iterations"));
+  const auto bad = write_temp("bad-counters.json", "{not json");
+  EXPECT_FALSE(read_benchmark_counters(bad, c, error));
+  fs::remove(p);
+  fs::remove(bad);
+}
+
 TEST(ElfImageTest, RejectsWhatIsNotAnArmElf) {
   ElfImage image;
   std::string error;

@@ -3,6 +3,7 @@
 #include "arcpilot/target/qemu_run.hpp"
 
 #include <fstream>
+#include <set>
 #include <nlohmann/json.hpp>
 
 namespace arcpilot::target {
@@ -45,6 +46,7 @@ bool load_budgets(const std::filesystem::path& path, BudgetFile& out, std::strin
       if (e.contains("max")) b.max = e["max"].get<double>();
       if (e.contains("min")) b.min = e["min"].get<double>();
       if (e.contains("benchmark")) b.benchmark = e["benchmark"].get<std::string>();
+      if (e.contains("counter")) b.counter = e["counter"].get<std::string>();
       if (!b.max && !b.min) {
         error = path.string() + ": budget " + b.id + " has neither max nor min";
         return false;
@@ -127,6 +129,38 @@ bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string
     }
     out_us = plain;
     for (const auto& [k, v] : median) out_us[k] = v;
+  } catch (const nlohmann::json::exception& e) {
+    error = path.string() + ": " + e.what();
+    return false;
+  }
+  return true;
+}
+
+bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out,
+                             std::string& error) {
+  std::ifstream in(path);
+  if (!in) {
+    error = "cannot open benchmark JSON " + path.string();
+    return false;
+  }
+  static const std::set<std::string> kNotCounters{
+      "name", "run_name", "run_type", "repetitions", "repetition_index", "threads", "iterations", "real_time",
+      "cpu_time", "time_unit", "family_index", "per_family_instance_index", "aggregate_name", "aggregate_unit"};
+  try {
+    const auto j = nlohmann::json::parse(in);
+    std::map<std::string, double> plain, median;
+    for (const auto& b : j.at("benchmarks")) {
+      const std::string run = b.value("run_name", b.at("name").get<std::string>());
+      const bool is_median = b.value("run_type", "iteration") == "aggregate" && b.value("aggregate_name", "") == "median";
+      if (b.value("run_type", "iteration") == "aggregate" && !is_median) continue;
+      for (const auto& [key, value] : b.items()) {
+        if (kNotCounters.contains(key) || !value.is_number()) continue;
+        auto& dst = is_median ? median : plain;
+        if (is_median || !dst.contains(run + "/" + key)) dst[run + "/" + key] = value.get<double>();
+      }
+    }
+    out = plain;
+    for (const auto& [k, v] : median) out[k] = v;
   } catch (const nlohmann::json::exception& e) {
     error = path.string() + ": " + e.what();
     return false;

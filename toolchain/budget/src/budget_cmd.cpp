@@ -29,7 +29,8 @@ struct Options {
   std::string image = ARCPILOT_DEFAULT_IMAGE;
   std::vector<std::string> blobs;
   std::vector<std::string> selftest_logs;
-  std::string bench_json;
+  std::vector<std::string> bench_json;
+  std::string train_json;
   std::string budgets = ARCPILOT_DEFAULT_BUDGETS;
   std::string qemu = ARCPILOT_DEFAULT_QEMU;
   std::uint64_t seed = 1;
@@ -195,18 +196,37 @@ void run(const Options& o) {
     set_max("m4.stack", static_cast<double>(sf.stack_used_bytes) / kKiB, "painted high-water mark (" + path + ")");
   }
 
-  if (!o.bench_json.empty()) {
-    std::map<std::string, double> us;
-    if (!target::read_benchmark_json(o.bench_json, us, error)) fail(error);
+  for (const auto& file : o.bench_json) {
+    std::map<std::string, double> us, counters;
+    if (!target::read_benchmark_json(file, us, error) || !target::read_benchmark_counters(file, counters, error))
+      fail(error);
     for (auto& r : rows) {
       if (r.budget.benchmark.empty()) continue;
-      const auto it = us.find(r.budget.benchmark);
-      if (it == us.end()) {
-        r.note = "benchmark " + r.budget.benchmark + " not in " + o.bench_json;
-        continue;
+      if (r.budget.counter.empty()) {
+        if (const auto it = us.find(r.budget.benchmark); it != us.end()) {
+          r.value = it->second;
+          r.note = "cpu_time of " + r.budget.benchmark + " (" + file + ")";
+        }
+      } else if (const auto it = counters.find(r.budget.benchmark + "/" + r.budget.counter); it != counters.end()) {
+        r.value = it->second;
+        r.note = r.budget.counter + " of " + r.budget.benchmark + " (" + file + ")";
       }
-      r.value = it->second;
-      r.note = "cpu_time of " + r.budget.benchmark;
+    }
+  }
+  if (!o.train_json.empty()) {
+    // `arcpilot train --json` of a 300-episode ARC run.
+    std::ifstream in(o.train_json);
+    if (!in) fail("cannot open " + o.train_json);
+    try {
+      const auto j = nlohmann::json::parse(in);
+      if (j.at("algo") != "arc" || j.at("episodes") != 300) fail(o.train_json + " is not a 300-episode ARC run");
+      for (auto& r : rows) {
+        if (r.budget.id != "trainer.arc_300_episodes") continue;
+        r.value = j.at("wall_seconds").get<double>();
+        r.note = "wall_seconds of " + o.train_json;
+      }
+    } catch (const nlohmann::json::exception& e) {
+      fail(o.train_json + ": " + e.what());
     }
   }
 
@@ -246,7 +266,9 @@ void add_budget_commands(CLI::App& app) {
   cmd->add_option("--image", opt->image, "Cortex-M4F image (ELF); empty to skip")->capture_default_str();
   cmd->add_option("--blob", opt->blobs, "weight blob to size and run in the image (repeatable: f32 and fixed)");
   cmd->add_option("--selftest-log", opt->selftest_logs, "saved self-test output (QEMU -icount shift=0)");
-  cmd->add_option("--bench-json", opt->bench_json, "arcpilot-bench --benchmark_format=json output");
+  cmd->add_option("--bench-json", opt->bench_json,
+                  "Google Benchmark JSON (arcpilot-bench, trainer-bench, sil-bench --benchmark_format=json); repeatable");
+  cmd->add_option("--train-json", opt->train_json, "`arcpilot train --json` output of a 300-episode ARC run");
   cmd->add_option("--budgets", opt->budgets, "budgets file")->capture_default_str();
   cmd->add_option("--qemu", opt->qemu, "qemu-system-arm; empty to skip the self-test runs")->capture_default_str();
   cmd->add_option("--seed", opt->seed, "seed of the self-test sensor sequence")->capture_default_str();

@@ -16,7 +16,9 @@
 namespace arcpilot::target {
 
 struct Budget {
-  std::string id, what, unit, benchmark;
+  // benchmark: the Google Benchmark run measuring it; counter: its user counter to
+  // read (e.g. ticks_per_second), else its CPU time per iteration in us.
+  std::string id, what, unit, benchmark, counter;
   std::optional<double> max, min;
 };
 
@@ -47,6 +49,9 @@ const std::vector<std::string>& heap_symbol_names();
 // when repetitions were run, else the single run).
 bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us,
                          std::string& error);
+// "run name/counter" -> the counter's value (the median aggregate when repetitions ran).
+bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out,
+                             std::string& error);
 
 // Figures from one self-test run: worst step, stack high-water mark.
 struct SelftestFigures {
