@@ -136,5 +136,37 @@ TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
   EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
 }
 
+// A firmware that hangs (SIGSTOP) or dies (SIGKILL) mid-run: a clear error naming
+// what happened, and the logs written so far are kept.
+TEST(SilCampaign, FirmwareThatHangsOrDiesIsReportedAndLogsKept) {
+  TempDir tmp;
+  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kF32);
+  for (const std::string sig : {"STOP", "KILL"}) {
+    // exec keeps the PID, so the timer signals the firmware process itself.
+    const fs::path wrapper = tmp.path / ("fw-" + sig + ".sh");
+    std::ofstream(wrapper) << "#!/bin/sh\n(sleep 1; kill -" << sig << " $$) &\nexec " << ARCPILOT_FW_BINARY
+                           << " \"$@\"\n";
+    fs::permissions(wrapper, fs::perms::owner_all);
+    CampaignOptions o = options(blob, "unix:" + (tmp.path / ("bus-" + sig + ".sock")).string());
+    o.fw_binary = wrapper;
+    o.episodes = 100000;  // far longer than the firmware lives
+    o.timeout_ms = 50;
+    o.out_dir = tmp.path / ("run-" + sig);
+    try {
+      run_campaign(o, nullptr);
+      FAIL() << "a " << sig << "ped firmware must end the run";
+    } catch (const CampaignError& e) {
+      const std::string what = e.what();
+      const char* expected = sig == "STOP" ? "deadlines in a row" : "signal 9";
+      EXPECT_NE(what.find(expected), std::string::npos) << what;
+      EXPECT_NE(what.find("logs so far"), std::string::npos) << what;
+    }
+    std::ifstream jsonl(*o.out_dir / "episodes.jsonl");
+    std::string first;
+    EXPECT_TRUE(std::getline(jsonl, first) && !first.empty()) << "episodes flown before the failure are kept";
+    EXPECT_GT(fs::file_size(*o.out_dir / "bus.log"), 0u);
+  }
+}
+
 }  // namespace
 }  // namespace arcpilot::sil

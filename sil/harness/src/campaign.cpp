@@ -144,7 +144,15 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint32_t ep = 0; ep < opt.episodes; ++ep) {
     std::ostream* rows = (opt.out_dir && ep < opt.trajectory_episodes) ? &traj : nullptr;
-    const EpisodeResult r = run_episode(layout, *dyn, fc, ep, eo, rows);
+    EpisodeResult r;
+    try {
+      r = run_episode(layout, *dyn, fc, ep, eo, rows);
+    } catch (const FirmwareUnresponsive& e) {
+      const auto ended = child.ended();
+      throw CampaignError(std::string(e.what()) + (ended ? "; arcpilot-fw " + *ended : std::string{}) +
+                          " in episode " + std::to_string(ep) +
+                          (opt.out_dir ? "; logs so far are in " + opt.out_dir->string() : std::string{}));
+    }
     res.summary.add(r);
     res.episodes.push_back(r);
     if (jsonl.is_open()) jsonl << episode_json(r).dump() << '\n';

@@ -44,3 +44,16 @@ fw::Command InProcessFirmware::exchange(const fw::SensorSet& s, std::uint32_t, b
 }
 
 }  // namespace arcpilot::sil
+
+namespace arcpilot::sil {
+
+fw::Command BusFirmware::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) {
+  const fw::Command c = lockstep_.exchange(s, sim_time_ms, new_episode);
+  if (lockstep_.consecutive_misses() >= max_misses_) {
+    throw FirmwareUnresponsive("the firmware missed " + std::to_string(lockstep_.consecutive_misses()) +
+                               " deadlines in a row (hung, or gone from the bus)");
+  }
+  return c;
+}
+
+}  // namespace arcpilot::sil

@@ -111,7 +111,12 @@ fw::Command Lockstep::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms
     }
     note_received(in);
   }
-  if (missed_) ++counters_.missed_deadlines;
+  if (missed_) {
+    ++counters_.missed_deadlines;
+    ++consecutive_misses_;
+  } else {
+    consecutive_misses_ = 0;
+  }
   return held_;
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -45,17 +46,24 @@ class InProcessFirmware final : public FlightComputer {
   fw::BlobError error_;
 };
 
-// A firmware on the other end of a CAN bus.
+// The firmware stopped answering: this many deadlines missed in a row.
+struct FirmwareUnresponsive : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A firmware on the other end of a CAN bus. A single missed deadline holds the
+// last command (SPEC §5); `max_consecutive_misses` in a row mean a hung or
+// vanished firmware, and throw FirmwareUnresponsive.
 class BusFirmware final : public FlightComputer {
  public:
-  explicit BusFirmware(Lockstep& lockstep) : lockstep_(lockstep) {}
-  fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override {
-    return lockstep_.exchange(s, sim_time_ms, new_episode);
-  }
+  explicit BusFirmware(Lockstep& lockstep, std::uint32_t max_consecutive_misses = 10)
+      : lockstep_(lockstep), max_misses_(max_consecutive_misses) {}
+  fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
   std::uint64_t missed_deadlines() const override { return lockstep_.counters().missed_deadlines; }
 
  private:
   Lockstep& lockstep_;
+  std::uint32_t max_misses_;
 };
 
 }  // namespace arcpilot::sil

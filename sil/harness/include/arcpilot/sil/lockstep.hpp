@@ -52,6 +52,7 @@ class Lockstep {
   const fw::proto::StatusMsg& last_status() const { return status_; }
   const fw::proto::HealthMsg& last_health() const { return health_; }
   bool command_missed() const { return missed_; }
+  std::uint32_t consecutive_misses() const { return consecutive_misses_; }
 
  private:
   void send(const hal::CanFrame& f);
@@ -67,6 +68,7 @@ class Lockstep {
   fw::proto::StatusMsg status_{};
   fw::proto::HealthMsg health_{};
   bool missed_ = false;
+  std::uint32_t consecutive_misses_ = 0;
   std::uint32_t bus_tick_ = 0;  // SYNC tick: monotonic over the whole run
   std::uint64_t sim_us_ = 0;  // log timestamps: ticks so far * dt, plus 1 us per frame
   std::uint32_t frame_in_tick_ = 0;
