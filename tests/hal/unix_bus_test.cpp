@@ -196,8 +196,13 @@ TEST(HalUnixBus, ForkedPeerAnswers) {
     auto me = host::open_bus(spec, child_error);
     if (!me) ::_exit(3);
     hal::CanFrame f;
+    int errors = 0;
     for (;;) {
-      if (me->receive(f, 5000000) != hal::RxStatus::kFrame) ::_exit(4);
+      // kError is "try again" (RxStatus): the hub it first reached may be the
+      // one the parent closes, and the bus then reconnects.
+      const hal::RxStatus rx = me->receive(f, 5000000);
+      if (rx == hal::RxStatus::kError && ++errors < 100) continue;
+      if (rx != hal::RxStatus::kFrame) ::_exit(4);
       if (f.id == 0x1FF) ::_exit(0);
       f.id += 1;
       if (!me->send(f)) ::_exit(5);
