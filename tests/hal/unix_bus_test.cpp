@@ -192,6 +192,10 @@ TEST(HalUnixBus, ForkedPeerAnswers) {
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
+    // The fork copied the parent's hub, listening socket included (close-on-exec
+    // only helps an exec). Left open, it would keep accepting into a backlog that
+    // nobody serves once the parent closes its own copy.
+    hub.reset();
     std::string child_error;
     auto me = host::open_bus(spec, child_error);
     if (!me) ::_exit(3);
