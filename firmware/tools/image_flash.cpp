@@ -15,6 +15,7 @@
 
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/target/elf_image.hpp"
+#include "arcpilot/tools/aligned_blob.hpp"
 
 extern char** environ;
 
@@ -74,9 +75,7 @@ struct Scratch {
 
 // The firmware's own reader on a 16-byte aligned copy (it wants an aligned base).
 fw::BlobError check_blob(std::span<const std::uint8_t> bytes, fw::BlobInfo& info) {
-  std::vector<std::array<std::uint8_t, 16>> chunks((bytes.size() + 15) / 16);
-  if (!bytes.empty()) std::memcpy(chunks.data(), bytes.data(), bytes.size());
-  return fw::parse_blob({reinterpret_cast<const std::uint8_t*>(chunks.data()), bytes.size()}, info);
+  return fw::parse_blob(AlignedBlob(bytes).bytes(), info);
 }
 
 }  // namespace

@@ -16,11 +16,11 @@
 #include <vector>
 
 #include "arcpilot/fw/blob.hpp"
+#include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/trainer/evaluate.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/hparams.hpp"
-#include "arcpilot/sil/aligned_blob.hpp"
 #include "arcpilot/sil/plot.hpp"
 #include "arcpilot/trainer/trainer.hpp"
 #include "arcpilot/world/scenario.hpp"
@@ -221,7 +221,7 @@ void run_eval(const EvalArgs& a) {
   if (!loaded) fail("eval", "scenario " + a.scenario + ": " + loaded.error);
   const std::vector<std::uint8_t> blob = read_file("eval", a.blob);
   arcpilot::fw::BlobInfo info;
-  const auto e = arcpilot::fw::parse_blob(arcpilot::sil::AlignedBlob(blob).bytes(), info);
+  const auto e = arcpilot::fw::parse_blob(arcpilot::tools::AlignedBlob(blob).bytes(), info);
   if (e != arcpilot::fw::BlobError::kOk) fail("eval", a.blob + ": " + arcpilot::fw::blob_error_message(e));
   const char* blob_algo = info.algorithm == arcpilot::arch::Algorithm::kArc ? "arc" : "ddpg";
   if (!a.algo.empty() && a.algo != blob_algo)

@@ -12,11 +12,11 @@
 #include "arcpilot/fw/protocol.hpp"
 #include "arcpilot/hal/linux/bus.hpp"
 #include "arcpilot/hal/linux/platform.hpp"
-#include "arcpilot/sil/aligned_blob.hpp"
 #include "arcpilot/sil/candump_log.hpp"
 #include "arcpilot/sil/firmware_process.hpp"
 #include "arcpilot/sil/lockstep.hpp"
 #include "arcpilot/sil/plot.hpp"
+#include "arcpilot/tools/aligned_blob.hpp"
 
 namespace arcpilot::sil {
 
@@ -38,7 +38,7 @@ std::vector<std::uint8_t> read_blob(const fs::path& p) {
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // Checked here too, so that a bad blob is reported before any bus is opened.
   fw::BlobInfo info;
-  const fw::BlobError e = fw::parse_blob(AlignedBlob(bytes).bytes(), info);
+  const fw::BlobError e = fw::parse_blob(tools::AlignedBlob(bytes).bytes(), info);
   if (e != fw::BlobError::kOk) throw CampaignError("blob " + p.string() + " rejected: " + fw::blob_error_message(e));
   return bytes;
 }
@@ -56,7 +56,7 @@ struct InProcessApp {
   std::unique_ptr<fw::Controller> ctrl = std::make_unique<fw::Controller>(&clock);
   std::unique_ptr<hal::host::LinuxCanBus> bus;
   std::unique_ptr<fw::FlightApp> app;
-  std::unique_ptr<AlignedBlob> flash;
+  std::unique_ptr<tools::AlignedBlob> flash;
 };
 
 }  // namespace
@@ -103,7 +103,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     cfg.poll_timeout_us = 0;
     cfg.status_period_us = 0;
     local.app = std::make_unique<fw::FlightApp>(*local.bus, local.clock, local.log, *local.ctrl, cfg);
-    local.flash = std::make_unique<AlignedBlob>(blob);
+    local.flash = std::make_unique<tools::AlignedBlob>(blob);
     local.app->init(local.flash->bytes());
     pump = [&local] { local.app->poll(); };
   } else if (!opt.external_fw) {

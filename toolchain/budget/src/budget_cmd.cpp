@@ -16,6 +16,7 @@
 #include "arcpilot/target/budget.hpp"
 #include "arcpilot/target/golden_writer.hpp"
 #include "arcpilot/target/qemu_run.hpp"
+#include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "image_flash.hpp"
 
@@ -50,15 +51,7 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// The blob reader wants a 16-byte aligned base, which a byte vector does not promise.
-struct AlignedBlob {
-  std::vector<std::array<std::uint8_t, 16>> chunks;
-  std::size_t size = 0;
-  explicit AlignedBlob(const std::vector<std::uint8_t>& b) : chunks((b.size() + 15) / 16), size(b.size()) {
-    if (size > 0) std::memcpy(chunks.data(), b.data(), size);
-  }
-  std::span<const std::uint8_t> bytes() const { return {reinterpret_cast<const std::uint8_t*>(chunks.data()), size}; }
-};
+using tools::AlignedBlob;  // the reader wants a 16-byte aligned base
 
 void print_table(const std::vector<CheckRow>& rows) {
   std::printf("%-26s %10s %-7s %10s %-7s  %-6s %s\n", "budget", "figure", "", "limit", "", "status", "how");

@@ -13,7 +13,7 @@
 
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/fw/types.hpp"
-#include "arcpilot/sil/aligned_blob.hpp"
+#include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/sil/lockstep.hpp"
 
 namespace arcpilot::sil {
@@ -41,7 +41,7 @@ class InProcessFirmware final : public FlightComputer {
   fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
 
  private:
-  AlignedBlob flash_;
+  tools::AlignedBlob flash_;
   std::unique_ptr<fw::Controller> ctrl_;  // large: scratch for both number types
   fw::BlobError error_;
 };

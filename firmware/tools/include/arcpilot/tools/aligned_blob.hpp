@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-namespace arcpilot::sil {
+namespace arcpilot::tools {
 
 class AlignedBlob {
  public:
@@ -24,4 +24,4 @@ class AlignedBlob {
   std::size_t size_;
 };
 
-}  // namespace arcpilot::sil
+}  // namespace arcpilot::tools
