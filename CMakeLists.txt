@@ -18,6 +18,16 @@ else()
   set(ARCPILOT_HOST ON)
 endif()
 
+# Host builds: one instruction set for every target, so an inline firmware
+# kernel has one definition in every object (ODR) and the benchmark measures
+# the code the SIL runs. x86-64-v3 (AVX2, FMA) selects the host SIMD kernels;
+# the trainer already required it. Contraction stays off: firmware arithmetic
+# is exactly as written, so host and Cortex-M4F round the same way.
+if(ARCPILOT_HOST)
+  set(ARCPILOT_HOST_ARCH "x86-64-v3" CACHE STRING "-march of every host target (x86-64-v3: the AVX2/FMA kernels)")
+  add_compile_options(-march=${ARCPILOT_HOST_ARCH} -ffp-contract=off)
+endif()
+
 add_subdirectory(firmware)
 add_subdirectory(hal)
 

@@ -3,9 +3,11 @@
 add_library(arcpilot_trainer_opt INTERFACE)
 # The trainer's hot loop is dense float algebra: AVX2/FMA on these targets only
 # (x86-64-v3, not native, so one binary also runs under the vcan VM's CPU model).
+# Unlike firmware code, the trainer lets GCC contract a*b+c into FMA (GCC's
+# C++ default): the shipped blobs were trained so and reproduce byte for byte.
 # GCC 12 reports false maybe-uninitialized warnings inside vector intrinsics
 # when they are inlined into Eigen's kernels.
-target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=x86-64-v3 -Wno-maybe-uninitialized)
+target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=x86-64-v3 -ffp-contract=fast -Wno-maybe-uninitialized)
 
 add_library(arcpilot_trainer STATIC
   src/hparams.cpp
