@@ -1,7 +1,10 @@
 // Fixed point against float32, and the exactness of the integer kernels.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <vector>
 
 #include "arcpilot/fw/fixed_point.hpp"
 #include "arcpilot/fw/policy.hpp"
@@ -71,19 +74,50 @@ TEST(PolicyFixed, FracBitsFitInt16) {
   EXPECT_EQ(tools::frac_bits_for(1e6), 0);
 }
 
-// Every kernel variant compiled here against the plain int64 sum, at the
-// extremes of int16 (where int32 sums would overflow) and at random values.
+// Every kernel variant compiled here against the plain int64 sum: at every
+// combination of the int16 extremes (where int32 sums would overflow), signs
+// mixed, values at the hi/lo split's edges, and random values. Each matrix
+// ends its allocation and starts at either alignment of 2, so a read past the
+// last row (the AVX2 kernel over-reads only rows that have a successor) or an
+// alignment assumption shows up under ASan or as a fault.
 template <std::size_t In, std::size_t Out>
 void matvec_exact_all_kernels(std::uint64_t seed) {
   world::Rng rng(seed);
-  std::vector<std::int16_t> w(In * Out), x(In);
+  std::vector<std::int16_t> wbuf(In * Out + 1), xbuf(In + 1);
   std::vector<std::int64_t> ref(Out), y(Out);
+  constexpr std::int16_t kEdges[] = {-32768, -32767, -257, -256, -255, -1, 0, 1, 255, 256, 32766, 32767};
   const auto r16 = [&] { return static_cast<std::int16_t>(rng.uniform_int(-32768, 32767)); };
-  for (int pass = 0; pass < 6; ++pass) {
-    for (auto& v : w) v = pass == 0 ? std::int16_t{-32768} : (pass == 4 ? std::int16_t{32767} : r16());
-    for (auto& v : x) v = pass <= 1 ? std::int16_t{-32768} : r16();
-    if (pass == 3 || pass == 4) x.assign(In, 32767);
-    if (pass == 5) x.assign(In, 255);  // lo part only
+  const auto edge = [&] {
+    return kEdges[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(std::size(kEdges)) - 1))];
+  };
+  const auto sign_mix = [](std::size_t k) { return k % 3 == 0 ? std::int16_t{32767} : std::int16_t{-32768}; };
+  constexpr int kPasses = 30;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    const std::size_t off = static_cast<std::size_t>(pass) % 2;
+    std::int16_t* w = wbuf.data() + (1 - off);  // even passes: odd address (any alignment of 2)
+    std::int16_t* x = xbuf.data() + (1 - off);
+    for (std::size_t k = 0; k < In * Out; ++k) {
+      switch (pass) {
+        case 0: case 1: case 4: case 5: w[k] = -32768; break;
+        case 2: case 3: case 6: case 7: w[k] = 32767; break;
+        case 8: case 9: w[k] = sign_mix(k); break;
+        case 10: case 11: case 12: case 13: w[k] = edge(); break;
+        default: w[k] = r16(); break;
+      }
+    }
+    for (std::size_t i = 0; i < In; ++i) {
+      switch (pass) {
+        case 0: case 2: case 14: x[i] = -32768; break;
+        case 1: case 3: case 15: x[i] = 32767; break;
+        case 4: case 6: x[i] = r16(); break;
+        case 5: case 7: case 8: x[i] = sign_mix(i + 1); break;
+        case 9: x[i] = sign_mix(i); break;
+        case 10: case 11: case 16: x[i] = edge(); break;
+        case 17: x[i] = 255; break;    // lo part only
+        case 18: x[i] = -256; break;   // hi part only
+        default: x[i] = r16(); break;
+      }
+    }
     for (std::size_t j = 0; j < Out; ++j) {
       ref[j] = 0;
       for (std::size_t i = 0; i < In; ++i) ref[j] += std::int64_t{w[j * In + i]} * x[i];
@@ -92,24 +126,44 @@ void matvec_exact_all_kernels(std::uint64_t seed) {
       for (std::size_t j = 0; j < Out; ++j) ASSERT_EQ(y[j], ref[j]) << kernel << " " << In << "x" << Out << " pass " << pass << " row " << j;
       std::fill(y.begin(), y.end(), 0x5A5A5A5A);
     };
-    fw::fx::matvec_exact<In, Out>(w.data(), x.data(), y.data());
+    fw::fx::matvec_exact<In, Out>(w, x, y.data());
     check("dispatch");
-    fw::fx::matvec_exact_portable<In, Out>(w.data(), x.data(), y.data());
+    fw::fx::matvec_exact_portable<In, Out>(w, x, y.data());
     check("portable");
 #if defined(__SSE2__)
-    fw::fx::matvec_exact_sse2<In, Out>(w.data(), x.data(), y.data());
+    fw::fx::matvec_exact_sse2<In, Out>(w, x, y.data());
     check("sse2");
+#endif
+#if defined(__AVX2__)
+    fw::fx::matvec_exact_avx2<In, Out>(w, x, y.data());
+    check("avx2");
 #endif
   }
 }
 
+// The worst case the int32 lanes see: |sum| = In * 2^30 for W = x = -32768.
+TEST(FixedPoint, MatvecExtremeSumNeedsMoreThanInt32) {
+  constexpr std::size_t kIn = 200;
+  std::vector<std::int16_t> w(kIn, -32768), x(kIn, -32768);
+  std::int64_t y = 0;
+  fw::fx::matvec_exact<kIn, 1>(w.data(), x.data(), &y);
+  EXPECT_EQ(y, std::int64_t{200} << 30);
+}
+
 TEST(FixedPoint, MatvecIsExactAtExtremesForEveryLayerShape) {
-  matvec_exact_all_kernels<200, 200>(8);
+  matvec_exact_all_kernels<200, 200>(8);  // Dense2
   matvec_exact_all_kernels<20, 200>(9);   // ARC Dense1
   matvec_exact_all_kernels<12, 200>(10);  // DDPG Dense1
   matvec_exact_all_kernels<200, 1>(11);   // Dense3
   matvec_exact_all_kernels<12, 80>(12);   // LSTM Wx
   matvec_exact_all_kernels<20, 80>(13);   // LSTM Wh
+  // Shapes past the network's, for the kernels' block and tail paths:
+  // Out % 4 != 0 with In % 16 == 12 (over-read rows then scalar rows), In = 4, 16, 256.
+  matvec_exact_all_kernels<12, 7>(14);
+  matvec_exact_all_kernels<28, 5>(15);
+  matvec_exact_all_kernels<4, 9>(16);
+  matvec_exact_all_kernels<16, 4>(17);
+  matvec_exact_all_kernels<256, 6>(18);
 }
 
 // The vector requantisation against the scalar one, over shifts, signs and

@@ -185,6 +185,112 @@ void matvec_exact_sse2(const std::int16_t* __restrict w, const std::int16_t* __r
 }
 #endif
 
+#if defined(__AVX2__)
+// x86-64-v3 (AVX2): the SSE2 kernel at twice the width, sixteen terms per
+// VPMADDWD. Same split, same bounds: each int32 lane (and each VPHADDD sum of
+// lanes) of a row's accumulator sums a subset of that row's hi (or lo) terms.
+namespace avx2 {
+typedef std::int32_t v8si __attribute__((vector_size(32)));
+typedef std::int16_t v16hi __attribute__((vector_size(32)));
+typedef std::int64_t v4di __attribute__((vector_size(32)));
+typedef std::int16_t v16hi_u __attribute__((vector_size(32), aligned(2), may_alias));
+typedef std::int16_t v8hi_u __attribute__((vector_size(16), aligned(2), may_alias));
+using sse2::v4si;
+using sse2::v8hi;
+// Chunk c of a row: 16 terms, or the In % 16 (4, 8 or 12) of the last chunk
+// with the upper lanes zero (VEX loads of 64 or 128 bits zero the rest).
+// Unless Exact (the row is the matrix's last), a 4- or 12-term tail is read
+// as 16 terms in one load instead of one or two narrower ones: the terms past
+// the row belong to the next row and meet x's zero lanes, so they add 0.
+template <std::size_t In, bool Exact>
+inline v16hi chunk(const std::int16_t* r, std::size_t c) {
+  constexpr std::size_t kTail = In % 16;
+  if (kTail != 0 && c == In / 16 && (Exact || kTail == 8)) {
+    const std::int16_t* p = r + 16 * c;
+    v8hi a = {}, b = {};
+    if constexpr (kTail == 4) {
+      a = sse2::chunk<4>(p, 0);
+    } else {
+      a = *static_cast<const v8hi_u*>(static_cast<const void*>(p));
+      if constexpr (kTail == 12) b = sse2::chunk<4>(p + 8, 0);
+    }
+    return __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  }
+  return *static_cast<const v16hi_u*>(static_cast<const void*>(r + 16 * c));
+}
+inline v8si madd(v16hi a, v16hi b) { return __builtin_ia32_pmaddwd256(a, b); }
+// {sum(a), sum(b), sum(c), sum(d)}.
+inline v4si hsum4(v8si a, v8si b, v8si c, v8si d) {
+  const v8si s = __builtin_ia32_phaddd256(__builtin_ia32_phaddd256(a, b), __builtin_ia32_phaddd256(c, d));
+  return __builtin_shufflevector(s, s, 0, 1, 2, 3) + __builtin_shufflevector(s, s, 4, 5, 6, 7);
+}
+inline std::int32_t hsum(v8si a) {
+  const v4si s = __builtin_shufflevector(a, a, 0, 1, 2, 3) + __builtin_shufflevector(a, a, 4, 5, 6, 7);
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+// y[0..3] = 256 * h + l in int64 (VPMOVSXDQ).
+inline void store_combined(v4si h, v4si l, std::int64_t* y) {
+  const v4di r = (__builtin_convertvector(h, v4di) << 8) + __builtin_convertvector(l, v4di);
+  __builtin_memcpy(y, &r, sizeof r);
+}
+// Rows r[0 .. 4 * In) into y[0..3]; Exact when the block holds the matrix's last row.
+template <std::size_t In, bool Exact>
+inline void block4(const std::int16_t* r, const v16hi* xh, const v16hi* xl, std::int64_t* y) {
+  v8si h0 = {}, h1 = {}, h2 = {}, h3 = {}, l0 = {}, l1 = {}, l2 = {}, l3 = {};
+#pragma GCC unroll 13
+  for (std::size_t c = 0; c < (In + 15) / 16; ++c) {
+    v16hi w0 = chunk<In, false>(r, c), w1 = chunk<In, false>(r + In, c);
+    v16hi w2 = chunk<In, false>(r + 2 * In, c), w3 = chunk<In, Exact>(r + 3 * In, c);
+    // Keeps each chunk in a register: GCC would fold it into both VPMADDWDs as a
+    // memory operand, loading it twice (10 loads per 8 VPMADDWD instead of 6:
+    // 200x200 took 1.24 us instead of 1.0 us, best of 3000 runs).
+    __asm__("" : "+x"(w0), "+x"(w1), "+x"(w2), "+x"(w3));
+    h0 += madd(w0, xh[c]);
+    l0 += madd(w0, xl[c]);
+    h1 += madd(w1, xh[c]);
+    l1 += madd(w1, xl[c]);
+    h2 += madd(w2, xh[c]);
+    l2 += madd(w2, xl[c]);
+    h3 += madd(w3, xh[c]);
+    l3 += madd(w3, xl[c]);
+  }
+  store_combined(hsum4(h0, h1, h2, h3), hsum4(l0, l1, l2, l3), y);
+}
+}  // namespace avx2
+
+template <std::size_t In, std::size_t Out>
+void matvec_exact_avx2(const std::int16_t* __restrict w, const std::int16_t* __restrict x,
+                       std::int64_t* __restrict y) {
+  using avx2::v16hi;
+  using avx2::v8si;
+  static_assert(In <= 256, "int32 headroom of the split sums");
+  static_assert(In % 4 == 0, "rows are read in chunks of 16, 8 and 4 terms");
+  constexpr std::size_t kChunks = (In + 15) / 16;
+  v16hi xh[kChunks], xl[kChunks];
+  for (std::size_t c = 0; c < kChunks; ++c) {
+    const v16hi v = avx2::chunk<In, true>(x, c);
+    xh[c] = v >> 8;
+    xl[c] = v & 0xFF;
+  }
+  constexpr std::size_t kBlocked = Out / 4 * 4;
+  // The matrix's last row sits in the last block when Out % 4 == 0, else in the scalar rows.
+  constexpr bool kLastInBlock = kBlocked == Out && Out >= 4;
+  constexpr std::size_t kOverRead = kLastInBlock ? Out - 4 : kBlocked;
+  for (std::size_t j = 0; j < kOverRead; j += 4) avx2::block4<In, false>(w + j * In, xh, xl, y + j);
+  if constexpr (kLastInBlock) avx2::block4<In, true>(w + kOverRead * In, xh, xl, y + kOverRead);
+  for (std::size_t j = kBlocked; j < Out; ++j) {
+    const std::int16_t* r = w + j * In;
+    v8si h = {}, l = {};
+    for (std::size_t c = 0; c < kChunks; ++c) {
+      const v16hi wv = avx2::chunk<In, true>(r, c);
+      h += avx2::madd(wv, xh[c]);
+      l += avx2::madd(wv, xl[c]);
+    }
+    y[j] = std::int64_t{avx2::hsum(h)} * 256 + avx2::hsum(l);
+  }
+}
+#endif
+
 #if defined(__ARM_FEATURE_DSP)
 // Cortex-M4: SMLALD adds two int16 x int16 products to an int64 accumulator
 // exactly (no split needed), two terms per instruction; four rows share each
@@ -313,7 +419,9 @@ void requantize_sums(const std::int64_t* a, int ka, const std::int64_t* a2, int 
 
 template <std::size_t In, std::size_t Out>
 void matvec_exact(const std::int16_t* __restrict w, const std::int16_t* __restrict x, std::int64_t* __restrict y) {
-#if defined(__SSE2__)
+#if defined(__AVX2__)
+  matvec_exact_avx2<In, Out>(w, x, y);
+#elif defined(__SSE2__)
   matvec_exact_sse2<In, Out>(w, x, y);
 #elif defined(__ARM_FEATURE_DSP)
   matvec_exact_smlald<In, Out>(w, x, y);
