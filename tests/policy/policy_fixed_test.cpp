@@ -188,7 +188,15 @@ void requantize_sums_agree(std::uint64_t seed) {
     const std::int64_t* second = pass % 2 == 0 ? a2.data() : nullptr;
     fw::fx::requantize_sums_portable<N, Relu>(a.data(), ka, second, ka2, b.data(), kb, from, to, want.data());
     fw::fx::requantize_sums<N, Relu>(a.data(), ka, second, ka2, b.data(), kb, from, to, got.data());
-    ASSERT_EQ(got, want) << "pass " << pass << " from " << from << " to " << to;
+    ASSERT_EQ(got, want) << "dispatch pass " << pass << " from " << from << " to " << to;
+#if defined(__SSE2__)
+    fw::fx::requantize_sums_sse2<N, Relu>(a.data(), ka, second, ka2, b.data(), kb, from, to, got.data());
+    ASSERT_EQ(got, want) << "sse2 pass " << pass << " from " << from << " to " << to;
+#endif
+#if defined(__AVX2__)
+    fw::fx::requantize_sums_avx2<N, Relu>(a.data(), ka, second, ka2, b.data(), kb, from, to, got.data());
+    ASSERT_EQ(got, want) << "avx2 pass " << pass << " from " << from << " to " << to;
+#endif
   }
 }
 
@@ -196,6 +204,8 @@ TEST(FixedPoint, VectorRequantizationMatchesScalar) {
   requantize_sums_agree<200, true>(31);
   requantize_sums_agree<80, false>(32);
   requantize_sums_agree<1, false>(33);
+  requantize_sums_agree<8, true>(34);
+  requantize_sums_agree<12, false>(35);  // the AVX2 kernel hands N % 8 != 0 to SSE2
 }
 
 // The LSTM cell update against the int64 formula it implements, at random and

@@ -407,10 +407,70 @@ void requantize_sums_sse2(const std::int64_t* a, int ka, const std::int64_t* a2,
 }
 #endif
 
+#if defined(__AVX2__)
+namespace avx2 {
+typedef std::uint64_t v4du __attribute__((vector_size(32)));
+typedef float v8sf __attribute__((vector_size(32)));
+typedef std::int64_t v4di_u __attribute__((vector_size(32), aligned(8), may_alias));
+inline v4di load4(const std::int64_t* p) { return *static_cast<const v4di_u*>(static_cast<const void*>(p)); }
+// Four int16 sign-extended to int64 (VPMOVSXWQ).
+inline v4di widen4(const std::int16_t* p) { return reinterpret_cast<v4di>(__builtin_ia32_pmovsxwq256(sse2::chunk<4>(p, 0))); }
+// v >> r, arithmetic, 1 <= r <= 63 (AVX2 has no 64-bit arithmetic shift): as sse2::sra.
+inline v4di sra(v4di v, int r) {
+  constexpr std::uint64_t kSign = std::uint64_t{1} << 63;
+  const v4du u = reinterpret_cast<v4du>(v) ^ kSign;
+  return reinterpret_cast<v4di>((u >> r) - ((v4du{} + kSign) >> r));
+}
+// Eight int64 to int16, saturating, as sse2::sat16x4: a value outside int32
+// becomes INT32_MIN or INT32_MAX by its sign, then PACKSSDW. The dwords are
+// gathered in lane order (VSHUFPS; GCC 12 makes six instructions of the
+// equivalent __builtin_shufflevector), so the packed words need one VPERMD.
+inline v8hi sat16x8(v4di s0, v4di s1) {
+  const v8sf x0 = reinterpret_cast<v8sf>(s0), x1 = reinterpret_cast<v8sf>(s1);
+  const v8si lo = reinterpret_cast<v8si>(__builtin_ia32_shufps256(x0, x1, 0x88));  // values 0 1 4 5 | 2 3 6 7
+  const v8si hi = reinterpret_cast<v8si>(__builtin_ia32_shufps256(x0, x1, 0xDD));
+  const v8si fits = hi == (lo >> 31);
+  const v8si sat = (hi >> 31) ^ 0x7FFFFFFF;
+  const v8si r = fits ? lo : sat;
+  const v8si p = reinterpret_cast<v8si>(__builtin_ia32_packssdw256(r, r));  // dwords: 01 45 01 45 | 23 67 23 67
+  const v8si q = __builtin_ia32_permvarsi256(p, v8si{0, 4, 1, 5, 0, 4, 1, 5});
+  return __builtin_shufflevector(reinterpret_cast<v16hi>(q), reinterpret_cast<v16hi>(q), 0, 1, 2, 3, 4, 5, 6, 7);
+}
+}  // namespace avx2
+
+// requantize_sums_sse2 eight values at a time.
+template <std::size_t N, bool Relu>
+void requantize_sums_avx2(const std::int64_t* a, int ka, const std::int64_t* a2, int ka2, const std::int16_t* b, int kb,
+                          int from_frac, int to_frac, std::int16_t* y) {
+  using avx2::v4di;
+  using sse2::v8hi;
+  const int right = from_frac - to_frac;
+  if (right < 1 || right > 62 || N % 8 != 0) {
+    requantize_sums_sse2<N, Relu>(a, ka, a2, ka2, b, kb, from_frac, to_frac, y);
+    return;
+  }
+  const std::int64_t half = std::int64_t{1} << (right - 1);
+  for (std::size_t j = 0; j < N; j += 8) {
+    v4di s0 = avx2::load4(a + j) << ka, s1 = avx2::load4(a + j + 4) << ka;
+    if (a2 != nullptr) {
+      s0 += avx2::load4(a2 + j) << ka2;
+      s1 += avx2::load4(a2 + j + 4) << ka2;
+    }
+    s0 = avx2::sra(s0 + (avx2::widen4(b + j) << kb) + half, right);
+    s1 = avx2::sra(s1 + (avx2::widen4(b + j + 4) << kb) + half, right);
+    v8hi r = avx2::sat16x8(s0, s1);
+    if (Relu) r = r > v8hi{} ? r : v8hi{};
+    __builtin_memcpy(y + j, &r, sizeof r);
+  }
+}
+#endif
+
 template <std::size_t N, bool Relu>
 void requantize_sums(const std::int64_t* a, int ka, const std::int64_t* a2, int ka2, const std::int16_t* b, int kb,
                      int from_frac, int to_frac, std::int16_t* y) {
-#if defined(__SSE2__)
+#if defined(__AVX2__)
+  requantize_sums_avx2<N, Relu>(a, ka, a2, ka2, b, kb, from_frac, to_frac, y);
+#elif defined(__SSE2__)
   requantize_sums_sse2<N, Relu>(a, ka, a2, ka2, b, kb, from_frac, to_frac, y);
 #else
   requantize_sums_portable<N, Relu>(a, ka, a2, ka2, b, kb, from_frac, to_frac, y);
