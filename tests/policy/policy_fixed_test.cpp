@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <vector>
 
+#include "arcpilot/fw/activation_tables.hpp"
 #include "arcpilot/fw/fixed_point.hpp"
 #include "arcpilot/fw/policy.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
@@ -206,6 +208,34 @@ TEST(FixedPoint, VectorRequantizationMatchesScalar) {
   requantize_sums_agree<1, false>(33);
   requantize_sums_agree<8, true>(34);
   requantize_sums_agree<12, false>(35);  // the AVX2 kernel hands N % 8 != 0 to SSE2
+}
+
+// The layer activations in place (as the LSTM cell calls them) at the cell's
+// sizes and short ones (the AVX2 loop writes its last eight values last),
+// every int16 input at every fraction, against the scalar functions.
+template <std::size_t N>
+void activations_in_place() {
+  std::array<std::int16_t, N> v{}, in{};
+  for (int frac = 0; frac <= 16; ++frac) {
+    for (std::int32_t start = -32768; start < 32768; start += static_cast<std::int32_t>(N)) {
+      for (std::size_t i = 0; i < N; ++i) in[i] = static_cast<std::int16_t>((start + static_cast<std::int32_t>(i) + 32768) % 65536 - 32768);
+      v = in;
+      fw::act::activate_q15<N, false>(v.data(), v.data(), frac);
+      for (std::size_t i = 0; i < N; ++i) ASSERT_EQ(v[i], fw::act::tanh_q15(in[i], frac)) << "tanh " << N << " " << in[i] << " " << frac;
+      if (frac > 15) continue;
+      v = in;
+      fw::act::activate_q15<N, true>(v.data(), v.data(), frac);
+      for (std::size_t i = 0; i < N; ++i) ASSERT_EQ(v[i], fw::act::sigmoid_q15(in[i], frac)) << "sigmoid " << N << " " << in[i] << " " << frac;
+    }
+  }
+}
+
+TEST(FixedPoint, ActivationsInPlaceMatchScalar) {
+  activations_in_place<40>();
+  activations_in_place<20>();
+  activations_in_place<12>();
+  activations_in_place<8>();
+  activations_in_place<5>();
 }
 
 // The LSTM cell update against the int64 formula it implements, at random and

@@ -41,7 +41,56 @@ inline std::int16_t sigmoid_q15(std::int16_t x, int frac) {
   return static_cast<std::int16_t>(s > 32767 ? 32767 : s);
 }
 
-// out[i] = tanh_q15(in[i], frac), or sigmoid_q15 when Sigmoid, for N values.
+#if defined(__AVX2__)
+namespace avx2 {
+typedef std::int16_t v8hi __attribute__((vector_size(16)));
+typedef std::int16_t v8hi_u __attribute__((vector_size(16), aligned(2), may_alias));
+typedef std::int32_t v8si __attribute__((vector_size(32)));
+// tanh_q15 (or sigmoid_q15) of eight values, the scalar steps in 32-bit
+// lanes. One VPGATHERDD reads both table entries of a lane: the dword at
+// kTanhQ15 + idx is kTanhQ15[idx] (low half) and kTanhQ15[idx + 1] (high
+// half, idx + 1 <= 1025), both in [0, 32767]. PACKSSDW is sigmoid's cap at 32767.
+template <bool Sigmoid>
+inline v8hi activate8(v8hi x, int sh, std::int32_t lim) {
+  const v8si xi = __builtin_convertvector(x, v8si);
+  const v8si sign = xi >> 31;
+  v8si ax = (xi ^ sign) - sign;
+  ax = ax < lim ? ax : v8si{} + lim;
+  const v8si pos = ax << sh;  // <= 2^26
+  const v8si idx = pos >> 16, f = pos & 0xFFFF;
+  const v8si g = __builtin_ia32_gathersiv8si(v8si{}, static_cast<const int*>(static_cast<const void*>(kTanhQ15)), idx,
+                                             v8si{} - 1, 2);
+  const v8si lo = g & 0xFFFF, hi = g >> 16;
+  v8si t = lo + (((hi - lo) * f + 0x8000) >> 16);  // (hi - lo) * f < 2^24
+  t = (t ^ sign) - sign;
+  if (Sigmoid) t = (32768 + t + 1) >> 1;
+  const v8si p = reinterpret_cast<v8si>(__builtin_ia32_packssdw256(t, t));  // dwords 0 1 0 1 | 2 3 2 3
+  return reinterpret_cast<v8hi>(__builtin_shufflevector(p, p, 0, 1, 4, 5));
+}
+// The layer loop, out of line: inlined into the LSTM cell it raised register
+// pressure there until GCC's VMOVQ zero-extensions came out in the
+// register-to-register 66 0F D6 form, which valgrind 3.19 cannot decode (no
+// callgrind counts). A call per layer costs a few instructions.
+template <std::size_t N, bool Sigmoid>
+__attribute__((noinline)) void activate(const std::int16_t* in, std::int16_t* out, int frac) {
+  static_assert(N >= 8);
+  const int f_tab = Sigmoid ? frac + 1 : frac;
+  const int sh = kTanhStepLog2 + 16 - f_tab;
+  const std::int32_t lim = std::int32_t{1} << (3 + f_tab);
+  const auto load = [](const std::int16_t* p) { return *static_cast<const v8hi_u*>(static_cast<const void*>(p)); };
+  const v8hi last = load(in + N - 8);
+  for (std::size_t i = 0; i + 8 <= N; i += 8) {
+    *static_cast<v8hi_u*>(static_cast<void*>(out + i)) = activate8<Sigmoid>(load(in + i), sh, lim);
+  }
+  if constexpr (N % 8 != 0) *static_cast<v8hi_u*>(static_cast<void*>(out + N - 8)) = activate8<Sigmoid>(last, sh, lim);
+}
+}  // namespace avx2
+#endif
+
+// out[i] = tanh_q15(in[i], frac), or sigmoid_q15 when Sigmoid, for N values;
+// out is in or disjoint from it.
+// AVX2 (N >= 8): avx2::activate8 per eight values; the last eight (when N % 8
+// != 0) are read first and written last, so in place they see the inputs too.
 // SSE2: the same integer steps eight lanes at a time, only the table reads
 // scalar (no gather in SSE2): |x| and the position in 32-bit lanes, the
 // interpolation product (hi - lo) * f < 2^24 as its two 16-bit halves
@@ -51,6 +100,12 @@ inline std::int16_t sigmoid_q15(std::int16_t x, int frac) {
 template <std::size_t N, bool Sigmoid>
 inline void activate_q15(const std::int16_t* in, std::int16_t* out, int frac) {
   constexpr std::size_t kVec = N / 8 * 8;
+#if defined(__AVX2__)
+  if constexpr (N >= 8) {
+    avx2::activate<N, Sigmoid>(in, out, frac);
+    return;
+  }
+#endif
 #if defined(__SSE2__)
   typedef std::int16_t v8hi __attribute__((vector_size(16)));
   typedef std::uint16_t v8hu __attribute__((vector_size(16)));
