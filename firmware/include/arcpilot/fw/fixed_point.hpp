@@ -201,11 +201,13 @@ using sse2::v8hi;
 // with the upper lanes zero (VEX loads of 64 or 128 bits zero the rest).
 // Unless Exact (the row is the matrix's last), a 4- or 12-term tail is read
 // as 16 terms in one load instead of one or two narrower ones: the terms past
-// the row belong to the next row and meet x's zero lanes, so they add 0.
+// the row belong to the next row (when they fit in one: 16 - tail <= In) and
+// meet x's zero lanes, so they add 0.
 template <std::size_t In, bool Exact>
 inline v16hi chunk(const std::int16_t* r, std::size_t c) {
   constexpr std::size_t kTail = In % 16;
-  if (kTail != 0 && c == In / 16 && (Exact || kTail == 8)) {
+  constexpr bool kOverRead = !Exact && kTail != 8 && 16 - kTail <= In;
+  if (kTail != 0 && c == In / 16 && !kOverRead) {
     const std::int16_t* p = r + 16 * c;
     v8hi a = {}, b = {};
     if constexpr (kTail == 4) {
@@ -219,18 +221,24 @@ inline v16hi chunk(const std::int16_t* r, std::size_t c) {
   return *static_cast<const v16hi_u*>(static_cast<const void*>(r + 16 * c));
 }
 inline v8si madd(v16hi a, v16hi b) { return __builtin_ia32_pmaddwd256(a, b); }
-// {sum(a), sum(b), sum(c), sum(d)}.
+// {sum(a), sum(b), sum(c), sum(d)}: unpacks rather than VPHADDD (3 uops
+// each; the 20-input layers ran about 4 % faster so).
 inline v4si hsum4(v8si a, v8si b, v8si c, v8si d) {
-  const v8si s = __builtin_ia32_phaddd256(__builtin_ia32_phaddd256(a, b), __builtin_ia32_phaddd256(c, d));
+  const v8si ab = __builtin_shufflevector(a, b, 0, 8, 1, 9, 4, 12, 5, 13) + __builtin_shufflevector(a, b, 2, 10, 3, 11, 6, 14, 7, 15);
+  const v8si cd = __builtin_shufflevector(c, d, 0, 8, 1, 9, 4, 12, 5, 13) + __builtin_shufflevector(c, d, 2, 10, 3, 11, 6, 14, 7, 15);
+  const v4di abq = reinterpret_cast<v4di>(ab), cdq = reinterpret_cast<v4di>(cd);
+  const v8si s = reinterpret_cast<v8si>(__builtin_shufflevector(abq, cdq, 0, 4, 2, 6)) +
+                 reinterpret_cast<v8si>(__builtin_shufflevector(abq, cdq, 1, 5, 3, 7));  // a b c d | a b c d
   return __builtin_shufflevector(s, s, 0, 1, 2, 3) + __builtin_shufflevector(s, s, 4, 5, 6, 7);
 }
 inline std::int32_t hsum(v8si a) {
   const v4si s = __builtin_shufflevector(a, a, 0, 1, 2, 3) + __builtin_shufflevector(a, a, 4, 5, 6, 7);
   return (s[0] + s[1]) + (s[2] + s[3]);
 }
-// y[0..3] = 256 * h + l in int64 (VPMOVSXDQ).
+// y[0..3] = 256 * h + l in int64 (VPMOVSXDQ; GCC 12 splits __builtin_convertvector in four).
 inline void store_combined(v4si h, v4si l, std::int64_t* y) {
-  const v4di r = (__builtin_convertvector(h, v4di) << 8) + __builtin_convertvector(l, v4di);
+  const v4di r = (reinterpret_cast<v4di>(__builtin_ia32_pmovsxdq256(h)) << 8) +
+                 reinterpret_cast<v4di>(__builtin_ia32_pmovsxdq256(l));
   __builtin_memcpy(y, &r, sizeof r);
 }
 // Rows r[0 .. 4 * In) into y[0..3]; Exact when the block holds the matrix's last row.
