@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -79,7 +80,8 @@ TEST(PolicyF32, NonFiniteWeightsPropagate) {
 }
 
 // The vector kernels promise the scalar kernels' sums bit for bit (same terms
-// per lane, same reduction order), so Cortex-M4 and the host agree exactly.
+// per partial sum, same reduction order), and the scalar kernels are the
+// sequence policy_net.hpp documents, so Cortex-M4F and the host agree exactly.
 // Random floats at a 16-byte aligned address, as the kernels require.
 class Floats {
  public:
@@ -98,42 +100,61 @@ class Floats {
   float* p_;
 };
 
+// policy_net.hpp's float32 row sum, written from its comment: the row's
+// terms (segments joined end to end) into p[i mod 8] in order, then
+// ((p0 + p4) + (p1 + p5)) + ((p2 + p6) + (p3 + p7)).
+struct Segment {
+  const float* w;
+  const float* x;
+  std::size_t n;
+};
+float documented_row_sum(std::initializer_list<Segment> segments) {
+  float p[8] = {};
+  std::size_t i = 0;
+  for (const Segment& s : segments) {
+    for (std::size_t k = 0; k < s.n; ++k, ++i) p[i % 8] = std::fma(s.w[k], s.x[k], p[i % 8]);
+  }
+  return ((p[0] + p[4]) + (p[1] + p[5])) + ((p[2] + p[6]) + (p[3] + p[7]));
+}
+
+float relu_ref(float v) { return v > 0.0f ? v : (v == v ? 0.0f : v); }
+
 template <std::size_t In, std::size_t Out, bool Relu>
-void dense_matches_scalar(std::uint64_t seed) {
-  Floats w(seed, In * Out, -1, 1), b(seed + 1, Out, -2, 2), x(seed + 2, In, -3, 3), got(0, Out, 0, 0);
+void dense_matches_documented(std::uint64_t seed) {
+  Floats w(seed, In * Out, -1, 1), b(seed + 1, Out, -2, 2), x(seed + 2, In, -3, 3), got(0, Out, 0, 0),
+      ref(0, Out, 0, 0);
   b[0] = std::numeric_limits<float>::quiet_NaN();  // NaN survives ReLU
   if (Out > 1) b[1] = -1e30f;                      // clamped to +0
-  std::vector<float> want(Out);
-  fw::nn::f32k::matvec_scalar<In, Out, false>(w.data(), x.data(), want.data());
-  for (std::size_t j = 0; j < Out; ++j) {
-    const float v = want[j] + b[j];
-    want[j] = Relu ? (v > 0.0f ? v : (v == v ? 0.0f : v)) : v;
-  }
+  if (Out > 2) b[2] = 1e30f;
   fw::nn::F32::dense<In, Out, Relu>(w.data(), b.data(), {}, x.data(), got.data());
+  fw::nn::f32k::dense_scalar<In, Out, Relu>(w.data(), b.data(), x.data(), ref.data());
   for (std::size_t j = 0; j < Out; ++j) {
-    ASSERT_EQ(std::bit_cast<std::uint32_t>(got[j]), std::bit_cast<std::uint32_t>(want[j])) << In << "x" << Out << " row " << j;
+    const float v = documented_row_sum({{w.data() + j * In, x.data(), In}}) + b[j];
+    const float want = Relu ? relu_ref(v) : v;
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(ref[j]), std::bit_cast<std::uint32_t>(want)) << In << "x" << Out << " scalar row " << j;
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(got[j]), std::bit_cast<std::uint32_t>(want)) << In << "x" << Out << " row " << j;
   }
 }
 
-TEST(PolicyF32, DenseKernelIsBitExactWithScalarLoops) {
-  dense_matches_scalar<200, 200, true>(11);
-  dense_matches_scalar<20, 200, true>(12);
-  dense_matches_scalar<12, 200, true>(13);
-  dense_matches_scalar<200, 1, false>(14);
+TEST(PolicyF32, DenseKernelsAreTheDocumentedSums) {
+  dense_matches_documented<200, 200, true>(11);
+  dense_matches_documented<20, 200, true>(12);
+  dense_matches_documented<12, 200, true>(13);
+  dense_matches_documented<200, 1, false>(14);
 }
 
-TEST(PolicyF32, GateKernelIsBitExactWithScalarLoops) {
+TEST(PolicyF32, GateKernelsAreTheDocumentedSums) {
   constexpr std::size_t D = arch::kObsDim, U = arch::kLstmUnits, G = fw::nn::kGateRows;
   Floats wx(21, G * D, -1, 1), wh(22, G * U, -1, 1), b(23, G, -1, 1), x(24, D, 0, 1), h(25, U, -1, 1);
   for (const bool first : {true, false}) {
-    std::vector<float> want(G);
-    Floats got(0, G, 0, 0);
-    fw::nn::f32k::matvec_scalar<D, G, false>(wx.data(), x.data(), want.data());
-    if (!first) fw::nn::f32k::matvec_scalar<U, G, true>(wh.data(), h.data(), want.data());
-    for (std::size_t j = 0; j < G; ++j) want[j] += b[j];
+    Floats got(0, G, 0, 0), ref(0, G, 0, 0);
     fw::nn::F32::gates(wx.data(), wh.data(), b.data(), {}, x.data(), h.data(), first, got.data());
+    fw::nn::f32k::gates_scalar<D, U, G>(wx.data(), wh.data(), b.data(), x.data(), h.data(), first, ref.data());
     for (std::size_t j = 0; j < G; ++j) {
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(got[j]), std::bit_cast<std::uint32_t>(want[j])) << first << " row " << j;
+      const Segment sx{wx.data() + j * D, x.data(), D}, sh{wh.data() + j * U, h.data(), U};
+      const float want = (first ? documented_row_sum({sx}) : documented_row_sum({sx, sh})) + b[j];
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(ref[j]), std::bit_cast<std::uint32_t>(want)) << first << " scalar row " << j;
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(got[j]), std::bit_cast<std::uint32_t>(want)) << first << " row " << j;
     }
   }
 }

@@ -1,6 +1,7 @@
 // The Cortex-M4F image under qemu-system-arm against the host's own Controller:
-// the same golden sensor sequence through both, fixed point bit-exact, f32 within
-// 1e-5; blobs swapped in by patching the image, a corrupt blob never arms.
+// the same golden sensor sequence through both, bit-exact in both number types
+// (the f32 kernels fix every rounding, policy_net.hpp); blobs swapped in by
+// patching the image, a corrupt blob never arms.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -158,7 +159,7 @@ void golden_case(TargetTest& t, NumberType type, bool exact) {
 
 TEST_F(TargetTest, FixedPointGoldenVectorsBitExactForTwoFlashedBlobs) { golden_case(*this, NumberType::kFixed, true); }
 
-TEST_F(TargetTest, Float32GoldenVectorsWithin1e5ForTwoFlashedBlobs) { golden_case(*this, NumberType::kF32, false); }
+TEST_F(TargetTest, Float32GoldenVectorsBitExactForTwoFlashedBlobs) { golden_case(*this, NumberType::kF32, true); }
 
 TEST_F(TargetTest, CorruptBlobFlashedRawNeverArms) {
   const auto recs = make_flight_sequence(9, 40);

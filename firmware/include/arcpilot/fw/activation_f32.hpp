@@ -45,8 +45,9 @@ inline float tanh_f32(float x) {
 inline float sigmoid_f32(float x) { return 0.5f + 0.5f * tanh_f32(0.5f * x); }
 
 #if defined(__GNUC__) && (defined(__SSE2__) || defined(__ARM_NEON))
-// The same arithmetic four lanes at a time (GCC vector extensions): under the
-// default -ftrapping-math GCC does not vectorise the scalar loop by itself.
+// The same arithmetic four (AVX: eight) lanes at a time, GCC vector
+// extensions: under the default -ftrapping-math GCC does not vectorise the
+// scalar loop by itself.
 typedef float v4f_act __attribute__((vector_size(16)));
 typedef std::int32_t v4i_act __attribute__((vector_size(16)));
 // The clamps of tanh_f32 with its NaN behaviour: min(9, a) keeps a NaN a,
@@ -58,38 +59,56 @@ inline v4f_act max_drop_nan(v4f_act t, v4f_act c) { return __builtin_ia32_maxps(
 inline v4f_act min_keep_nan(v4f_act c, v4f_act a) { return c < a ? c : a; }
 inline v4f_act max_drop_nan(v4f_act t, v4f_act c) { return t > c ? t : c; }
 #endif
-inline v4f_act tanh_v4(v4f_act x) {
-  const v4i_act sign = std::bit_cast<v4i_act>(x) & static_cast<std::int32_t>(0x80000000u);
-  v4f_act a = std::bit_cast<v4f_act>(std::bit_cast<v4i_act>(x) & 0x7FFFFFFF);
-  a = min_keep_nan(v4f_act{} + 9.0f, a);  // a > 9 ? 9 : a
-  const v4f_act y = -2.0f * a;
-  v4f_act t = a * 2.88539008f;
-  t = max_drop_nan(t, v4f_act{});          // t >= 0 ? t : 0
-  t = min_keep_nan(v4f_act{} + 26.0f, t);  // t > 26 ? 26 : t (t is no NaN here)
-  const v4i_act n = __builtin_convertvector(t + 0.5f, v4i_act);
-  const v4f_act nf = __builtin_convertvector(n, v4f_act);
-  const v4f_act r = (y + nf * 0.693145751953125f) + nf * 1.428606820309417e-6f;
-  const v4f_act p = exp_poly(r);
-  const v4f_act e = p * std::bit_cast<v4f_act>((127 - n) << 23);
-  const v4f_act m = (1.0f - e) / (1.0f + e);
-  return std::bit_cast<v4f_act>(std::bit_cast<v4i_act>(m) | sign);
+#if defined(__AVX__)
+typedef float v8f_act __attribute__((vector_size(32)));
+typedef std::int32_t v8i_act __attribute__((vector_size(32)));
+inline v8f_act min_keep_nan(v8f_act c, v8f_act a) { return __builtin_ia32_minps256(c, a); }
+inline v8f_act max_drop_nan(v8f_act t, v8f_act c) { return __builtin_ia32_maxps256(t, c); }
+#endif
+
+// VF: a float vector type, VI: the int32 vector of the same lanes.
+template <class VF, class VI>
+inline VF tanh_vec(VF x) {
+  const VI sign = std::bit_cast<VI>(x) & static_cast<std::int32_t>(0x80000000u);
+  VF a = std::bit_cast<VF>(std::bit_cast<VI>(x) & 0x7FFFFFFF);
+  a = min_keep_nan(VF{} + 9.0f, a);  // a > 9 ? 9 : a
+  const VF y = -2.0f * a;
+  VF t = a * 2.88539008f;
+  t = max_drop_nan(t, VF{});          // t >= 0 ? t : 0
+  t = min_keep_nan(VF{} + 26.0f, t);  // t > 26 ? 26 : t (t is no NaN here)
+  const VI n = __builtin_convertvector(t + 0.5f, VI);
+  const VF nf = __builtin_convertvector(n, VF);
+  const VF r = (y + nf * 0.693145751953125f) + nf * 1.428606820309417e-6f;
+  const VF p = exp_poly(r);
+  const VF e = p * std::bit_cast<VF>((127 - n) << 23);
+  const VF m = (1.0f - e) / (1.0f + e);
+  return std::bit_cast<VF>(std::bit_cast<VI>(m) | sign);
 }
+inline v4f_act tanh_v4(v4f_act x) { return tanh_vec<v4f_act, v4i_act>(x); }
 #define ARCPILOT_ACT_SIMD 1
 #endif
 
-// out[i] = tanh(k * in[i]) * s + o over n values (n a multiple of 4 on the SIMD path).
+// out[i] = tanh(k * in[i]) * s + o over n values; lane by lane the same
+// operations as tanh_f32, so the width does not change a bit.
 inline void tanh_affine(const float* in, float* out, std::size_t n, float k, float s, float o) {
+  std::size_t i = 0;
+#if defined(ARCPILOT_ACT_SIMD) && defined(__AVX__)
+  for (; i + 8 <= n; i += 8) {
+    v8f_act v;
+    __builtin_memcpy(&v, in + i, sizeof v);
+    v = tanh_vec<v8f_act, v8i_act>(k * v) * s + o;
+    __builtin_memcpy(out + i, &v, sizeof v);
+  }
+#endif
 #ifdef ARCPILOT_ACT_SIMD
-  for (std::size_t i = 0; i + 4 <= n; i += 4) {
+  for (; i + 4 <= n; i += 4) {
     v4f_act v;
     __builtin_memcpy(&v, in + i, sizeof v);
     v = tanh_v4(k * v) * s + o;
     __builtin_memcpy(out + i, &v, sizeof v);
   }
-  for (std::size_t i = n / 4 * 4; i < n; ++i) out[i] = tanh_f32(k * in[i]) * s + o;
-#else
-  for (std::size_t i = 0; i < n; ++i) out[i] = tanh_f32(k * in[i]) * s + o;
 #endif
+  for (; i < n; ++i) out[i] = tanh_f32(k * in[i]) * s + o;
 }
 
 }  // namespace arcpilot::fw::act

@@ -20,10 +20,14 @@
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/fixed_point.hpp"
 
-#if defined(__GNUC__) && (defined(__SSE2__) || defined(__ARM_NEON) || defined(__AVX__))
-#define ARCPILOT_NN_SIMD 1
+// Host builds (x86-64-v3) run the float32 layers as AVX2/FMA kernels; the
+// Cortex-M4F and any other build run the scalar loops, which compute the same
+// sums bit for bit.
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#define ARCPILOT_NN_AVX2 1
 #else
-#define ARCPILOT_NN_SIMD 0
+#define ARCPILOT_NN_AVX2 0
 #endif
 
 namespace arcpilot::fw {
@@ -50,111 +54,199 @@ struct ActRange {
 };
 
 // ---------------------------------------------------------------- float32
+// Every float32 row sum is one fixed sequence of IEEE operations, whatever the
+// machine. A row has n terms w[i] x[i], n % 4 == 0 (a Dense row: W x; an LSTM
+// gate row: [Wx Wh] [x; h], n = 12 + 20, or Wx x alone, n = 12, at the first
+// step, whose h is zero):
+//   p[i mod 8] = fma(w[i], x[i], p[i mod 8]) for i = 0 .. n - 1 in order,
+//   from p[k] = +0; the sum is ((p0 + p4) + (p1 + p5)) + ((p2 + p6) + (p3 + p7));
+// then the bias is added (and ReLU applied, for the hidden Dense layers).
+// p[0..7] is one AVX register per row; the Cortex-M4F's VFMA and x86's FMA
+// round once per term, so the host and the image agree exactly.
 namespace f32k {
 
-// y = W x (+ y when Accumulate), W row-major [Out][In]; plain loops with four
-// independent partial sums per row (no reassociation needed to vectorise).
-template <std::size_t In, std::size_t Out, bool Accumulate>
-void matvec_scalar(const float* __restrict w, const float* __restrict x, float* __restrict y) {
-  static_assert(In % 4 == 0);
-  for (std::size_t j = 0; j < Out; ++j) {
-    const float* r = w + j * In;
-    float a0 = 0, a1 = 0, a2 = 0, a3 = 0;
-    for (std::size_t i = 0; i < In; i += 4) {
-      a0 += r[i] * x[i];
-      a1 += r[i + 1] * x[i + 1];
-      a2 += r[i + 2] * x[i + 2];
-      a3 += r[i + 3] * x[i + 3];
+inline float fmac(float a, float b, float c) { return __builtin_fmaf(a, b, c); }
+
+// ReLU with NaN propagating and -0 -> +0.
+inline float relu(float v) { return v > 0.0f ? v : (v == v ? 0.0f : v); }
+
+// The reference: one row's p[0..7], plain loops (the Cortex-M4F's kernel).
+struct Partials {
+  float p[8] = {};
+
+  // Terms First .. First + N - 1 of the row, from w and x.
+  template <std::size_t N, std::size_t First = 0>
+  void add(const float* __restrict w, const float* __restrict x) {
+    static_assert(N % 4 == 0 && First % 4 == 0);
+    if constexpr (First % 8 == 0) {
+      constexpr std::size_t kMain = N / 8 * 8;
+      for (std::size_t i = 0; i < kMain; i += 8) {
+        p[0] = fmac(w[i], x[i], p[0]);
+        p[1] = fmac(w[i + 1], x[i + 1], p[1]);
+        p[2] = fmac(w[i + 2], x[i + 2], p[2]);
+        p[3] = fmac(w[i + 3], x[i + 3], p[3]);
+        p[4] = fmac(w[i + 4], x[i + 4], p[4]);
+        p[5] = fmac(w[i + 5], x[i + 5], p[5]);
+        p[6] = fmac(w[i + 6], x[i + 6], p[6]);
+        p[7] = fmac(w[i + 7], x[i + 7], p[7]);
+      }
+      if constexpr (N % 8 != 0) {
+        p[0] = fmac(w[kMain], x[kMain], p[0]);
+        p[1] = fmac(w[kMain + 1], x[kMain + 1], p[1]);
+        p[2] = fmac(w[kMain + 2], x[kMain + 2], p[2]);
+        p[3] = fmac(w[kMain + 3], x[kMain + 3], p[3]);
+      }
+    } else {
+      static_assert(N <= 32, "short segments only");
+#pragma GCC unroll 32
+      for (std::size_t i = 0; i < N; ++i) p[(First + i) % 8] = fmac(w[i], x[i], p[(First + i) % 8]);
     }
-    const float s = (a0 + a1) + (a2 + a3);
-    y[j] = Accumulate ? y[j] + s : s;
   }
-}
+  float sum() const { return ((p[0] + p[4]) + (p[1] + p[5])) + ((p[2] + p[6]) + (p[3] + p[7])); }
+};
 
-#if ARCPILOT_NN_SIMD
-// The same sums as matvec_scalar, bit for bit (lane k of a row's accumulator
-// holds the terms i = k mod 4, reduced as (a0 + a1) + (a2 + a3)), eight rows
-// at a time sharing each load of x, with the bias and ReLU applied on the way
-// out. Every pointer is 16-byte aligned: tensors by parse_blob's check, rows
-// because In * 4 bytes is a multiple of 16, scratch by alignas.
-typedef float v4f __attribute__((vector_size(16)));
-typedef std::int32_t v4i __attribute__((vector_size(16)));
-typedef float v4f_alias __attribute__((vector_size(16), may_alias));  // views float arrays
-// Typed aligned access (memcpy would lose the alignment and stop GCC folding
-// the loads into the multiplies).
-inline v4f load4(const float* p) { return *static_cast<const v4f_alias*>(__builtin_assume_aligned(p, 16)); }
-inline void store4(float* p, v4f v) { *static_cast<v4f_alias*>(__builtin_assume_aligned(p, 16)) = v; }
-inline float hsum(v4f a) { return (a[0] + a[1]) + (a[2] + a[3]); }
-
-// {hsum(r0), hsum(r1), hsum(r2), hsum(r3)} with the same additions in the same order.
-inline v4f hsum4(v4f r0, v4f r1, v4f r2, v4f r3) {
-  const v4f s01 = __builtin_shuffle(r0, r1, v4i{0, 2, 4, 6}) + __builtin_shuffle(r0, r1, v4i{1, 3, 5, 7});
-  const v4f s23 = __builtin_shuffle(r2, r3, v4i{0, 2, 4, 6}) + __builtin_shuffle(r2, r3, v4i{1, 3, 5, 7});
-  return __builtin_shuffle(s01, s23, v4i{0, 2, 4, 6}) + __builtin_shuffle(s01, s23, v4i{1, 3, 5, 7});
-}
-
-// ReLU with NaN propagating and -0 -> +0, as the scalar `v > 0 ? v : (v == v ? 0 : v)`.
-inline v4f relu4(v4f v) { return std::bit_cast<v4f>(std::bit_cast<v4i>(v) & ~(v <= 0.0f)); }
-
-// s[0..1] = row sums of W[8 rows from r] * x, as two vectors of four rows.
-template <std::size_t In>
-inline void rows8(const float* __restrict r, const float* __restrict x, v4f* s) {
-  static_assert(In % 4 == 0);
-  v4f a0 = {}, a1 = {}, a2 = {}, a3 = {}, a4 = {}, a5 = {}, a6 = {}, a7 = {};
-#pragma GCC unroll 2
-  for (std::size_t i = 0; i < In; i += 4) {
-    const v4f xv = load4(x + i);
-    a0 += load4(r + i) * xv;
-    a1 += load4(r + In + i) * xv;
-    a2 += load4(r + 2 * In + i) * xv;
-    a3 += load4(r + 3 * In + i) * xv;
-    a4 += load4(r + 4 * In + i) * xv;
-    a5 += load4(r + 5 * In + i) * xv;
-    a6 += load4(r + 6 * In + i) * xv;
-    a7 += load4(r + 7 * In + i) * xv;
-  }
-  s[0] = hsum4(a0, a1, a2, a3);
-  s[1] = hsum4(a4, a5, a6, a7);
-}
-
-// y = act(W x + b).
+// y = act(W x + b), W row-major [Out][In].
 template <std::size_t In, std::size_t Out, bool Relu>
-void dense_simd(const float* __restrict w, const float* __restrict b, const float* __restrict x, float* __restrict y) {
+void dense_scalar(const float* __restrict w, const float* __restrict b, const float* __restrict x,
+                  float* __restrict y) {
+  for (std::size_t j = 0; j < Out; ++j) {
+    Partials a;
+    a.add<In>(w + j * In, x);
+    const float v = a.sum() + b[j];
+    y[j] = Relu ? relu(v) : v;
+  }
+}
+
+// z = [Wx Wh] [x; h] + b over the gate rows, Wx [G][D] and Wh [G][U]; `first`: h is zero.
+template <std::size_t D, std::size_t U, std::size_t G>
+void gates_scalar(const float* __restrict wx, const float* __restrict wh, const float* __restrict b,
+                  const float* __restrict x, const float* __restrict h, bool first, float* __restrict z) {
+  for (std::size_t j = 0; j < G; ++j) {
+    Partials a;
+    a.add<D>(wx + j * D, x);
+    if (!first) a.add<U, D>(wh + j * U, h);
+    z[j] = a.sum() + b[j];
+  }
+}
+
+#if ARCPILOT_NN_AVX2
+// The same sums for Rows consecutive rows at once: row k's p[0..7] in one
+// register, each 8-term piece of x loaded once for all rows. Loads are
+// unaligned: tensors are 16-byte aligned (parse_blob), rows of 12 or 20 terms
+// only 16.
+template <std::size_t Rows>
+struct RowPartials {
+  static_assert(Rows == 8 || Rows == 1);
+  __m256 p[Rows];
+
+  RowPartials() {
+    for (auto& v : p) v = _mm256_setzero_ps();
+  }
+
+  // Terms 0 .. N - 1 (Wx x, or a Dense row); the last four, when N % 8 == 4,
+  // go to p[0..3] alone.
+  template <std::size_t N>
+  [[gnu::always_inline]] void add(const float* __restrict r, const float* __restrict x) {
+    static_assert(N % 4 == 0);
+    constexpr std::size_t kMain = N / 8 * 8;
+    for (std::size_t i = 0; i < kMain; i += 8) {
+      const __m256 xv = _mm256_loadu_ps(x + i);
+      for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_loadu_ps(r + k * N + i), xv, p[k]);
+    }
+    if constexpr (N % 8 != 0) {
+      const __m128 xv = _mm_loadu_ps(x + kMain);
+      for (std::size_t k = 0; k < Rows; ++k) {
+        const __m128 lo = _mm_fmadd_ps(_mm_loadu_ps(r + k * N + kMain), xv, _mm256_castps256_ps128(p[k]));
+        p[k] = _mm256_insertf128_ps(p[k], lo, 0);
+      }
+    }
+  }
+
+  // The whole row [Wx Wh] [x; h] with D % 8 == 4 and U % 8 == 4: the piece
+  // that straddles the two is Wx's last four terms beside Wh's first four.
+  template <std::size_t D, std::size_t U>
+  [[gnu::always_inline]] void add_joined(const float* __restrict wx, const float* __restrict x,
+                                         const float* __restrict wh, const float* __restrict h) {
+    static_assert(D % 8 == 4 && (D + U) % 8 == 0);
+    constexpr std::size_t kMainX = D / 8 * 8;
+    for (std::size_t i = 0; i < kMainX; i += 8) {
+      const __m256 xv = _mm256_loadu_ps(x + i);
+      for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_loadu_ps(wx + k * D + i), xv, p[k]);
+    }
+    const __m256 xh = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(x + kMainX)), _mm_loadu_ps(h), 1);
+    for (std::size_t k = 0; k < Rows; ++k) {
+      const __m256 w = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(wx + k * D + kMainX)),
+                                            _mm_loadu_ps(wh + k * U), 1);
+      p[k] = _mm256_fmadd_ps(w, xh, p[k]);
+    }
+    for (std::size_t i = 4; i < U; i += 8) {
+      const __m256 hv = _mm256_loadu_ps(h + i);
+      for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_loadu_ps(wh + k * U + i), hv, p[k]);
+    }
+  }
+
+  // The eight row sums, lane k = row k (Rows == 8): the pairings of sum(),
+  // two rows per register at each level, then the lanes put back in order.
+  [[gnu::always_inline]] __m256 sums8() const {
+    __m256 s[4];  // rows 2m, 2m + 1: {p0 + p4, p1 + p5, p2 + p6, p3 + p7} each
+    for (std::size_t m = 0; m < 4; ++m) {
+      const __m256 a = p[2 * m], b = p[2 * m + 1];
+      s[m] = _mm256_add_ps(_mm256_permute2f128_ps(a, b, 0x20), _mm256_permute2f128_ps(a, b, 0x31));
+    }
+    // {s0 + s1, s2 + s3} of rows (0, 2 | 1, 3) and (4, 6 | 5, 7).
+    const __m256 t0 = _mm256_add_ps(_mm256_shuffle_ps(s[0], s[1], _MM_SHUFFLE(2, 0, 2, 0)),
+                                    _mm256_shuffle_ps(s[0], s[1], _MM_SHUFFLE(3, 1, 3, 1)));
+    const __m256 t1 = _mm256_add_ps(_mm256_shuffle_ps(s[2], s[3], _MM_SHUFFLE(2, 0, 2, 0)),
+                                    _mm256_shuffle_ps(s[2], s[3], _MM_SHUFFLE(3, 1, 3, 1)));
+    // Lanes: rows 0, 2, 4, 6 | 1, 3, 5, 7.
+    const __m256 u = _mm256_add_ps(_mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(2, 0, 2, 0)),
+                                   _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 1, 3, 1)));
+    return _mm256_permutevar8x32_ps(u, _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7));
+  }
+
+  float sum1() const {  // Rows == 1
+    const __m128 s = _mm_add_ps(_mm256_castps256_ps128(p[0]), _mm256_extractf128_ps(p[0], 1));
+    return (s[0] + s[1]) + (s[2] + s[3]);
+  }
+};
+
+// ReLU eight lanes at a time, as relu(): v > 0 ? v : (v is NaN ? v : +0).
+inline __m256 relu8(__m256 v) {
+  const __m256 keep = _mm256_or_ps(_mm256_cmp_ps(v, _mm256_setzero_ps(), _CMP_GT_OQ), _mm256_cmp_ps(v, v, _CMP_UNORD_Q));
+  return _mm256_and_ps(v, keep);
+}
+
+template <std::size_t In, std::size_t Out, bool Relu>
+void dense_avx2(const float* __restrict w, const float* __restrict b, const float* __restrict x, float* __restrict y) {
   if constexpr (Out % 8 == 0) {
     for (std::size_t j = 0; j < Out; j += 8) {
-      v4f s[2];
-      rows8<In>(w + j * In, x, s);
-      for (std::size_t k = 0; k < 2; ++k) {
-        const v4f v = s[k] + load4(b + j + 4 * k);
-        store4(y + j + 4 * k, Relu ? relu4(v) : v);
-      }
+      RowPartials<8> a;
+      a.template add<In>(w + j * In, x);
+      const __m256 v = _mm256_add_ps(a.sums8(), _mm256_loadu_ps(b + j));
+      _mm256_storeu_ps(y + j, Relu ? relu8(v) : v);
     }
   } else {
     for (std::size_t j = 0; j < Out; ++j) {
-      v4f a = {};
-      for (std::size_t i = 0; i < In; i += 4) a += load4(w + j * In + i) * load4(x + i);
-      const float v = hsum(a) + b[j];
-      y[j] = Relu ? (v > 0.0f ? v : (v == v ? 0.0f : v)) : v;
+      RowPartials<1> a;
+      a.template add<In>(w + j * In, x);
+      const float v = a.sum1() + b[j];
+      y[j] = Relu ? relu(v) : v;
     }
   }
 }
 
-// z = (Wx x + Wh h) + b, one pass over the gate rows; `first`: h is zero.
 template <std::size_t D, std::size_t U, std::size_t G>
-void gates_simd(const float* __restrict wx, const float* __restrict wh, const float* __restrict b,
+void gates_avx2(const float* __restrict wx, const float* __restrict wh, const float* __restrict b,
                 const float* __restrict x, const float* __restrict h, bool first, float* __restrict z) {
   static_assert(G % 8 == 0);
   for (std::size_t j = 0; j < G; j += 8) {
-    v4f s[2];
-    rows8<D>(wx + j * D, x, s);
-    if (!first) {
-      v4f t[2];
-      rows8<U>(wh + j * U, h, t);
-      s[0] += t[0];
-      s[1] += t[1];
+    RowPartials<8> a;
+    if (first) {
+      a.template add<D>(wx + j * D, x);
+    } else {
+      a.template add_joined<D, U>(wx + j * D, x, wh + j * U, h);
     }
-    store4(z + j, s[0] + load4(b + j));
-    store4(z + j + 4, s[1] + load4(b + j + 4));
+    _mm256_storeu_ps(z + j, _mm256_add_ps(a.sums8(), _mm256_loadu_ps(b + j)));
   }
 }
 #endif
@@ -181,26 +273,20 @@ struct F32 {
 
   template <std::size_t In, std::size_t Out, bool Relu>
   static void dense(const weight* w, const weight* b, const DenseQ&, const value* x, value* y) {
-#if ARCPILOT_NN_SIMD
-    f32k::dense_simd<In, Out, Relu>(w, b, x, y);
+#if ARCPILOT_NN_AVX2
+    f32k::dense_avx2<In, Out, Relu>(w, b, x, y);
 #else
-    f32k::matvec_scalar<In, Out, false>(w, x, y);
-    for (std::size_t j = 0; j < Out; ++j) {
-      const float v = y[j] + b[j];
-      y[j] = Relu ? (v > 0.0f ? v : (v == v ? 0.0f : v)) : v;  // ReLU; NaN propagates
-    }
+    f32k::dense_scalar<In, Out, Relu>(w, b, x, y);
 #endif
   }
 
-  // z = Wx x + Wh h + b; `first` = h is zero (skip Wh).
+  // z = [Wx Wh] [x; h] + b, one row sum per gate; `first` = h is zero (Wx x alone).
   static void gates(const weight* wx, const weight* wh, const weight* b, const LstmQ&, const value* x,
                     const value* h, bool first, value* z) {
-#if ARCPILOT_NN_SIMD
-    f32k::gates_simd<arch::kObsDim, kU, kGateRows>(wx, wh, b, x, h, first, z);
+#if ARCPILOT_NN_AVX2
+    f32k::gates_avx2<arch::kObsDim, kU, kGateRows>(wx, wh, b, x, h, first, z);
 #else
-    f32k::matvec_scalar<arch::kObsDim, kGateRows, false>(wx, x, z);
-    if (!first) f32k::matvec_scalar<kU, kGateRows, true>(wh, h, z);
-    for (std::size_t j = 0; j < kGateRows; ++j) z[j] += b[j];
+    f32k::gates_scalar<arch::kObsDim, kU, kGateRows>(wx, wh, b, x, h, first, z);
 #endif
   }
 
