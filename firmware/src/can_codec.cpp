@@ -78,10 +78,14 @@ const char* to_string(DecodeStatus s) {
 }
 
 std::int64_t read_raw(const hal::CanFrame& f, const SignalDef& s) {
-  std::uint32_t u = 0;
-  for (std::size_t i = 0; i < s.size && s.byte + i < hal::kCanMaxDlc; ++i) {
-    u |= static_cast<std::uint32_t>(f.data[s.byte + i]) << (8 * i);
-  }
+  // The payload as one little-endian word (GCC merges the bytes into one
+  // load), then the field by shift and mask: the decoder reads every field of
+  // six frames per tick. Bytes past the payload read as zero.
+  std::uint64_t payload = 0;
+  for (std::size_t i = 0; i < hal::kCanMaxDlc; ++i) payload |= std::uint64_t{f.data[i]} << (8 * i);
+  const std::uint64_t field = s.byte < hal::kCanMaxDlc ? payload >> (8 * s.byte) : 0;
+  const std::uint64_t mask = s.size >= 4 ? 0xFFFFFFFFu : (std::uint64_t{1} << (8 * s.size)) - 1;
+  const auto u = static_cast<std::uint32_t>(field & mask);
   if (s.is_signed && s.size < 4) {
     const std::uint32_t sign = 1u << (8 * s.size - 1);
     return static_cast<std::int64_t>(u ^ sign) - static_cast<std::int64_t>(sign);
