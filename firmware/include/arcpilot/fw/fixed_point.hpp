@@ -187,8 +187,8 @@ void matvec_exact_sse2(const std::int16_t* __restrict w, const std::int16_t* __r
 
 #if defined(__AVX2__)
 // x86-64-v3 (AVX2): the SSE2 kernel at twice the width, sixteen terms per
-// VPMADDWD. Same split, same bounds: each int32 lane (and each VPHADDD sum of
-// lanes) of a row's accumulator sums a subset of that row's hi (or lo) terms.
+// VPMADDWD. Same split, same bounds: each int32 lane (and each sum of lanes
+// in hsum4) of a row's accumulator sums a subset of that row's hi (or lo) terms.
 namespace avx2 {
 typedef std::int32_t v8si __attribute__((vector_size(32)));
 typedef std::int16_t v16hi __attribute__((vector_size(32)));
@@ -250,8 +250,8 @@ inline void block4(const std::int16_t* r, const v16hi* xh, const v16hi* xl, std:
     v16hi w0 = chunk<In, false>(r, c), w1 = chunk<In, false>(r + In, c);
     v16hi w2 = chunk<In, false>(r + 2 * In, c), w3 = chunk<In, Exact>(r + 3 * In, c);
     // Keeps each chunk in a register: GCC would fold it into both VPMADDWDs as a
-    // memory operand, loading it twice (10 loads per 8 VPMADDWD instead of 6:
-    // 200x200 took 1.24 us instead of 1.0 us, best of 3000 runs).
+    // memory operand, loading it twice (10 loads per 8 VPMADDWD instead of 6;
+    // the 200x200 layer ran about 20 % slower so).
     __asm__("" : "+x"(w0), "+x"(w1), "+x"(w2), "+x"(w3));
     h0 += madd(w0, xh[c]);
     l0 += madd(w0, xl[c]);
@@ -283,9 +283,9 @@ void matvec_exact_avx2(const std::int16_t* __restrict w, const std::int16_t* __r
   constexpr std::size_t kBlocked = Out / 4 * 4;
   // The matrix's last row sits in the last block when Out % 4 == 0, else in the scalar rows.
   constexpr bool kLastInBlock = kBlocked == Out && Out >= 4;
-  constexpr std::size_t kOverRead = kLastInBlock ? Out - 4 : kBlocked;
-  for (std::size_t j = 0; j < kOverRead; j += 4) avx2::block4<In, false>(w + j * In, xh, xl, y + j);
-  if constexpr (kLastInBlock) avx2::block4<In, true>(w + kOverRead * In, xh, xl, y + kOverRead);
+  constexpr std::size_t kFollowed = kLastInBlock ? Out - 4 : kBlocked;  // blocks with a row after them
+  for (std::size_t j = 0; j < kFollowed; j += 4) avx2::block4<In, false>(w + j * In, xh, xl, y + j);
+  if constexpr (kLastInBlock) avx2::block4<In, true>(w + kFollowed * In, xh, xl, y + kFollowed);
   for (std::size_t j = kBlocked; j < Out; ++j) {
     const std::int16_t* r = w + j * In;
     v8si h = {}, l = {};
