@@ -148,7 +148,9 @@ TEST(PolicyF32, GateKernelsAreTheDocumentedSums) {
   Floats wx(21, G * D, -1, 1), wh(22, G * U, -1, 1), b(23, G, -1, 1), x(24, D, 0, 1), h(25, U, -1, 1);
   for (const bool first : {true, false}) {
     Floats got(0, G, 0, 0), ref(0, G, 0, 0);
-    fw::nn::F32::gates(wx.data(), wh.data(), b.data(), {}, x.data(), h.data(), first, got.data());
+    const auto q = std::make_unique<fw::nn::F32::LstmQ>();
+    q->bind(wx.data(), wh.data());
+    fw::nn::F32::gates(wx.data(), wh.data(), b.data(), *q, x.data(), h.data(), first, got.data());
     fw::nn::f32k::gates_scalar<D, U, G>(wx.data(), wh.data(), b.data(), x.data(), h.data(), first, ref.data());
     for (std::size_t j = 0; j < G; ++j) {
       const Segment sx{wx.data() + j * D, x.data(), D}, sh{wh.data() + j * U, h.data(), U};

@@ -162,11 +162,13 @@ struct RowPartials {
     }
   }
 
-  // The whole row [Wx Wh] [x; h] with D % 8 == 4 and U % 8 == 4: the piece
-  // that straddles the two is Wx's last four terms beside Wh's first four.
+  // The whole row [Wx Wh] [x; h] with D % 8 == 4: the piece that straddles
+  // the two (Wx's last four terms beside Wh's first four) comes from `joined`,
+  // [rows][8] copied at bind, so that every load is one piece.
   template <std::size_t D, std::size_t U>
-  [[gnu::always_inline]] void add_joined(const float* __restrict wx, const float* __restrict x,
-                                         const float* __restrict wh, const float* __restrict h) {
+  [[gnu::always_inline]] void add_joined(const float* __restrict wx, const float* __restrict joined,
+                                         const float* __restrict wh, const float* __restrict x,
+                                         const float* __restrict h) {
     static_assert(D % 8 == 4 && (D + U) % 8 == 0);
     constexpr std::size_t kMainX = D / 8 * 8;
     for (std::size_t i = 0; i < kMainX; i += 8) {
@@ -174,11 +176,7 @@ struct RowPartials {
       for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_loadu_ps(wx + k * D + i), xv, p[k]);
     }
     const __m256 xh = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(x + kMainX)), _mm_loadu_ps(h), 1);
-    for (std::size_t k = 0; k < Rows; ++k) {
-      const __m256 w = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(wx + k * D + kMainX)),
-                                            _mm_loadu_ps(wh + k * U), 1);
-      p[k] = _mm256_fmadd_ps(w, xh, p[k]);
-    }
+    for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_load_ps(joined + 8 * k), xh, p[k]);
     for (std::size_t i = 4; i < U; i += 8) {
       const __m256 hv = _mm256_loadu_ps(h + i);
       for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_loadu_ps(wh + k * U + i), hv, p[k]);
@@ -235,16 +233,18 @@ void dense_avx2(const float* __restrict w, const float* __restrict b, const floa
   }
 }
 
+// `joined` [G][8]: row j's Wx[j][D - 4 .. D - 1] then Wh[j][0 .. 3] (Lstm binds it).
 template <std::size_t D, std::size_t U, std::size_t G>
-void gates_avx2(const float* __restrict wx, const float* __restrict wh, const float* __restrict b,
-                const float* __restrict x, const float* __restrict h, bool first, float* __restrict z) {
+void gates_avx2(const float* __restrict wx, const float* __restrict wh, const float* __restrict joined,
+                const float* __restrict b, const float* __restrict x, const float* __restrict h, bool first,
+                float* __restrict z) {
   static_assert(G % 8 == 0);
   for (std::size_t j = 0; j < G; j += 8) {
     RowPartials<8> a;
     if (first) {
       a.template add<D>(wx + j * D, x);
     } else {
-      a.template add_joined<D, U>(wx + j * D, x, wh + j * U, h);
+      a.template add_joined<D, U>(wx + j * D, joined + j * 8, wh + j * U, x, h);
     }
     _mm256_storeu_ps(z + j, _mm256_add_ps(a.sums8(), _mm256_loadu_ps(b + j)));
   }
@@ -262,6 +262,20 @@ struct F32 {
   };
   struct LstmQ {
     void set(const QFormats&) {}
+#if ARCPILOT_NN_AVX2
+    // The gate rows' straddling pieces (see gates_avx2), copied from the blob.
+    alignas(32) float joined[kGateRows][8] = {};
+    void bind(const weight* wx, const weight* wh) {
+      for (std::size_t j = 0; j < kGateRows; ++j) {
+        for (std::size_t k = 0; k < 4; ++k) {
+          joined[j][k] = wx[j * arch::kObsDim + arch::kObsDim - 4 + k];
+          joined[j][4 + k] = wh[j * kU + k];
+        }
+      }
+    }
+#else
+    void bind(const weight*, const weight*) {}
+#endif
   };
 
   static void input(const Observation& o, value* x, const LstmQ&) {
@@ -281,11 +295,12 @@ struct F32 {
   }
 
   // z = [Wx Wh] [x; h] + b, one row sum per gate; `first` = h is zero (Wx x alone).
-  static void gates(const weight* wx, const weight* wh, const weight* b, const LstmQ&, const value* x,
+  static void gates(const weight* wx, const weight* wh, const weight* b, const LstmQ& q, const value* x,
                     const value* h, bool first, value* z) {
 #if ARCPILOT_NN_AVX2
-    f32k::gates_avx2<arch::kObsDim, kU, kGateRows>(wx, wh, b, x, h, first, z);
+    f32k::gates_avx2<arch::kObsDim, kU, kGateRows>(wx, wh, &q.joined[0][0], b, x, h, first, z);
 #else
+    (void)q;
     f32k::gates_scalar<arch::kObsDim, kU, kGateRows>(wx, wh, b, x, h, first, z);
 #endif
   }
@@ -333,6 +348,7 @@ struct Fixed {
   struct LstmQ {
     int in = 0, hidden = 0, pre = 0, cell = 0;
     int sum = 0, x_mul_log2 = 0, h_mul_log2 = 0, b_mul_log2 = 0;
+    void bind(const weight*, const weight*) {}
     void set(const QFormats& q) {
       in = q.act[static_cast<std::size_t>(ActPoint::kInput)];
       hidden = q.act[static_cast<std::size_t>(ActPoint::kHidden)];
@@ -511,6 +527,7 @@ class PolicyNet {
     lstm_.wh = t(arch::Tensor::kLstmWh);
     lstm_.b = t(arch::Tensor::kLstmB);
     lstm_.q.set(info.q);
+    lstm_.q.bind(lstm_.wx, lstm_.wh);
     const bool arc = algorithm_ == arch::Algorithm::kArc;
     d1_arc_.w = d1_ddpg_.w = t(arch::Tensor::kDense1W);
     d1_arc_.b = d1_ddpg_.b = t(arch::Tensor::kDense1B);
