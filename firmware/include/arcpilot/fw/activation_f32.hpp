@@ -91,24 +91,29 @@ inline v4f_act tanh_v4(v4f_act x) { return tanh_vec<v4f_act, v4i_act>(x); }
 // out[i] = tanh(k * in[i]) * s + o over n values; lane by lane the same
 // operations as tanh_f32, so the width does not change a bit.
 inline void tanh_affine(const float* in, float* out, std::size_t n, float k, float s, float o) {
-  std::size_t i = 0;
 #if defined(ARCPILOT_ACT_SIMD) && defined(__AVX__)
-  for (; i + 8 <= n; i += 8) {
+  const std::size_t n8 = n / 8 * 8;
+  for (std::size_t i = 0; i < n8; i += 8) {
     v8f_act v;
     __builtin_memcpy(&v, in + i, sizeof v);
     v = tanh_vec<v8f_act, v8i_act>(k * v) * s + o;
     __builtin_memcpy(out + i, &v, sizeof v);
   }
+#else
+  const std::size_t n8 = 0;
 #endif
 #ifdef ARCPILOT_ACT_SIMD
-  for (; i + 4 <= n; i += 4) {
+  const std::size_t n4 = n / 4 * 4;
+  for (std::size_t i = n8; i < n4; i += 4) {
     v4f_act v;
     __builtin_memcpy(&v, in + i, sizeof v);
     v = tanh_v4(k * v) * s + o;
     __builtin_memcpy(out + i, &v, sizeof v);
   }
+#else
+  const std::size_t n4 = n8;
 #endif
-  for (; i < n; ++i) out[i] = tanh_f32(k * in[i]) * s + o;
+  for (std::size_t i = n4; i < n; ++i) out[i] = tanh_f32(k * in[i]) * s + o;
 }
 
 }  // namespace arcpilot::fw::act
