@@ -1,5 +1,7 @@
 #include "arcpilot/fw/can_codec.hpp"
 
+#include <bit>
+#include <cstring>
 #include <limits>
 
 namespace arcpilot::fw::proto {
@@ -78,15 +80,18 @@ const char* to_string(DecodeStatus s) {
 }
 
 std::int64_t read_raw(const hal::CanFrame& f, const SignalDef& s) {
-  // The payload as one little-endian word (GCC merges the bytes into one
-  // load), then the field by shift and mask: the decoder reads every field of
-  // six frames per tick. Bytes past the payload read as zero.
-  std::uint64_t payload = 0;
-  for (std::size_t i = 0; i < hal::kCanMaxDlc; ++i) payload |= std::uint64_t{f.data[i]} << (8 * i);
+  // The payload as one little-endian word, then the field by shift and mask:
+  // the decoder reads every field of six frames per tick. The table check
+  // (protocol.hpp) keeps 1 <= size <= 4 and byte + size <= 8; any other field
+  // reads the bytes it has, as zero past the payload.
+  static_assert(sizeof f.data == sizeof(std::uint64_t));
+  std::uint64_t payload;
+  std::memcpy(&payload, f.data, sizeof payload);
+  if constexpr (std::endian::native == std::endian::big) payload = __builtin_bswap64(payload);
   const std::uint64_t field = s.byte < hal::kCanMaxDlc ? payload >> (8 * s.byte) : 0;
-  const std::uint64_t mask = s.size >= 4 ? 0xFFFFFFFFu : (std::uint64_t{1} << (8 * s.size)) - 1;
-  const auto u = static_cast<std::uint32_t>(field & mask);
-  if (s.is_signed && s.size < 4) {
+  const std::uint32_t mask = s.size == 0 ? 0 : 0xFFFFFFFFu >> (8 * (4 - (s.size < 4 ? s.size : 4)));
+  const auto u = static_cast<std::uint32_t>(field) & mask;
+  if (s.is_signed && s.size > 0 && s.size < 4) {
     const std::uint32_t sign = 1u << (8 * s.size - 1);
     return static_cast<std::int64_t>(u ^ sign) - static_cast<std::int64_t>(sign);
   }
