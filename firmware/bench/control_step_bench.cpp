@@ -16,6 +16,7 @@
 #include "arcpilot/fw/can_codec.hpp"
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/hal/linux/platform.hpp"
+#include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/world/rng.hpp"
 #include "eigen_reference.hpp"
@@ -59,7 +60,7 @@ void stamp(TickFrames& f, std::uint32_t tick) {
 }
 
 struct Rig {
-  tools::Bytes blob;
+  tools::AlignedBlob blob;  // where the firmware process keeps it: a cache line
   hal::host::MonotonicClock clock;
   std::unique_ptr<fw::Controller> controller = std::make_unique<fw::Controller>(&clock);
   fw::BusDecoder decoder;
@@ -97,7 +98,7 @@ struct Rig {
 
 void control_step(benchmark::State& state, fw::NumberType type) {
   Rig rig(type);
-  if (rig.controller->init(rig.blob) != fw::BlobError::kOk) {
+  if (rig.controller->init(rig.blob.bytes()) != fw::BlobError::kOk) {
     state.SkipWithError("blob rejected");
     return;
   }
@@ -116,7 +117,7 @@ void control_step(benchmark::State& state, fw::NumberType type) {
 // clock reads), to split the step's cost between the bus codec and the rest.
 void controller_only(benchmark::State& state) {
   Rig rig(fw::NumberType::kF32);
-  if (rig.controller->init(rig.blob) != fw::BlobError::kOk) {
+  if (rig.controller->init(rig.blob.bytes()) != fw::BlobError::kOk) {
     state.SkipWithError("blob rejected");
     return;
   }
@@ -140,9 +141,9 @@ const std::vector<fw::ObsWindow>& windows() {
 }
 
 void policy_act(benchmark::State& state) {
-  const auto blob = tools::make_random_blob(kBlobSeed, fw::NumberType::kF32, arch::Algorithm::kArc);
+  const tools::AlignedBlob blob(tools::make_random_blob(kBlobSeed, fw::NumberType::kF32, arch::Algorithm::kArc));
   auto p = std::make_unique<fw::Policy>();
-  if (p->load(blob) != fw::BlobError::kOk) {
+  if (p->load(blob.bytes()) != fw::BlobError::kOk) {
     state.SkipWithError("blob rejected");
     return;
   }
@@ -151,10 +152,10 @@ void policy_act(benchmark::State& state) {
 }
 
 void eigen_reference(benchmark::State& state) {
-  const auto blob = tools::make_random_blob(kBlobSeed, fw::NumberType::kF32, arch::Algorithm::kArc);
-  const auto net = bench::EigenReference::from_blob(blob);
+  const tools::AlignedBlob blob(tools::make_random_blob(kBlobSeed, fw::NumberType::kF32, arch::Algorithm::kArc));
+  const auto net = bench::EigenReference::from_blob(blob.bytes());
   auto p = std::make_unique<fw::Policy>();
-  if (net == nullptr || p->load(blob) != fw::BlobError::kOk) {
+  if (net == nullptr || p->load(blob.bytes()) != fw::BlobError::kOk) {
     state.SkipWithError("blob rejected");
     return;
   }

@@ -1,5 +1,7 @@
-// A blob's bytes in 16-byte aligned storage: the firmware reads weights in place
-// and refuses unaligned ones (kTensorMisaligned), like flash on the board.
+// A blob's bytes in aligned storage: the firmware reads weights in place and
+// refuses tensors off a 16-byte boundary (kTensorMisaligned), like flash on the
+// board. The base is a cache line, as the host firmware's emulated flash, so
+// the f32 kernels' 32-byte loads of the large layer never straddle two lines.
 #pragma once
 
 #include <cstdint>
@@ -11,14 +13,15 @@ namespace arcpilot::tools {
 
 class AlignedBlob {
  public:
-  explicit AlignedBlob(std::span<const std::uint8_t> bytes) : blocks_((bytes.size() + 15) / 16), size_(bytes.size()) {
+  explicit AlignedBlob(std::span<const std::uint8_t> bytes)
+      : blocks_((bytes.size() + sizeof(Block) - 1) / sizeof(Block)), size_(bytes.size()) {
     if (!bytes.empty()) std::memcpy(blocks_.data(), bytes.data(), bytes.size());
   }
   std::span<const std::uint8_t> bytes() const { return {reinterpret_cast<const std::uint8_t*>(blocks_.data()), size_}; }
 
  private:
-  struct alignas(16) Block {
-    std::uint8_t b[16];
+  struct alignas(64) Block {
+    std::uint8_t b[64];
   };
   std::vector<Block> blocks_;
   std::size_t size_;

@@ -21,8 +21,9 @@ class MonotonicClock final : public Clock {
 // Size of the emulated flash partition that holds the blob.
 inline constexpr std::size_t kFlashPartitionBytes = 256 * 1024;
 
-// The emulated flash: a whole file read into a fixed, 16-byte aligned buffer.
-// The buffer is large: keep instances static.
+// The emulated flash: a whole file read into a fixed buffer on a cache line
+// (the firmware needs 16 bytes; at 64 the f32 Dense 200x200 rows' 32-byte
+// loads never straddle two lines). The buffer is large: keep instances static.
 class FileWeightStorage final : public WeightStorage {
  public:
   // False with a one-line reason when the file cannot be read or exceeds the
@@ -31,7 +32,7 @@ class FileWeightStorage final : public WeightStorage {
   std::span<const std::uint8_t> weights() const override { return {bytes_.data(), size_}; }
 
  private:
-  alignas(16) std::array<std::uint8_t, kFlashPartitionBytes> bytes_{};
+  alignas(64) std::array<std::uint8_t, kFlashPartitionBytes> bytes_{};
   std::size_t size_ = 0;
 };
 
