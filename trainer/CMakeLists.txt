@@ -1,13 +1,14 @@
 # The offline trainer (trainer issue): nets, ARC/DDPG, exploration, evaluation,
 # export, and the `train`/`eval` subcommands.
 add_library(arcpilot_trainer_opt INTERFACE)
-# The trainer's hot loop is dense float algebra: AVX2/FMA on these targets only
-# (x86-64-v3, not native, so one binary also runs under the vcan VM's CPU model).
-# Unlike firmware code, the trainer lets GCC contract a*b+c into FMA (GCC's
-# C++ default): the shipped blobs were trained so and reproduce byte for byte.
+# The trainer's hot loop is dense float algebra, at the build's one host
+# instruction set (x86-64-v3 by default: AVX2/FMA; not native, so one binary
+# also runs under the vcan VM's CPU model). Unlike firmware code, the trainer
+# lets GCC contract a*b+c into FMA (GCC's C++ default): the shipped blobs were
+# trained so at x86-64-v3 and reproduce byte for byte there.
 # GCC 12 reports false maybe-uninitialized warnings inside vector intrinsics
 # when they are inlined into Eigen's kernels.
-target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=x86-64-v3 -ffp-contract=fast -Wno-maybe-uninitialized)
+target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=${ARCPILOT_HOST_ARCH} -ffp-contract=fast -Wno-maybe-uninitialized)
 
 add_library(arcpilot_trainer STATIC
   src/hparams.cpp
@@ -20,6 +21,10 @@ target_include_directories(arcpilot_trainer PUBLIC include)
 target_link_libraries(arcpilot_trainer
   PUBLIC Eigen3::Eigen arcpilot_world arcpilot_firmware arcpilot_sil
   PRIVATE arcpilot_warnings arcpilot_trainer_opt)
+
+# These two include firmware headers: their inline float code must round as the
+# firmware's own objects do, whichever copy the linker keeps.
+set_source_files_properties(src/evaluate.cpp cli/train_cmd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 add_library(arcpilot_cli_train STATIC cli/train_cmd.cpp)
 target_include_directories(arcpilot_cli_train PUBLIC cli/include)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "arcpilot/fw/policy.hpp"
+#include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/world/rng.hpp"
 #include "reference_net.hpp"
 
@@ -157,6 +158,27 @@ TEST(PolicyF32, GateKernelsAreTheDocumentedSums) {
       const float want = (first ? documented_row_sum({sx}) : documented_row_sum({sx, sh})) + b[j];
       ASSERT_EQ(std::bit_cast<std::uint32_t>(ref[j]), std::bit_cast<std::uint32_t>(want)) << first << " scalar row " << j;
       ASSERT_EQ(std::bit_cast<std::uint32_t>(got[j]), std::bit_cast<std::uint32_t>(want)) << first << " row " << j;
+    }
+  }
+}
+
+// Loading a second blob replaces everything the first left behind (the host
+// keeps a copy of the LSTM rows' straddling weights): the reloaded Policy acts
+// exactly as a fresh one, for ARC after ARC and after DDPG.
+TEST(PolicyF32, ReloadActsAsAFreshLoad) {
+  const auto windows = tools::random_windows(31, 64);
+  const tools::AlignedBlob a(tools::make_random_blob(41, fw::NumberType::kF32, arch::Algorithm::kArc));
+  const tools::AlignedBlob b(tools::make_random_blob(42, fw::NumberType::kF32, arch::Algorithm::kArc));
+  const tools::AlignedBlob d(tools::make_random_blob(43, fw::NumberType::kF32, arch::Algorithm::kDdpg));
+  auto reused = std::make_unique<fw::Policy>();
+  auto fresh = std::make_unique<fw::Policy>();
+  ASSERT_EQ(fresh->load(b.bytes()), fw::BlobError::kOk);
+  for (const auto* first : {&a, &d}) {
+    ASSERT_EQ(reused->load(first->bytes()), fw::BlobError::kOk);
+    (void)reused->act(windows[0]);
+    ASSERT_EQ(reused->load(b.bytes()), fw::BlobError::kOk);
+    for (const auto& w : windows) {
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(reused->act(w)), std::bit_cast<std::uint32_t>(fresh->act(w)));
     }
   }
 }

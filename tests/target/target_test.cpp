@@ -95,20 +95,15 @@ std::vector<TickLine> expected_lines(const std::vector<std::uint8_t>& blob, cons
   return out;
 }
 
-void expect_match(const std::vector<TickLine>& want, const std::vector<TickLine>& got, bool exact) {
+void expect_match(const std::vector<TickLine>& want, const std::vector<TickLine>& got) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) {
     SCOPED_TRACE("line " + std::to_string(i) + ", tick " + std::to_string(want[i].tick));
     EXPECT_EQ(got[i].tick, want[i].tick);
     EXPECT_EQ(got[i].mode, want[i].mode);
     EXPECT_EQ(got[i].faults, want[i].faults);
-    if (exact) {
-      EXPECT_EQ(got[i].a_n_bits, want[i].a_n_bits);
-      EXPECT_EQ(got[i].a_lat_bits, want[i].a_lat_bits);
-    } else {
-      EXPECT_NEAR(std::bit_cast<float>(got[i].a_n_bits), std::bit_cast<float>(want[i].a_n_bits), 1e-5);
-      EXPECT_NEAR(std::bit_cast<float>(got[i].a_lat_bits), std::bit_cast<float>(want[i].a_lat_bits), 1e-5);
-    }
+    EXPECT_EQ(got[i].a_n_bits, want[i].a_n_bits);
+    EXPECT_EQ(got[i].a_lat_bits, want[i].a_lat_bits);
   }
 }
 
@@ -118,7 +113,7 @@ std::size_t count_differing(const std::vector<TickLine>& a, const std::vector<Ti
   return n;
 }
 
-void golden_case(TargetTest& t, NumberType type, bool exact) {
+void golden_case(TargetTest& t, NumberType type) {
   const auto recs = make_flight_sequence(7, kTicks);
   const auto golden = serialise_golden(recs);
   const auto blob_a = tools::make_random_blob(101, type, arch::Algorithm::kArc);
@@ -140,12 +135,12 @@ void golden_case(TargetTest& t, NumberType type, bool exact) {
   EXPECT_EQ(log_a.boot_blob, "ok");
   EXPECT_EQ(log_a.boot_state, "STANDBY");
   ASSERT_EQ(log_a.rearms.size(), 1u);
-  expect_match(want_a, log_a.ticks, exact);
+  expect_match(want_a, log_a.ticks);
 
   // Blob B patched into the image that already holds A: no rebuild, B's outputs.
   const auto img_b = t.flashed("b.elf", blob_b, golden, img_a);
   const auto log_b = t.run(img_b, golden::kExitOk);
-  expect_match(want_b, log_b.ticks, exact);
+  expect_match(want_b, log_b.ticks);
   fw::BlobInfo info_b;
   ASSERT_EQ(fw::parse_blob(blob_b, info_b), fw::BlobError::kOk);
   EXPECT_EQ(log_b.boot_crc, info_b.crc32);
@@ -157,9 +152,9 @@ void golden_case(TargetTest& t, NumberType type, bool exact) {
   EXPECT_EQ(*log_b.steps, want_b.size());
 }
 
-TEST_F(TargetTest, FixedPointGoldenVectorsBitExactForTwoFlashedBlobs) { golden_case(*this, NumberType::kFixed, true); }
+TEST_F(TargetTest, FixedPointGoldenVectorsBitExactForTwoFlashedBlobs) { golden_case(*this, NumberType::kFixed); }
 
-TEST_F(TargetTest, Float32GoldenVectorsBitExactForTwoFlashedBlobs) { golden_case(*this, NumberType::kF32, true); }
+TEST_F(TargetTest, Float32GoldenVectorsBitExactForTwoFlashedBlobs) { golden_case(*this, NumberType::kF32); }
 
 TEST_F(TargetTest, CorruptBlobFlashedRawNeverArms) {
   const auto recs = make_flight_sequence(9, 40);

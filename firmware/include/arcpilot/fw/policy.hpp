@@ -14,8 +14,10 @@ namespace arcpilot::fw {
 
 class Policy {
  public:
-  // Owns no weights: views into `flash`, which must outlive the Policy and start
-  // at a 16-byte aligned address. On error the Policy is unchanged.
+  // Views the weights in `flash`, which must outlive the Policy and start at a
+  // 16-byte aligned address (the host build also copies the LSTM rows' 640
+  // straddling weights at load: reload after rewriting flash). On error the
+  // Policy is unchanged.
   BlobError load(std::span<const std::uint8_t> flash);
   void unload() { loaded_ = false; }
   bool loaded() const { return loaded_; }

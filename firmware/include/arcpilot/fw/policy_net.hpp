@@ -527,8 +527,8 @@ class PolicyNet {
     lstm_.wh = t(arch::Tensor::kLstmWh);
     lstm_.b = t(arch::Tensor::kLstmB);
     lstm_.q.set(info.q);
-    lstm_.q.bind(lstm_.wx, lstm_.wh);
     const bool arc = algorithm_ == arch::Algorithm::kArc;
+    if (arc) lstm_.q.bind(lstm_.wx, lstm_.wh);  // DDPG blobs have no LSTM tensors
     d1_arc_.w = d1_ddpg_.w = t(arch::Tensor::kDense1W);
     d1_arc_.b = d1_ddpg_.b = t(arch::Tensor::kDense1B);
     d1_arc_.q.set(info.q, arch::Tensor::kDense1W, arch::Tensor::kDense1B, arc ? ActPoint::kHidden : ActPoint::kInput,
