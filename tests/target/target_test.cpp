@@ -113,11 +113,11 @@ std::size_t count_differing(const std::vector<TickLine>& a, const std::vector<Ti
   return n;
 }
 
-void golden_case(TargetTest& t, NumberType type) {
+void golden_case(TargetTest& t, NumberType type, arch::Algorithm algo = arch::Algorithm::kArc) {
   const auto recs = make_flight_sequence(7, kTicks);
   const auto golden = serialise_golden(recs);
-  const auto blob_a = tools::make_random_blob(101, type, arch::Algorithm::kArc);
-  const auto blob_b = tools::make_random_blob(202, type, arch::Algorithm::kArc);
+  const auto blob_a = tools::make_random_blob(101, type, algo);
+  const auto blob_b = tools::make_random_blob(202, type, algo);
   const auto want_a = expected_lines(blob_a, recs);
   const auto want_b = expected_lines(blob_b, recs);
   ASSERT_GT(count_differing(want_a, want_b), kTicks / 2) << "the two blobs must command differently";
@@ -155,6 +155,12 @@ void golden_case(TargetTest& t, NumberType type) {
 TEST_F(TargetTest, FixedPointGoldenVectorsBitExactForTwoFlashedBlobs) { golden_case(*this, NumberType::kFixed); }
 
 TEST_F(TargetTest, Float32GoldenVectorsBitExactForTwoFlashedBlobs) { golden_case(*this, NumberType::kF32); }
+
+// DDPG's Dense 12->200 first layer and its fixed-point formats, the same way.
+TEST_F(TargetTest, DdpgGoldenVectorsBitExactBothNumberTypes) {
+  golden_case(*this, NumberType::kF32, arch::Algorithm::kDdpg);
+  golden_case(*this, NumberType::kFixed, arch::Algorithm::kDdpg);
+}
 
 TEST_F(TargetTest, CorruptBlobFlashedRawNeverArms) {
   const auto recs = make_flight_sequence(9, 40);
