@@ -7,6 +7,7 @@
 #include <initializer_list>
 #include <limits>
 #include <memory>
+#include <new>
 #include <vector>
 
 #include "arcpilot/fw/policy.hpp"
@@ -86,18 +87,20 @@ TEST(PolicyF32, NonFiniteWeightsPropagate) {
 // Random floats at a 16-byte aligned address, as the kernels require.
 class Floats {
  public:
-  Floats(std::uint64_t seed, std::size_t n, double lo, double hi) : buf_(n + 4) {
-    void* p = buf_.data();
-    std::size_t space = buf_.size() * sizeof(float);
-    p_ = static_cast<float*>(std::align(16, n * sizeof(float), p, space));
+  // Exactly n floats, 16-byte aligned, nothing after them: under ASan a kernel
+  // that reads one float past a tensor, x or h fails here.
+  Floats(std::uint64_t seed, std::size_t n, double lo, double hi)
+      : p_(static_cast<float*>(::operator new(n * sizeof(float), std::align_val_t{16}))) {
     world::Rng rng(seed);
     for (std::size_t i = 0; i < n; ++i) p_[i] = static_cast<float>(rng.uniform(lo, hi));
   }
+  ~Floats() { ::operator delete(p_, std::align_val_t{16}); }
+  Floats(const Floats&) = delete;
+  Floats& operator=(const Floats&) = delete;
   float* data() { return p_; }
   float& operator[](std::size_t i) { return p_[i]; }
 
  private:
-  std::vector<float> buf_;
   float* p_;
 };
 
