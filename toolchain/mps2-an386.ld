@@ -33,6 +33,7 @@ PHDRS
 {
   text    PT_LOAD;
   data    PT_LOAD;
+  bss     PT_LOAD;  /* its own: .data's segment loads from CODE, .bss has no load image */
   stack   PT_LOAD;
   weights PT_LOAD;
   golden  PT_LOAD;
@@ -87,14 +88,14 @@ SECTIONS
   } > RAM AT > CODE :data
   __data_load = LOADADDR(.data);
 
-  .bss (NOLOAD) : ALIGN(4)
+  .bss (NOLOAD) : AT(ADDR(.bss)) ALIGN(4)
   {
     __bss_start = .;
     *(.bss .bss.*)
     *(COMMON)
     . = ALIGN(4);
     __bss_end = .;
-  } > RAM :data
+  } > RAM :bss
 
   /* The weight blob: its contents are the blob itself, replaced by
    * `arcpilot blob flash` without relinking. Start is sector- and 16-byte aligned. */
