@@ -4,6 +4,7 @@
 // the f32 kernels' 32-byte loads of the large layer never straddle two lines.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <span>
@@ -15,7 +16,12 @@ class AlignedBlob {
  public:
   explicit AlignedBlob(std::span<const std::uint8_t> bytes)
       : blocks_((bytes.size() + sizeof(Block) - 1) / sizeof(Block)), size_(bytes.size()) {
-    if (!bytes.empty()) std::memcpy(blocks_.data(), bytes.data(), bytes.size());
+    // Copied block by block: GCC 12 sees a bound it cannot prove in one memcpy
+    // of bytes.size() (-Wstringop-overflow) when the copy is inlined.
+    for (std::size_t i = 0; i < blocks_.size(); ++i) {
+      const std::size_t at = i * sizeof(Block);
+      std::memcpy(blocks_[i].b, bytes.data() + at, std::min(sizeof(Block), size_ - at));
+    }
   }
   std::span<const std::uint8_t> bytes() const { return {reinterpret_cast<const std::uint8_t*>(blocks_.data()), size_}; }
 
