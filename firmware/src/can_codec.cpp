@@ -89,7 +89,8 @@ std::int64_t read_raw(const hal::CanFrame& f, const SignalDef& s) {
   std::memcpy(&payload, f.data, sizeof payload);
   if constexpr (std::endian::native == std::endian::big) payload = __builtin_bswap64(payload);
   const std::uint64_t field = s.byte < hal::kCanMaxDlc ? payload >> (8 * s.byte) : 0;
-  const std::uint32_t mask = s.size == 0 ? 0 : 0xFFFFFFFFu >> (8 * (4 - (s.size < 4 ? s.size : 4)));
+  const unsigned bytes = s.size < 4 ? s.size : 4u;
+  const std::uint32_t mask = bytes == 0 ? 0 : 0xFFFFFFFFu >> (32 - 8 * bytes);
   const auto u = static_cast<std::uint32_t>(field) & mask;
   if (s.is_signed && s.size > 0 && s.size < 4) {
     const std::uint32_t sign = 1u << (8 * s.size - 1);

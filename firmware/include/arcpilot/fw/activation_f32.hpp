@@ -30,9 +30,8 @@ inline float tanh_f32(float x) {
   float a = std::fabs(x);
   a = a > 9.0f ? 9.0f : a;  // tanh(9) = 1 - 3e-8; NaN stays NaN
   const float y = -2.0f * a;
-  float t = a * 2.88539008f;  // -y * log2(e), in [0, 26]
+  float t = a * 2.88539008f;  // -y * log2(e), at most 9 * 2.885 < 26
   t = t >= 0.0f ? t : 0.0f;   // NaN -> 0, keeps the conversion defined
-  t = t > 26.0f ? 26.0f : t;
   const std::int32_t n = static_cast<std::int32_t>(t + 0.5f);
   const float nf = static_cast<float>(n);
   const float r = (y + nf * 0.693145751953125f) + nf * 1.428606820309417e-6f;  // |r| <= ln2/2
@@ -74,8 +73,7 @@ inline VF tanh_vec(VF x) {
   a = min_keep_nan(VF{} + 9.0f, a);  // a > 9 ? 9 : a
   const VF y = -2.0f * a;
   VF t = a * 2.88539008f;
-  t = max_drop_nan(t, VF{});          // t >= 0 ? t : 0
-  t = min_keep_nan(VF{} + 26.0f, t);  // t > 26 ? 26 : t (t is no NaN here)
+  t = max_drop_nan(t, VF{});  // t >= 0 ? t : 0
   const VI n = __builtin_convertvector(t + 0.5f, VI);
   const VF nf = __builtin_convertvector(n, VF);
   const VF r = (y + nf * 0.693145751953125f) + nf * 1.428606820309417e-6f;

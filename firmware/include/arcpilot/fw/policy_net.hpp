@@ -149,10 +149,7 @@ struct RowPartials {
   [[gnu::always_inline]] void add(const float* __restrict r, const float* __restrict x) {
     static_assert(N % 4 == 0);
     constexpr std::size_t kMain = N / 8 * 8;
-    for (std::size_t i = 0; i < kMain; i += 8) {
-      const __m256 xv = _mm256_loadu_ps(x + i);
-      for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_loadu_ps(r + k * N + i), xv, p[k]);
-    }
+    add_pieces<N>(r, x, 0, kMain);
     if constexpr (N % 8 != 0) {
       const __m128 xv = _mm_loadu_ps(x + kMain);
       for (std::size_t k = 0; k < Rows; ++k) {
@@ -171,15 +168,19 @@ struct RowPartials {
                                          const float* __restrict h) {
     static_assert(D % 8 == 4 && (D + U) % 8 == 0);
     constexpr std::size_t kMainX = D / 8 * 8;
-    for (std::size_t i = 0; i < kMainX; i += 8) {
-      const __m256 xv = _mm256_loadu_ps(x + i);
-      for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_loadu_ps(wx + k * D + i), xv, p[k]);
-    }
+    add_pieces<D>(wx, x, 0, kMainX);
     const __m256 xh = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(x + kMainX)), _mm_loadu_ps(h), 1);
     for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_load_ps(joined + 8 * k), xh, p[k]);
-    for (std::size_t i = 4; i < U; i += 8) {
-      const __m256 hv = _mm256_loadu_ps(h + i);
-      for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_loadu_ps(wh + k * U + i), hv, p[k]);
+    add_pieces<U>(wh, h, 4, U);
+  }
+
+  // Terms from .. to - 1 (eight at a time) of rows N terms apart.
+  template <std::size_t N>
+  [[gnu::always_inline]] void add_pieces(const float* __restrict r, const float* __restrict x, std::size_t from,
+                                         std::size_t to) {
+    for (std::size_t i = from; i < to; i += 8) {
+      const __m256 xv = _mm256_loadu_ps(x + i);
+      for (std::size_t k = 0; k < Rows; ++k) p[k] = _mm256_fmadd_ps(_mm256_loadu_ps(r + k * N + i), xv, p[k]);
     }
   }
 
