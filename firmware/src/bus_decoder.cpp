@@ -63,12 +63,13 @@ FeedResult BusDecoder::feed(const hal::CanFrame& frame) {
 }
 
 FeedResult BusDecoder::on_sensor(std::uint16_t tick16, std::uint8_t bit) {
-  // A frame for a tick that was already synced arrives too late to be used.
-  if (have_sync_ && tick16_diff(tick16, proto::tick16(sync_.tick)) <= 0) return reject(counters_.late);
+  // A frame for a tick whose SYNC has passed (within the window behind it) is too late to be used.
+  if (have_sync_) {
+    const int d = tick16_diff(tick16, proto::tick16(sync_.tick));
+    if (d <= 0 && d > -static_cast<int>(cfg::kSyncWindow)) return reject(counters_.late);
+  }
   if (pending_bits_ != 0) {
-    const int d = tick16_diff(tick16, pending_tick16_);
-    if (d < 0) return reject(counters_.late);
-    if (d > 0) {  // a newer tick began before this set was synced: never mix them
+    if (tick16 != pending_tick16_) {  // another tick began before this set was synced: never mix them
       ++counters_.mixed_sets;
       pending_bits_ = 0;
     } else if ((pending_bits_ & bit) != 0) {
@@ -84,16 +85,32 @@ FeedResult BusDecoder::on_sensor(std::uint16_t tick16, std::uint8_t bit) {
   return FeedResult::kStored;
 }
 
+bool BusDecoder::resync_candidate(std::uint32_t tick) {
+  const std::uint32_t step = tick - candidate_tick_;  // modulo 2^32
+  candidate_run_ = (candidate_run_ != 0 && step >= 1 && step <= cfg::kSyncWindow) ? candidate_run_ + 1 : 1;
+  candidate_tick_ = tick;
+  return candidate_run_ >= cfg::kResyncSyncs;
+}
+
 FeedResult BusDecoder::on_sync(const proto::SyncMsg& s) {
-  if (have_sync_ && s.tick == sync_.tick) return reject(counters_.duplicate);
-  if (have_sync_ && s.tick < sync_.tick) return reject(counters_.tick_backwards);
+  if (have_sync_) {
+    const std::uint32_t ahead = s.tick - sync_.tick;  // modulo 2^32: the tick may wrap
+    if (ahead == 0) return reject(counters_.duplicate);
+    if (ahead > cfg::kSyncWindow) {
+      const bool new_episode = (s.flags & proto::kSyncNewEpisode) != 0;
+      if (!resync_candidate(s.tick) && !new_episode) return reject(counters_.out_of_sequence);
+      ++counters_.resyncs;
+    }
+  }
+  candidate_run_ = 0;
   ++counters_.accepted;
   sync_ = s;
   have_sync_ = true;
-  const bool ours = pending_bits_ != 0 && pending_tick16_ == proto::tick16(s.tick);
-  const bool complete = ours && pending_bits_ == kAllBits;
-  // A set for a later tick survives (its SYNC is still to come); anything else is spent.
-  if (pending_bits_ != 0 && tick16_diff(pending_tick16_, proto::tick16(s.tick)) <= 0) pending_bits_ = 0;
+  const std::uint16_t t16 = proto::tick16(s.tick);
+  const bool complete = pending_bits_ == kAllBits && pending_tick16_ == t16;
+  // A set for a tick just ahead survives (its SYNC is still to come); anything else is spent.
+  const int lead = tick16_diff(pending_tick16_, t16);
+  if (lead <= 0 || lead > static_cast<int>(cfg::kSyncWindow)) pending_bits_ = 0;
   if (!complete) {
     ++counters_.syncs_stale;
     return FeedResult::kStale;

@@ -95,6 +95,14 @@ Command Controller::step_stale(std::uint32_t tick) {
   return finish(tick, a_lat, faults);
 }
 
+Command Controller::sync_timeout() {
+  if (sm_.state() == FwState::kBoot) return finish(status_.tick, 0.0f, kFaultBlob);
+  std::uint16_t faults = kFaultSyncTimeout;
+  // STANDBY is not flying the policy yet and stays at 0.
+  const float a_lat = sm_.on_sync_timeout() == FwState::kFailsafe ? loiter(faults) : 0.0f;
+  return finish(status_.tick, a_lat, faults);
+}
+
 Command Controller::finish(std::uint32_t tick, float a_lat, std::uint16_t faults) {
   faults = bits_or(faults, pending_faults_);
   pending_faults_ = 0;

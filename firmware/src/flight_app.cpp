@@ -65,6 +65,8 @@ BlobError FlightApp::init(std::span<const std::uint8_t> flash) {
     log_.write(hal::LogLevel::kError, l.c_str());
   }
   last_heartbeat_us_ = clock_.now_us();
+  last_sync_us_ = last_heartbeat_us_;
+  watchdog_tripped_ = false;
   send_status(true);
   return e;
 }
@@ -77,14 +79,25 @@ void FlightApp::poll() {
     handle(frame);
     timeout = 0;  // drain what is already there, without waiting again
   }
-  if (config_.status_period_us != 0) {
-    const std::uint64_t now = clock_.now_us();
-    if (now - last_heartbeat_us_ >= config_.status_period_us) {
-      last_heartbeat_us_ = now;
-      ++counters_.heartbeats;
-      send_status(true);
-    }
+  const std::uint64_t now = clock_.now_us();
+  check_watchdog(now);
+  if (config_.status_period_us != 0 && now - last_heartbeat_us_ >= config_.status_period_us) {
+    last_heartbeat_us_ = now;
+    ++counters_.heartbeats;
+    if (watchdog_tripped_) send_command(loiter_);
+    send_status(true);
   }
+}
+
+void FlightApp::check_watchdog(std::uint64_t now) {
+  if (config_.sync_timeout_us == 0 || watchdog_tripped_) return;
+  if (controller_.status().state != FwState::kActive || now - last_sync_us_ < config_.sync_timeout_us) return;
+  watchdog_tripped_ = true;
+  ++counters_.watchdog_trips;
+  loiter_ = controller_.sync_timeout();
+  send_command(loiter_);
+  send_status(false);
+  log_state_change(FwState::kActive);
 }
 
 void FlightApp::handle(const hal::CanFrame& frame) {
@@ -109,11 +122,17 @@ void FlightApp::on_sync(bool fresh) {
   bus_fault_pending_ = false;
   const Command cmd = fresh ? controller_.step(decoder_.sensor_set()) : controller_.step_stale(sync.tick);
   last_sync_tick_ = sync.tick;
+  last_sync_us_ = clock_.now_us();
+  watchdog_tripped_ = false;
   ++counters_.syncs;
-  hal::CanFrame f;
-  send(f, proto::encode(proto::CommandMsg{cmd.tick, cmd.a_lat_mps2, cmd.mode}, f));
+  send_command(cmd);
   send_status(false);
   log_state_change(before);
+}
+
+void FlightApp::send_command(const Command& cmd) {
+  hal::CanFrame f;
+  send(f, proto::encode(proto::CommandMsg{cmd.tick, cmd.a_lat_mps2, cmd.mode}, f));
 }
 
 void FlightApp::send_status(bool with_diag) {

@@ -34,6 +34,11 @@ FwState StateMachine::on_stale() {
   return state_;
 }
 
+FwState StateMachine::on_sync_timeout() {
+  if (state_ == FwState::kActive) state_ = FwState::kFailsafe;
+  return state_;
+}
+
 void StateMachine::rearm() {
   stale_ticks_ = 0;
   state_ = blob_ok_ ? FwState::kStandby : FwState::kBoot;

@@ -267,3 +267,28 @@ TEST_F(ControlController, DdpgAndFixedBlobsFlyTheSameWay) {
     EXPECT_FLOAT_EQ(cmd.a_lat_mps2, expected_a_lat(*ref, padded(s, fw::FlightParams{}), 0.0f, fw::FlightParams{}));
   }
 }
+
+TEST_F(ControlController, SyncTimeoutTurnsActiveToLoiterAndFreshDataRecovers) {
+  // BOOT: nothing to fly.
+  auto cmd = c_->sync_timeout();
+  EXPECT_EQ(cmd.mode, FwState::kBoot);
+  EXPECT_EQ(cmd.a_lat_mps2, 0.0f);
+  ASSERT_EQ(c_->init(blob_), fw::BlobError::kOk);
+  // STANDBY: not flying the policy yet; the fault is reported, the state kept.
+  cmd = c_->sync_timeout();
+  EXPECT_EQ(cmd.mode, FwState::kStandby);
+  EXPECT_EQ(cmd.a_lat_mps2, 0.0f);
+  EXPECT_TRUE(c_->status().faults & fw::kFaultSyncTimeout);
+  c_->reset_episode();
+  c_->step(sensors(1));
+  cmd = c_->sync_timeout();
+  EXPECT_EQ(cmd.mode, FwState::kFailsafe);
+  EXPECT_EQ(cmd.tick, 1u);
+  EXPECT_NEAR(cmd.a_lat_mps2, kFullLeft, 2e-6f);
+  EXPECT_TRUE(c_->status().faults & fw::kFaultSyncTimeout);
+  EXPECT_TRUE(c_->status().faults_latched & fw::kFaultSyncTimeout);
+  cmd = c_->step(sensors(2));
+  EXPECT_EQ(cmd.mode, FwState::kActive);
+  EXPECT_EQ(c_->status().faults & fw::kFaultSyncTimeout, 0);
+  EXPECT_EQ(c_->history().window(), padded(sensors(2), fw::FlightParams{}));  // a new history
+}

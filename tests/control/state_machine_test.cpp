@@ -110,3 +110,15 @@ TEST(ControlStateMachine, StateNames) {
   EXPECT_STREQ(fw::state_name(FwState::kActive), "ACTIVE");
   EXPECT_STREQ(fw::state_name(FwState::kFailsafe), "FAILSAFE");
 }
+
+TEST(ControlStateMachine, SyncTimeoutActsOnActiveOnly) {
+  fw::StateMachine boot;
+  EXPECT_EQ(boot.on_sync_timeout(), FwState::kBoot);
+  fw::StateMachine standby;
+  standby.on_blob(true);
+  EXPECT_EQ(standby.on_sync_timeout(), FwState::kStandby);
+  auto sm = armed_active();
+  EXPECT_EQ(sm.on_sync_timeout(), FwState::kFailsafe);
+  EXPECT_EQ(sm.on_sync_timeout(), FwState::kFailsafe);
+  EXPECT_EQ(sm.on_fresh(0), FwState::kActive);
+}

@@ -18,7 +18,7 @@ if(TARGET arcpilot_blob_tools)
   gtest_discover_tests(test_protocol_fw PROPERTIES LABELS integration)
 
   add_executable(test_protocol_app flight_app_test.cpp)
-  target_link_libraries(test_protocol_app PRIVATE arcpilot_firmware arcpilot_blob_tools arcpilot_hal_linux
+  target_link_libraries(test_protocol_app PRIVATE arcpilot_firmware arcpilot_blob_tools arcpilot_hal_linux arcpilot_world
     GTest::gtest_main arcpilot_warnings)
   gtest_discover_tests(test_protocol_app PROPERTIES LABELS unit)
 endif()

@@ -134,18 +134,111 @@ TEST(ProtocolDecoder, OutOfRangeValuesCounted) {
   expect_invariant(d);
 }
 
-TEST(ProtocolDecoder, SyncTickBackwardsAndRepeatedCounted) {
+TEST(ProtocolDecoder, SyncOutsideTheWindowAndRepeatedCounted) {
   BusDecoder d;
   feed_all(d, sensor_frames(make_set(10)));
   ASSERT_EQ(d.feed(sync_frame(10)), FeedResult::kFresh);
   EXPECT_EQ(d.feed(sync_frame(10)), FeedResult::kRejected);
   EXPECT_EQ(d.counters().duplicate, 1u);
-  EXPECT_EQ(d.feed(sync_frame(9)), FeedResult::kRejected);
+  EXPECT_EQ(d.feed(sync_frame(9)), FeedResult::kRejected);     // behind
   EXPECT_EQ(d.feed(sync_frame(0)), FeedResult::kRejected);
-  EXPECT_EQ(d.counters().tick_backwards, 2u);
+  EXPECT_EQ(d.feed(sync_frame(19)), FeedResult::kRejected);    // one past the window
+  EXPECT_EQ(d.counters().out_of_sequence, 2u + 1u);
   EXPECT_EQ(d.sync().tick, 10u);  // the rejected SYNCs changed nothing
+  feed_all(d, sensor_frames(make_set(18)));
+  EXPECT_EQ(d.feed(sync_frame(18)), FeedResult::kFresh);       // the window's far edge: 7 SYNCs lost
+  EXPECT_EQ(d.counters().resyncs, 0u);
+  expect_invariant(d);
+}
+
+// The attacks that locked the old decoder out, each answered within the window rule.
+TEST(ProtocolDecoder, GarbageSyncAtTheTopOfTheTickRangeCostsNothing) {
+  BusDecoder d;
+  feed_all(d, sensor_frames(make_set(99)));
+  ASSERT_EQ(d.feed(sync_frame(99)), FeedResult::kFresh);
+  EXPECT_EQ(d.feed(sync_frame(0xFFFFFFFFu)), FeedResult::kRejected);
+  for (std::uint32_t t = 100; t < 110; ++t) {
+    feed_all(d, sensor_frames(make_set(t)));
+    ASSERT_EQ(d.feed(sync_frame(t)), FeedResult::kFresh) << t;
+  }
+  EXPECT_EQ(d.counters().out_of_sequence, 1u);
+  expect_invariant(d);
+}
+
+TEST(ProtocolDecoder, GarbageFirstSyncIsLeftAfterThreeGoodOnes) {
+  BusDecoder d;
+  ASSERT_EQ(d.feed(sync_frame(0xFFFFFFFFu)), FeedResult::kStale);  // nothing to compare with: the anchor
+  for (std::uint32_t t = 100; t < 102; ++t) {
+    feed_all(d, sensor_frames(make_set(t)));
+    EXPECT_EQ(d.feed(sync_frame(t)), FeedResult::kRejected) << t;
+  }
+  feed_all(d, sensor_frames(make_set(102)));
+  EXPECT_EQ(d.feed(sync_frame(102)), FeedResult::kFresh);  // the third in a row re-anchors
+  EXPECT_EQ(d.counters().resyncs, 1u);
+  feed_all(d, sensor_frames(make_set(103)));
+  EXPECT_EQ(d.feed(sync_frame(103)), FeedResult::kFresh);
+  expect_invariant(d);
+}
+
+TEST(ProtocolDecoder, TickWrapsAroundTwoToTheThirtyTwo) {
+  BusDecoder d;
+  for (std::uint32_t t = 0xFFFFFFFDu, k = 0; k < 6; ++t, ++k) {
+    feed_all(d, sensor_frames(make_set(t)));
+    ASSERT_EQ(d.feed(sync_frame(t)), FeedResult::kFresh) << t;
+  }
+  EXPECT_EQ(d.sync().tick, 2u);
+  EXPECT_EQ(d.counters().rejected(), 0u);
+}
+
+TEST(ProtocolDecoder, NewEpisodeSyncReanchorsAtOnce) {
+  BusDecoder d;
+  feed_all(d, sensor_frames(make_set(5000)));
+  ASSERT_EQ(d.feed(sync_frame(5000)), FeedResult::kFresh);
+  feed_all(d, sensor_frames(make_set(7)));  // a new bus session starting low
+  EXPECT_EQ(d.feed(sync_frame(7, proto::kSyncNewEpisode)), FeedResult::kFresh);
+  EXPECT_EQ(d.counters().resyncs, 1u);
+  feed_all(d, sensor_frames(make_set(8)));
+  EXPECT_EQ(d.feed(sync_frame(8)), FeedResult::kFresh);
+  expect_invariant(d);
+}
+
+TEST(ProtocolDecoder, SyncFarAheadIsRejectedAndGoodTicksGoOn) {
+  BusDecoder d;
+  feed_all(d, sensor_frames(make_set(10)));
+  ASSERT_EQ(d.feed(sync_frame(10)), FeedResult::kFresh);
+  EXPECT_EQ(d.feed(sync_frame(1010)), FeedResult::kRejected);
+  for (std::uint32_t t = 11; t < 20; ++t) {
+    feed_all(d, sensor_frames(make_set(t)));
+    ASSERT_EQ(d.feed(sync_frame(t)), FeedResult::kFresh) << t;
+  }
+  expect_invariant(d);
+}
+
+TEST(ProtocolDecoder, SyncAtTheWindowsEdgeCostsAtMostThreeTicks) {
+  // A valid-looking SYNC 8 ahead is accepted and moves the anchor; the good
+  // ticks behind it re-anchor on the third.
+  BusDecoder d;
+  feed_all(d, sensor_frames(make_set(10)));
+  ASSERT_EQ(d.feed(sync_frame(10)), FeedResult::kFresh);
+  EXPECT_EQ(d.feed(sync_frame(18)), FeedResult::kStale);
+  std::vector<FeedResult> got;
+  for (std::uint32_t t = 11; t < 16; ++t) {
+    for (const auto& f : sensor_frames(make_set(t))) (void)d.feed(f);
+    got.push_back(d.feed(sync_frame(t)));
+  }
+  EXPECT_EQ(got, (std::vector<FeedResult>{FeedResult::kRejected, FeedResult::kRejected, FeedResult::kStale,
+                                          FeedResult::kFresh, FeedResult::kFresh}));
+  expect_invariant(d);
+}
+
+TEST(ProtocolDecoder, SensorFrameFarAheadDoesNotBlockTheNextSet) {
+  BusDecoder d;
+  feed_all(d, sensor_frames(make_set(10)));
+  ASSERT_EQ(d.feed(sync_frame(10)), FeedResult::kFresh);
+  EXPECT_EQ(d.feed(sensor_frames(make_set(1000))[0]), FeedResult::kStored);  // 990 ahead
   feed_all(d, sensor_frames(make_set(11)));
   EXPECT_EQ(d.feed(sync_frame(11)), FeedResult::kFresh);
+  EXPECT_EQ(d.counters().mixed_sets, 1u);
   expect_invariant(d);
 }
 
@@ -174,10 +267,10 @@ TEST(ProtocolDecoder, SetMixedFromTwoTicksNeverComesOut) {
   EXPECT_EQ(d.counters().mixed_sets, 1u);
   ASSERT_EQ(d.feed(new_frames[3]), FeedResult::kStored);
   ASSERT_EQ(d.feed(new_frames[4]), FeedResult::kStored);
-  // The rest of tick 20 is now older than the set being assembled.
-  EXPECT_EQ(d.feed(old_frames[2]), FeedResult::kRejected);
-  EXPECT_EQ(d.counters().late, 1u);
-  // SYNC 21 with only the ranges of 21: stale, not a set made of both ticks.
+  // The rest of tick 20 starts tick 20 over: whichever tick comes, one tick only.
+  EXPECT_EQ(d.feed(old_frames[2]), FeedResult::kStored);
+  EXPECT_EQ(d.counters().mixed_sets, 2u);
+  // SYNC 21 with only tick 20's range frame pending: stale, not a set made of both ticks.
   EXPECT_EQ(d.feed(sync_frame(21)), FeedResult::kStale);
   expect_invariant(d);
 }

@@ -1,13 +1,16 @@
 // FlightApp in process over the loopback bus, with a hand-driven clock.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "arcpilot/fw/flight_app.hpp"
 #include "arcpilot/hal/linux/bus.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
+#include "arcpilot/world/rng.hpp"
 #include "frames.hpp"
 
 namespace fw = arcpilot::fw;
@@ -143,4 +146,132 @@ TEST(ProtocolFlightApp, EmptyFlashStaysInBootAndAnswers) {
   ASSERT_EQ(proto::decode(out[0], cmd), proto::DecodeStatus::kOk);
   EXPECT_EQ(cmd.mode, fw::FwState::kBoot);
   EXPECT_EQ(cmd.a_lat_mps2, 0.0f);
+}
+
+namespace {
+
+std::optional<proto::CommandMsg> command_of(const std::vector<hal::CanFrame>& frames) {
+  for (const auto& f : frames) {
+    proto::CommandMsg cmd;
+    if (proto::decode(f, cmd) == proto::DecodeStatus::kOk) return cmd;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+TEST(ProtocolFlightApp, WatchdogTurnsActiveToLoiterAndTheNextSetFliesAgain) {
+  Rig rig(7, 100000);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  rig.tick(1, proto::kSyncNewEpisode);
+  ASSERT_EQ(rig.controller.status().state, fw::FwState::kActive);
+  rig.drain();
+  rig.clock.now += arcpilot::cfg::kSyncTimeoutUs - 1;
+  rig.app->poll();
+  EXPECT_EQ(rig.controller.status().state, fw::FwState::kActive);
+  EXPECT_EQ(rig.app->counters().watchdog_trips, 0u);
+  rig.drain();
+  rig.clock.now += 1;
+  rig.app->poll();
+  EXPECT_EQ(rig.controller.status().state, fw::FwState::kFailsafe);
+  EXPECT_EQ(rig.app->counters().watchdog_trips, 1u);
+  const auto trip = rig.drain();
+  const auto loiter = command_of(trip);
+  ASSERT_TRUE(loiter.has_value());
+  EXPECT_EQ(loiter->mode, fw::FwState::kFailsafe);
+  EXPECT_EQ(loiter->tick, 1u);
+  EXPECT_GT(loiter->a_lat_mps2, 0.0f);  // the left-turn loiter, ramped by the jerk limit
+  proto::StatusMsg st;
+  ASSERT_EQ(proto::decode(trip.at(1), st), proto::DecodeStatus::kOk);
+  EXPECT_NE(st.faults & fw::kFaultSyncTimeout, 0);
+  // Each heartbeat repeats the loiter while the bus stays silent; one trip only.
+  rig.clock.now += 100000;
+  rig.app->poll();
+  const auto beat = rig.drain();
+  ASSERT_EQ(ids(beat), (std::vector<std::uint32_t>{proto::id::kCommand, proto::id::kStatus, proto::id::kHealth,
+                                                    proto::id::kDiag}));
+  EXPECT_EQ(command_of(beat)->a_lat_mps2, loiter->a_lat_mps2);
+  EXPECT_EQ(rig.app->counters().watchdog_trips, 1u);
+  // Fresh data returns: ACTIVE, and the heartbeat carries no command any more.
+  rig.tick(2, 0);
+  EXPECT_EQ(rig.controller.status().state, fw::FwState::kActive);
+  rig.drain();
+  rig.clock.now += 100000;
+  rig.app->poll();
+  EXPECT_FALSE(command_of(rig.drain()).has_value());
+}
+
+TEST(ProtocolFlightApp, WatchdogLeavesStandbyAloneAndCanBeTurnedOff) {
+  Rig rig(7);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  rig.clock.now += 10 * arcpilot::cfg::kSyncTimeoutUs;
+  rig.app->poll();
+  EXPECT_EQ(rig.controller.status().state, fw::FwState::kStandby);
+  EXPECT_EQ(rig.app->counters().watchdog_trips, 0u);
+
+  Rig off(8);
+  fw::FlightAppConfig cfg;
+  cfg.sync_timeout_us = 0;
+  off.app = std::make_unique<fw::FlightApp>(*off.fw_bus, off.clock, off.log, off.controller, cfg);
+  ASSERT_EQ(off.app->init(off.blob), fw::BlobError::kOk);
+  off.tick(1, proto::kSyncNewEpisode);
+  off.clock.now += 10 * arcpilot::cfg::kSyncTimeoutUs;
+  off.app->poll();
+  EXPECT_EQ(off.controller.status().state, fw::FwState::kActive);
+}
+
+TEST(ProtocolFlightApp, GarbageSyncAtBootDoesNotLockTheFirmwareOut) {
+  Rig rig(9);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  rig.sil->send(arcpilot::test::sync_frame(0xFFFFFFFFu));  // before any good SYNC: the anchor
+  rig.app->poll();
+  rig.drain();
+  std::vector<bool> answered;
+  for (std::uint32_t t = 100; t < 106; ++t) {
+    rig.tick(t, t == 100 ? proto::kSyncNewEpisode : 0);
+    const auto cmd = command_of(rig.drain());
+    answered.push_back(cmd.has_value() && cmd->tick == t);
+  }
+  // The new-episode SYNC re-anchors at once; every tick is answered.
+  EXPECT_EQ(answered, std::vector<bool>(6, true));
+  EXPECT_EQ(rig.controller.status().state, fw::FwState::kActive);
+}
+
+// 10^5 valid frames of random protocol IDs and fields, then a SIL: the
+// firmware flies fresh sets again within cfg::kResyncSyncs ticks, and never
+// sends a non-finite or out-of-range command in between.
+TEST(ProtocolFlightApp, HundredThousandRandomProtocolFramesThenGoodTraffic) {
+  Rig rig(10, 0);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  for (std::uint32_t t = 1; t <= 5; ++t) rig.tick(t, t == 1 ? proto::kSyncNewEpisode : 0);
+  arcpilot::world::Rng rng(4242);
+  for (int k = 0; k < 100000; ++k) {
+    const auto& m = proto::kMessages[static_cast<std::size_t>(rng.uniform_int(0, proto::kMessageCount - 1))];
+    hal::CanFrame f;
+    f.id = m.id;
+    f.dlc = m.dlc;
+    for (auto& b : f.data) b = static_cast<std::uint8_t>(rng.uniform_int(0, 255));
+    rig.sil->send(f);
+    if (k % 16 == 15) {
+      rig.app->poll();
+      for (const auto& out : rig.drain()) {
+        proto::CommandMsg cmd;
+        if (proto::decode(out, cmd) != proto::DecodeStatus::kOk) continue;
+        ASSERT_TRUE(std::isfinite(cmd.a_lat_mps2));
+        ASSERT_LE(std::fabs(cmd.a_lat_mps2), rig.controller.params().lat_acc_limit_mps2);
+      }
+    }
+  }
+  rig.app->poll();
+  rig.drain();
+  const std::uint32_t g = 6;  // the SIL goes on with its own ticks
+  for (std::uint32_t k = 0; k < 10; ++k) {
+    rig.tick(g + k, 0);
+    const auto cmd = command_of(rig.drain());
+    if (k < arcpilot::cfg::kResyncSyncs) continue;
+    ASSERT_TRUE(cmd.has_value()) << k;
+    EXPECT_EQ(cmd->tick, g + k);
+    EXPECT_EQ(cmd->mode, fw::FwState::kActive) << k;
+  }
+  EXPECT_GT(rig.app->decoder().counters().resyncs, 0u);
 }

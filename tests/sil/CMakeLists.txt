@@ -1,5 +1,5 @@
-add_executable(sil_tests ode_dynamics_test.cpp)
-target_link_libraries(sil_tests PRIVATE arcpilot_sil GTest::gtest_main arcpilot_warnings)
+add_executable(sil_tests ode_dynamics_test.cpp lockstep_test.cpp)
+target_link_libraries(sil_tests PRIVATE arcpilot_sil arcpilot_blob_tools GTest::gtest_main arcpilot_warnings)
 gtest_discover_tests(sil_tests PROPERTIES LABELS unit)
 
 add_executable(sil_campaign_tests sil_campaign_test.cpp)

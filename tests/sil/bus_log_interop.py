@@ -44,14 +44,23 @@ def main(run, dbc, log2asc):
     import canmatrix.formats
     db = canmatrix.formats.loadp_flat(dbc)
 
-    # Episode 0's bus ticks equal its episode ticks; row `tick` = the state sent at that tick.
+    # Episode 0 starts on the first SYNC (its bus tick follows the firmware's,
+    # so it need not be 0); row `tick` = the state sent at bus tick start + tick.
+    start = None
+    for _, fid, data in frames:
+        if fid == 0x11F:
+            sync = db.frame_by_id(canmatrix.ArbitrationId(fid)).decode(data)
+            start = int(sync["Tick"].raw_value)
+            break
+    if start is None:
+        fail("no SYNC in the log")
     rows = {}
     with open(f"{run}/trajectories.csv", newline="") as f:
         for r in csv.DictReader(f):
             if int(r["episode"]) == 0:
-                rows[int(r["tick"])] = r
+                rows[(start + int(r["tick"])) & 0xFFFF] = r
     if rows:  # the last row is where episode 0 ended: not sent; that bus tick is episode 1's
-        del rows[max(rows)]
+        del rows[(start + max(int(r["tick"]) for r in rows.values())) & 0xFFFF]
     expect = {  # message -> [(signal, csv column, resolution)]
         "NavState": [("Psi", "psi", 1e-6)],
         "TargetRel": [("Chi", "chi", 1e-6), ("D0", "d0", 1e-4)],

@@ -872,7 +872,7 @@ struct can_frame garbage_record(world::Rng& rng) {
 
 // 10^4 garbage records in batches; after each, a probe tick (every other one with
 // sensor frames) whose answer, and every answer to a garbage SYNC that happened
-// to be valid, equals the mirror's prediction. Then a resync and two fresh ticks
+// to be valid, equals the mirror's prediction. Then two fresh ticks
 // flown as by a controller that never saw garbage, and a Diag equal to the mirror's.
 void run_garbage(FirmwareUnderTest& fw, const Bytes& blob, const Tally& x, std::uint64_t seed) {
   world::Rng rng(seed);
@@ -887,7 +887,6 @@ void run_garbage(FirmwareUnderTest& fw, const Bytes& blob, const Tally& x, std::
     ASSERT_FALSE(testing::Test::HasFatalFailure());
     garbage_syncs += fw.mirror().answers().size() - before;
     const std::uint32_t probe = fw.mirror().next_tick();
-    ASSERT_LT(probe, 0xFFFF0000u) << "room for the ticks after the garbage";
     if (b % 2 == 0) fw.send_all(frames_of(make_set(probe)));
     fw.send(sync_frame(probe));
     const Answer a = fw.answer(probe);
@@ -911,17 +910,13 @@ void run_garbage(FirmwareUnderTest& fw, const Bytes& blob, const Tally& x, std::
   }
   std::cout << "garbage: " << garbage_rejected << " frames rejected; decoder totals: unknown " << g.unknown_id << ", dlc " << g.wrong_dlc
             << ", range " << g.out_of_range << ", foreign " << g.foreign << ", late " << g.late << ", duplicate "
-            << g.duplicate << ", backwards " << g.tick_backwards << ", mixed sets " << g.mixed_sets << "; " << garbage_syncs
+            << g.duplicate << ", out of sequence " << g.out_of_sequence << ", mixed sets " << g.mixed_sets << "; " << garbage_syncs
             << " valid garbage SYNCs answered, " << fw.mirror().bus_errors() << " error frames\n";
 
-  // A valid sensor frame among the garbage may wait for a tick ahead (by design);
-  // a SYNC half the 16-bit tick circle on spends any such set. Then a fresh tick
-  // opening an episode is flown exactly as by a controller that never saw garbage.
-  const std::uint32_t resync = fw.mirror().next_tick() + 32767;
-  fw.send(sync_frame(resync));
-  const Answer ra = fw.answer(resync);
-  ASSERT_TRUE(ra.ok);
-  expect_command(ra.commands.back(), fw.mirror().answers().back().cmd, "resync");
+  // Whatever the garbage left pending, the next tick's own frames start a new
+  // set: a fresh tick opening an episode is flown exactly as by a controller
+  // that never saw garbage.
+  const std::uint32_t resync = fw.mirror().next_tick() - 1;
   Reference ref(blob);
   for (std::uint32_t k = 1; k <= 2; ++k) {
     const std::uint32_t tick = resync + k;
@@ -989,7 +984,7 @@ TEST(SilFaults, InProcessFlightAppOnLoopback) {
   EXPECT_EQ(c.out_of_range, 8u);
   EXPECT_EQ(c.duplicate, 5u);
   EXPECT_EQ(c.late, 12u);
-  EXPECT_EQ(c.tick_backwards, 1u);
+  EXPECT_EQ(c.out_of_sequence, 1u);
   EXPECT_EQ(c.mixed_sets, 1u);
   EXPECT_EQ(c.rejected(), x.rejected);
   EXPECT_EQ(c.frames, c.accepted + c.rejected());
@@ -1007,7 +1002,7 @@ TEST(SilFaults, InProcessFlightAppOnLoopback) {
   EXPECT_EQ(c.foreign, m.foreign);
   EXPECT_EQ(c.late, m.late);
   EXPECT_EQ(c.duplicate, m.duplicate);
-  EXPECT_EQ(c.tick_backwards, m.tick_backwards);
+  EXPECT_EQ(c.out_of_sequence, m.out_of_sequence);
   EXPECT_EQ(c.mixed_sets, m.mixed_sets);
   EXPECT_EQ(c.syncs_fresh, m.syncs_fresh);
   EXPECT_EQ(c.syncs_stale, m.syncs_stale);

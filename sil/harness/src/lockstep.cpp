@@ -57,9 +57,10 @@ bool Lockstep::wait_for_status(std::uint32_t timeout_us) {
     proto::StatusMsg st;
     if (proto::decode(f, st) == proto::DecodeStatus::kOk) {
       status_ = st;
-      // A firmware already running (--external-fw) rejects any SYNC tick not
-      // above the last it saw; Status tick 0 means it has seen none.
-      if (st.tick != 0 && st.tick >= bus_tick_) bus_tick_ = st.tick + 1;
+      // Go on one past the last tick the firmware saw (modulo 2^32, as the
+      // firmware compares): a running firmware (--external-fw) then takes
+      // the first tick's frames as fresh, not as late copies of an old tick.
+      bus_tick_ = st.tick + 1;
       return true;
     }
   }

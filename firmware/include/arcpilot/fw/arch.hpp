@@ -108,5 +108,14 @@ inline constexpr double kLatAccLimit = 0.5;    // m/s^2, airframe
 inline constexpr double kLatJerkLimit = 1.0;   // m/s^2 change per tick
 // State machine (SPEC §4).
 inline constexpr std::uint32_t kStaleTicks = 3;
+// Bus freshness (docs/PROTOCOL.md, "Freshness"). A SYNC is in sequence when its
+// tick is 1..kSyncWindow past the last accepted one (7 lost SYNCs tolerated);
+// kResyncSyncs out-of-sequence SYNCs in sequence with each other re-anchor, so
+// no frame can hold the firmware off the bus for more than that many SYNCs.
+inline constexpr std::uint32_t kSyncWindow = 8;
+inline constexpr std::uint32_t kResyncSyncs = 3;
+// Watchdog: ACTIVE goes to FAILSAFE when no SYNC is accepted for this long
+// (kStaleTicks control periods at the default dt).
+inline constexpr std::uint32_t kSyncTimeoutUs = kStaleTicks * static_cast<std::uint32_t>(kDt * 1e6);
 
 }  // namespace arcpilot::cfg

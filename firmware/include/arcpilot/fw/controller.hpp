@@ -25,7 +25,7 @@ struct Status {
   BlobError blob_error = BlobError::kOk;  // result of the last init()
   std::uint32_t blob_crc = 0;        // CRC32 of the loaded blob, 0 when none
   std::uint32_t tick = 0;            // tick of the latest step / step_stale
-  std::uint32_t steps = 0;           // step() + step_stale() calls since init, saturating
+  std::uint32_t steps = 0;           // step(), step_stale(), sync_timeout() calls since init, saturating
   std::uint32_t stale_ticks = 0;     // consecutive ticks without a fresh set
   std::uint32_t inference_us = 0;    // duration of the latest step()'s compute path
   float last_action = 0;             // a_n of the latest inference (NaN if it was NaN)
@@ -49,6 +49,11 @@ class Controller {
   // A SYNC for `tick` came without a fresh complete set. ACTIVE holds its
   // last command, and turns FAILSAFE (loiter) on the cfg::kStaleTicks-th in a row.
   Command step_stale(std::uint32_t tick);
+
+  // The watchdog: no SYNC accepted for cfg::kSyncTimeoutUs. ACTIVE turns
+  // FAILSAFE (loiter, kFaultSyncTimeout); other states keep their command.
+  // The command carries the tick of the latest step.
+  Command sync_timeout();
 
   // Re-arm for a new episode: STANDBY, history and latched faults cleared,
   // command reference back to 0. The blob stays loaded.

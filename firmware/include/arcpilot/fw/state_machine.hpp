@@ -1,7 +1,7 @@
 // The control state machine (SPEC §4):
 //   BOOT    --blob valid-->                 STANDBY
 //   STANDBY --fresh set, no fault-->        ACTIVE
-//   ACTIVE  --cfg::kStaleTicks stale ticks in a row, or a fault-->  FAILSAFE
+//   ACTIVE  --cfg::kStaleTicks stale ticks in a row, a fault, or the SYNC watchdog-->  FAILSAFE
 //   FAILSAFE --fresh set, no fault-->       ACTIVE (the history restarts)
 // A fault on a fresh set sends STANDBY and ACTIVE to FAILSAFE too. A bad blob
 // keeps BOOT forever. Pure logic: the Controller feeds it one event per tick.
@@ -17,7 +17,7 @@ namespace arcpilot::fw {
 // Faults that take the controller to FAILSAFE. kFaultLimiter (a clipped command)
 // and kFaultBusDecode (a frame the decoder ignored) are reported, not acted on.
 inline constexpr std::uint16_t kFailsafeFaults =
-    kFaultNonFinite | kFaultStale | kFaultSensorRange;
+    kFaultNonFinite | kFaultStale | kFaultSensorRange | kFaultSyncTimeout;
 
 // The FAILSAFE loiter: a constant left turn at the policy's full action
 // (a_n = +1, turn radius 0.5 V dt cot(a_max / 2) = 19.1 m at the defaults, the
@@ -38,6 +38,10 @@ class StateMachine {
   // A tick passed without a fresh complete set. ACTIVE goes to FAILSAFE on the
   // cfg::kStaleTicks-th consecutive one. Returns the new state.
   FwState on_stale();
+
+  // No SYNC was accepted for cfg::kSyncTimeoutUs: ACTIVE goes to FAILSAFE.
+  // Returns the new state.
+  FwState on_sync_timeout();
 
   // Re-arm for a new episode: STANDBY when a blob is loaded, else BOOT.
   void rearm();

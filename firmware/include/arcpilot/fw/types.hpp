@@ -29,6 +29,7 @@ enum FaultBit : std::uint16_t {
   kFaultBusDecode = 1u << 3,   // a malformed frame was seen since the last status
   kFaultLimiter = 1u << 4,     // limiter clipped the command this tick
   kFaultSensorRange = 1u << 5, // a sensor value outside its physical range
+  kFaultSyncTimeout = 1u << 6, // watchdog: no SYNC accepted for cfg::kSyncTimeoutUs
 };
 
 // What the firmware commands for a tick.

@@ -69,7 +69,7 @@ class Lockstep {
   fw::proto::HealthMsg health_{};
   bool missed_ = false;
   std::uint32_t consecutive_misses_ = 0;
-  std::uint32_t bus_tick_ = 0;  // SYNC tick: monotonic over the whole run
+  std::uint32_t bus_tick_ = 0;  // SYNC tick: one past the firmware's at start, +1 per tick (mod 2^32)
   std::uint64_t sim_us_ = 0;  // log timestamps: ticks so far * dt, plus 1 us per frame
   std::uint32_t frame_in_tick_ = 0;
   std::chrono::steady_clock::time_point next_tick_{};
