@@ -10,6 +10,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 include(toolchain/warnings.cmake)
 
+option(ARCPILOT_FUZZ "link the tests/fuzz targets with libFuzzer (clang; the fuzz preset)" OFF)
+
 # A cross build (Cortex-M4F) has no host libraries: it builds firmware/ and the
 # board backend of hal/ only.
 if(CMAKE_CROSSCOMPILING)
