@@ -3,8 +3,12 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <toml++/toml.h>
+#include <vector>
 
+#include "arcpilot/world/generator.hpp"
 #include "arcpilot/world/geometry.hpp"
+#include "arcpilot/world/rng.hpp"
 #include "arcpilot/world/scenario.hpp"
 
 namespace arcpilot::world {
@@ -139,9 +143,9 @@ TEST(ScenarioErrors, Target) {
   expect_error(replaced("position = [300.0, 300.0]", "position = [220.0, 220.0]"), 10,
                "target position (220, 220) is inside polygon 1");
   expect_error(replaced("position = [300.0, 300.0]", "position = [600.0, 10.0]"), 10, "is not inside the arena");
-  expect_error(replaced("speed = 0.0", "speed = -1.0"), 11, "target speed must be >= 0");
+  expect_error(replaced("speed = 0.0", "speed = -1.0"), 11, "target speed must be in [0, 10] m/s (got -1)");
   expect_error(replaced("heading = 0.0", "heading = \"north\""), 12, "\"random\"");
-  expect_error(replaced("size = 500.0", "size = -500.0"), 7, "arena size must be > 0");
+  expect_error(replaced("size = 500.0", "size = -500.0"), 7, "arena size must be in [50, 1000] m (got -500)");
 }
 
 TEST(ScenarioErrors, StartRegion) {
@@ -184,6 +188,171 @@ TEST(Scenario, WriteThenReadGivesTheSameLayout) {
       }
     }
   }
+}
+
+// Names and descriptions reach terminals, plot titles and JSON: a control
+// character is refused where it is written, not after the file was copied.
+TEST(ScenarioErrors, ControlCharactersInNameOrDescription) {
+  expect_error(replaced("name = \"t\"", "name = \"a\\bb\""), 3,
+               "name must not contain control characters (U+0008 at byte 2)");
+  expect_error(replaced("name = \"t\"", "name = \"t\\u0000\""), 3, "name must not contain control characters (U+0000");
+  expect_error(replaced("name = \"t\"", "name = \"t\\u007f\""), 3, "(U+007F at byte 2)");
+  expect_error(replaced("name = \"t\"", "name = \"t\\u0085\""), 3, "(U+0085 at byte 2)");
+  expect_error(replaced("name = \"t\"", "name = \"t\"\ndescription = \"two\\nlines\""), 4,
+               "description must not contain control characters (U+000A at byte 4)");
+  expect_error(replaced("name = \"t\"", "name = \"t\"\ndescription = \"tab\\there\""), 4, "(U+0009 at byte 4)");
+  expect_error(replaced("name = \"t\"", "name = \"t\"\ndescription = \"\"\"\nx\ny\"\"\""), 4,
+               "description must not contain control characters (U+000A at byte 2)");
+  // Printable text of any script is fine.
+  const LoadResult ok =
+      load_scenario_text(replaced("name = \"t\"", "name = \"Zürich \\\"☃\\\" \\\\ 'q' $x$\""), "t.toml");
+  ASSERT_TRUE(ok.ok()) << ok.error;
+  EXPECT_EQ(ok.layout->name, "Zürich \"☃\" \\ 'q' $x$");
+}
+
+// Every number has a range (docs/SCENARIO_FORMAT.md, "Valid ranges"); a value
+// outside it is a FILE:LINE error, never a layout that breaks later.
+TEST(ScenarioErrors, NumbersOutOfRange) {
+  expect_error(replaced("size = 500.0", "size = 1e308"), 7, "arena size must be in [50, 1000] m (got 1e+308)");
+  expect_error(replaced("size = 500.0", "size = 49.9"), 7, "arena size must be in [50, 1000] m (got 49.9)");
+  expect_error(replaced("size = 500.0", "size = 1001"), 7, "arena size must be in [50, 1000] m (got 1001)");
+  expect_error(replaced("size = 500.0", "size = 1e400"), 7, "");  // toml++: out of range, or infinite
+  expect_error(replaced("speed = 0.0", "speed = 10.5"), 11, "target speed must be in [0, 10] m/s (got 10.5)");
+  expect_error(replaced("speed = 0.0", "speed = 1e300"), 11, "target speed must be in [0, 10] m/s");
+  expect_error(replaced("heading = 0.0", "heading = 90"), 12,
+               "target heading must be in [-6.28319, 6.28319] rad (got 90)");
+  expect_error(replaced("heading = 0.0", "heading = -1e300"), 12, "target heading must be in");
+  expect_error(replaced("min_clearance = 10.0", "min_clearance = 250.5"), 15,
+               "start min_clearance must be in [0, 250] m (got 250.5)");
+  expect_error(replaced("min_clearance = 10.0", "min_clearance = -1"), 15, "start min_clearance must be in [0, 250] m");
+  expect_error(replaced("min_target_distance = 100.0", "min_target_distance = 1e9"), 16,
+               "start min_target_distance must be in [0, 707.107] m (got 1e+09)");
+  expect_error(replaced("seed = 1", "seed = -5"), 4, "seed must be an integer in [0, 9223372036854775807]");
+  expect_error(replaced("seed = 1", "seed = 18446744073709551616"), 4, "TOML syntax error");
+  expect_error(replaced("seed = 1", "seed = 1.5"), 4, "seed must be an integer");
+  expect_error(replaced("name = \"t\"", "name = \"" + std::string(kScenarioNameMaxBytes + 1, 'n') + "\""), 3,
+               "name is 65 bytes long (at most 64)");
+  expect_error(replaced("name = \"t\"",
+                        "name = \"t\"\ndescription = \"" + std::string(kScenarioDescriptionMaxBytes + 1, 'd') + "\""),
+               4, "description is 257 bytes long (at most 256)");
+  // A vertex list is counted before it is read.
+  std::string many = "[";
+  for (int i = 0; i < 10000; ++i) many += (i ? ", " : "") + std::string("[1.0, 1.0]");
+  many += "]";
+  expect_error(replaced("[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]", many), 23,
+               "polygon has 10000 vertices (3 to 8 allowed)");
+  // Obstacles: at most kScenarioMaxObstacles; the first one too many is named.
+  std::string circles = kBase;
+  for (std::size_t i = 2; i <= kScenarioMaxObstacles + 1; ++i) {
+    circles += "\n[[circle]]\ncenter = [400.0, 400.0]\nradius = 1.0\n";
+  }
+  const LoadResult r = load_scenario_text(circles, "t.toml");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error.find("too many obstacles (at most 256 circles and polygons)"), std::string::npos) << r.error;
+  // The bounds themselves are valid.
+  std::string edge = replaced("size = 500.0", "size = 1000");
+  edge.replace(edge.find("speed = 0.0"), 11, "speed = 10");
+  edge.replace(edge.find("heading = 0.0"), 13, "heading = -6.283185307179586");
+  const LoadResult e = load_scenario_text(edge, "t.toml");
+  ASSERT_TRUE(e.ok()) << e.error;
+  EXPECT_EQ(e.layout->size, kArenaSizeMax);
+  const LoadResult small = load_scenario_text(
+      "format = \"arcpilot-scenario\"\nversion = 1\nname = \"s\"\nseed = 0\n[arena]\nsize = 50\n[target]\n"
+      "position = [25.0, 25.0]\nspeed = 0\nheading = 0\n[start]\nmin_clearance = 25\nmin_target_distance = 70.7\n",
+      "s.toml");
+  EXPECT_TRUE(small.ok()) << small.error;
+}
+
+TEST(ScenarioErrors, FileThatIsNotAScenario) {
+  const std::string dir = std::string(ARCPILOT_SOURCE_DIR) + "/sil/scenarios";
+  EXPECT_EQ(load_scenario(dir).error, dir + ": is a directory, not a scenario file");
+  EXPECT_EQ(resolve_scenario(dir).error, dir + ": is a directory, not a scenario file");
+  const std::string huge = kBase + std::string(kScenarioMaxFileBytes, '#') + "\n";
+  const LoadResult h = load_scenario_text(huge, "big.toml");
+  EXPECT_FALSE(h.ok());
+  EXPECT_EQ(h.error, "big.toml: " + std::to_string(huge.size()) +
+                         " bytes is larger than a scenario file may be (at most 1048576)");
+}
+
+// The writer escapes what TOML requires, whatever a layout built in code holds;
+// toml++ (and the plot script's tomllib) read the text back exactly.
+TEST(Scenario, WriterEscapesEveryString) {
+  Layout l;
+  l.name = std::string("a\bb \"q\" back\\slash 'lit' Zürich ☃ \x01\x1f\x7f tab\t nl\n cr\r ") + std::string(1, '\0') +
+           "end";
+  l.description = "\"\"\" ''' # [x] = 1";
+  l.target.start = {300, 300};
+  const std::string text = scenario_to_toml(l);
+  toml::table t;
+  try {
+    t = toml::parse(text);
+  } catch (const toml::parse_error& e) {
+    FAIL() << "written scenario is not TOML: " << e.description() << "\n" << text;
+  }
+  EXPECT_EQ(t["name"].value<std::string>(), l.name);
+  EXPECT_EQ(t["description"].value<std::string>(), l.description);
+  // The loader's verdict on it is about the name, not about the syntax.
+  EXPECT_EQ(load_scenario_text(text, "w.toml").error,
+            "w.toml:3: name must not contain control characters (U+0008 at byte 2)");
+  l.name = "Zürich \"☃\" \\ 'q' $x$";
+  const LoadResult ok = load_scenario_text(scenario_to_toml(l), "w.toml");
+  ASSERT_TRUE(ok.ok()) << ok.error;
+  EXPECT_TRUE(*ok.layout == l);
+}
+
+// load -> write -> load gives the same layout: the shipped files, generated
+// layouts of every family, and files that say the same thing in other TOML
+// spellings; then random edits of the shipped files.
+TEST(Scenario, RoundTripHoldsForEveryLoadableFile) {
+  std::vector<std::string> texts;
+  for (const std::string& name : shipped_scenarios()) {
+    std::ifstream in(scenario_dir() / (name + ".toml"), std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    texts.push_back(ss.str());
+  }
+  ASSERT_EQ(texts.size(), 8u);
+  for (Family f : kAllFamilies) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      Rng rng(seed);
+      texts.push_back(scenario_to_toml(generate_layout(f, seed % 2 == 0, rng)));
+    }
+  }
+  Rng rng(7);
+  for (int i = 0; i < 5; ++i) texts.push_back(scenario_to_toml(random_training_layout(rng)));
+  texts.push_back(kBase);
+  texts.push_back(replaced("name = \"t\"", "name = 'lit\\eral \"q\"'\ndescription = \"\"\"\\\n  Zürich ☃ $\\\\ \"\"\""));
+  texts.push_back(replaced("seed = 1", "seed = 0x7fff_ffff_ffff_ffff"));
+  texts.push_back(replaced("size = 500.0", "size = 5_00"));
+  texts.push_back(replaced("center = [100.0, 100.0]", "center = [1e2, 0.1e3]"));
+  texts.push_back(replaced("position = [300.0, 300.0]", "position = [300.00000000000006, 1e-300]"));
+  texts.push_back(replaced("heading = 0.0", "heading = -0.0"));
+  texts.push_back(replaced("heading = 0.0", "heading = \"random\""));
+  texts.push_back(replaced("[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]",
+                           "[[200.0, 200.0], [200.0, 240.0], [240.0, 240.0], [240.0, 200.0]]"));
+  texts.push_back(replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [0, 0, 500, 500]\n"));
+  texts.push_back(replaced("min_target_distance = 100.0\n",
+                           "min_target_distance = 0.1\nregion = [0.1, 0.2, 0.30000000000000004, 499.99]\n"));
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    SCOPED_TRACE("text " + std::to_string(i) + ":\n" + texts[i]);
+    const LoadResult r = load_scenario_text(texts[i], "t.toml");
+    ASSERT_TRUE(r.ok()) << r.error;
+    EXPECT_EQ(scenario_round_trip_error(texts[i]), "");
+  }
+  // Random byte edits of the shipped files: every mutant that loads round-trips.
+  Rng mutate(2026);
+  int loaded = 0;
+  const std::string alphabet = "0123456789.-+eE_x\"'\\ \n[]=,#abnrtu";
+  for (int i = 0; i < 3000; ++i) {
+    std::string t = texts[static_cast<std::size_t>(mutate.uniform_int(0, 7))];
+    for (int k = 0; k < 1 + i % 3; ++k) {
+      const auto at = static_cast<std::size_t>(mutate.uniform_int(0, static_cast<std::int64_t>(t.size()) - 1));
+      t[at] = alphabet[static_cast<std::size_t>(mutate.uniform_int(0, static_cast<std::int64_t>(alphabet.size()) - 1))];
+    }
+    if (load_scenario_text(t, "m.toml").ok()) ++loaded;
+    ASSERT_EQ(scenario_round_trip_error(t), "") << t;
+  }
+  EXPECT_GT(loaded, 100);
 }
 
 TEST(ScenarioDoc, ExampleLoads) {

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <initializer_list>
@@ -81,6 +82,42 @@ double positive(const toml::node& n, std::string_view what) {
   return v;
 }
 
+// A number in [lo, hi] (the ranges of docs/SCENARIO_FORMAT.md).
+double number_in(const toml::node& n, std::string_view what, double lo, double hi, std::string_view unit) {
+  const double v = number(n, what);
+  if (!(v >= lo && v <= hi)) {
+    fail(n, std::string(what) + " must be in [" + fmt_g(lo) + ", " + fmt_g(hi) + "] " + std::string(unit) +
+                " (got " + fmt_g(v) + ")");
+  }
+  return v;
+}
+
+// Names and descriptions end up in terminals, plots and JSON: one line of
+// printable text, bounded.
+std::string text_value(const toml::node& n, std::string_view what, std::size_t max_bytes, bool non_empty) {
+  if (!n.is_string() || (non_empty && n.as_string()->get().empty())) {
+    fail(n, std::string(what) + (non_empty ? " must be a non-empty string" : " must be a string"));
+  }
+  const std::string& s = n.as_string()->get();
+  if (s.size() > max_bytes) {
+    fail(n, std::string(what) + " is " + std::to_string(s.size()) + " bytes long (at most " +
+                std::to_string(max_bytes) + ")");
+  }
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    // C0, DEL, and C1 (U+0080..U+009F, UTF-8 C2 80..C2 9F): the toml++ parser has
+    // already checked that the text is valid UTF-8.
+    const bool c1 = c == 0xC2 && i + 1 < s.size() && static_cast<unsigned char>(s[i + 1]) <= 0x9F;
+    if (c < 0x20 || c == 0x7F || c1) {
+      char code[8];
+      std::snprintf(code, sizeof code, "U+%04X", c1 ? static_cast<unsigned>(static_cast<unsigned char>(s[i + 1])) : c);
+      fail(n, std::string(what) + " must not contain control characters (" + code + " at byte " +
+                  std::to_string(i + 1) + ")");
+    }
+  }
+  return s;
+}
+
 Vec2 point(const toml::node& n, std::string_view what) {
   const toml::array* a = n.as_array();
   if (!a || a->size() != 2) fail(n, std::string(what) + " must be a [x, y] pair of numbers");
@@ -107,27 +144,32 @@ Layout parse(const toml::table& root) {
                     "circle", "polygon"},
              "the file");
   Layout l;
-  const toml::node& name = require(root, "name", "the file");
-  if (!name.is_string() || name.as_string()->get().empty()) fail(name, "name must be a non-empty string");
-  l.name = name.as_string()->get();
+  l.name = text_value(require(root, "name", "the file"), "name", kScenarioNameMaxBytes, true);
   if (const toml::node* d = root.get("description")) {
-    if (!d->is_string()) fail(*d, "description must be a string");
-    l.description = d->as_string()->get();
+    l.description = text_value(*d, "description", kScenarioDescriptionMaxBytes, false);
   }
   const toml::node& seed = require(root, "seed", "the file");
-  if (!seed.is_integer() || seed.as_integer()->get() < 0) fail(seed, "seed must be an integer >= 0");
+  if (!seed.is_integer() || seed.as_integer()->get() < 0 || seed.as_integer()->get() > kScenarioSeedMax) {
+    fail(seed, "seed must be an integer in [0, " + std::to_string(kScenarioSeedMax) + "]");
+  }
   l.seed = static_cast<std::uint64_t>(seed.as_integer()->get());
 
   const toml::table& arena = require_table(root, "arena");
   check_keys(arena, {"size"}, "[arena]");
-  l.size = positive(require(arena, "size", "[arena]"), "arena size");
+  l.size = number_in(require(arena, "size", "[arena]"), "arena size", kArenaSizeMin, kArenaSizeMax, "m");
   const auto in_arena = [&](Vec2 p) { return p.x >= 0 && p.x <= l.size && p.y >= 0 && p.y <= l.size; };
+  const auto count_obstacle = [&](const toml::node& at) {
+    if (l.obstacle_count() >= kScenarioMaxObstacles) {
+      fail(at, "too many obstacles (at most " + std::to_string(kScenarioMaxObstacles) + " circles and polygons)");
+    }
+  };
 
   if (const toml::node* n = root.get("circle")) {
     const toml::array* arr = n->as_array();
     if (!arr || !arr->is_array_of_tables()) fail(*n, "'circle' must be an array of tables ([[circle]])");
     for (const toml::node& e : *arr) {
       const toml::table& t = *e.as_table();
+      count_obstacle(t);
       check_keys(t, {"center", "radius"}, "[[circle]]");
       Circle c;
       c.c = point(require(t, "center", "[[circle]]"), "circle center");
@@ -145,10 +187,16 @@ Layout parse(const toml::table& root) {
     if (!arr || !arr->is_array_of_tables()) fail(*n, "'polygon' must be an array of tables ([[polygon]])");
     for (const toml::node& e : *arr) {
       const toml::table& t = *e.as_table();
+      count_obstacle(t);
       check_keys(t, {"vertices"}, "[[polygon]]");
       const toml::node& vn = require(t, "vertices", "[[polygon]]");
       const toml::array* va = vn.as_array();
       if (!va) fail(vn, "polygon vertices must be an array of [x, y] pairs");
+      if (va->size() < static_cast<std::size_t>(kPolygonMinVertices) ||
+          va->size() > static_cast<std::size_t>(kPolygonMaxVertices)) {
+        fail(vn, "polygon has " + std::to_string(va->size()) + " vertices (" + std::to_string(kPolygonMinVertices) +
+                     " to " + std::to_string(kPolygonMaxVertices) + " allowed)");
+      }
       Polygon p;
       for (const toml::node& v : *va) {
         const Vec2 q = point(v, "polygon vertex");
@@ -178,26 +226,22 @@ Layout parse(const toml::table& root) {
       fail(pos, "target position " + fmt_point(l.target.start) + " is inside polygon " + std::to_string(i + 1));
     }
   }
-  const toml::node& speed = require(target, "speed", "[target]");
-  l.target.speed = number(speed, "target speed");
-  if (l.target.speed < 0) fail(speed, "target speed must be >= 0");
+  l.target.speed = number_in(require(target, "speed", "[target]"), "target speed", 0, kTargetSpeedMax, "m/s");
   const toml::node& heading = require(target, "heading", "[target]");
   if (heading.is_string()) {
     if (heading.as_string()->get() != "random") fail(heading, "target heading must be a number (rad) or \"random\"");
     l.target.random_heading = true;
   } else {
-    l.target.heading = number(heading, "target heading");
+    l.target.heading = number_in(heading, "target heading", -kTargetHeadingMax, kTargetHeadingMax, "rad");
   }
 
   const toml::table& start = require_table(root, "start");
   check_keys(start, {"min_clearance", "min_target_distance", "region"}, "[start]");
-  l.start_rule.min_clearance = number(require(start, "min_clearance", "[start]"), "start min_clearance");
-  l.start_rule.min_target_distance =
-      number(require(start, "min_target_distance", "[start]"), "start min_target_distance");
-  if (l.start_rule.min_clearance < 0) fail(*start.get("min_clearance"), "start min_clearance must be >= 0");
-  if (l.start_rule.min_target_distance < 0) {
-    fail(*start.get("min_target_distance"), "start min_target_distance must be >= 0");
-  }
+  // No point is farther than size / 2 from every wall, or than the diagonal from the target.
+  l.start_rule.min_clearance =
+      number_in(require(start, "min_clearance", "[start]"), "start min_clearance", 0, l.size / 2, "m");
+  l.start_rule.min_target_distance = number_in(require(start, "min_target_distance", "[start]"),
+                                               "start min_target_distance", 0, l.size * std::sqrt(2.0), "m");
   l.start_rule.region_min = {0, 0};
   l.start_rule.region_max = {l.size, l.size};
   if (const toml::node* rn = start.get("region")) {
@@ -228,23 +272,24 @@ std::string fmt_pair(Vec2 p) {
   return s;
 }
 
+// toml++'s own serialiser: a basic string with every quote, backslash and
+// control character escaped (non-ASCII text is kept as UTF-8).
 std::string toml_string(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
+  const toml::value<std::string> v{std::string(s)};
+  std::ostringstream out;
+  out << toml::toml_formatter{v, toml::format_flags::allow_unicode_strings};
+  return out.str();
 }
 
 }  // namespace
 
 LoadResult load_scenario_text(std::string_view text, std::string_view name) {
   LoadResult result;
+  if (text.size() > kScenarioMaxFileBytes) {
+    result.error = std::string(name) + ": " + std::to_string(text.size()) + " bytes is larger than a scenario file may be (at most " +
+                   std::to_string(kScenarioMaxFileBytes) + ")";
+    return result;
+  }
   try {
     const toml::table root = toml::parse(text, std::string(name));
     result.layout = parse(root);
@@ -258,15 +303,37 @@ LoadResult load_scenario_text(std::string_view text, std::string_view name) {
 }
 
 LoadResult load_scenario(const std::filesystem::path& file) {
+  LoadResult r;
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {
+    r.error = file.string() + ": is a directory, not a scenario file";
+    return r;
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    LoadResult r;
     r.error = file.string() + ": cannot open scenario file (" + std::strerror(errno) + ")";
     return r;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return load_scenario_text(text.str(), file.string());
+  // Read at most one byte more than a scenario may have (a FIFO or device need not end).
+  std::string text(kScenarioMaxFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) {
+    r.error = file.string() + ": cannot read scenario file (" + std::strerror(errno) + ")";
+    return r;
+  }
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return load_scenario_text(text, file.string());
+}
+
+std::string scenario_round_trip_error(std::string_view text) {
+  const LoadResult a = load_scenario_text(text, "input");
+  if (!a.ok()) return {};
+  const std::string written = scenario_to_toml(*a.layout);
+  const LoadResult b = load_scenario_text(written, "written");
+  if (!b.ok()) return "the written form does not load: " + b.error;
+  if (!(*b.layout == *a.layout)) return "the written form loads to a different layout";
+  if (scenario_to_toml(*b.layout) != written) return "writing the reloaded layout gives different text";
+  return {};
 }
 
 std::string scenario_to_toml(const Layout& l) {
@@ -323,6 +390,7 @@ std::optional<std::filesystem::path> find_scenario(std::string_view name_or_path
     const std::filesystem::path shipped = scenario_dir() / (std::string(name_or_path) + ".toml");
     if (std::filesystem::is_regular_file(shipped, ec)) return shipped;
   }
+  if (std::filesystem::exists(given, ec)) return given;
   return std::nullopt;
 }
 

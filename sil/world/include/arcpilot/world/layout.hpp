@@ -24,11 +24,13 @@ inline bool operator==(Vec2 a, Vec2 b) { return a.x == b.x && a.y == b.y; }
 struct Circle {
   Vec2 c;
   double r = 0;
+  bool operator==(const Circle&) const = default;
 };
 
 // Convex, 3-8 vertices, counter-clockwise once loaded or generated.
 struct Polygon {
   std::vector<Vec2> v;
+  bool operator==(const Polygon&) const = default;
 };
 
 struct TargetSpec {
@@ -36,6 +38,7 @@ struct TargetSpec {
   double speed = 0;           // m/s; 0 = stationary
   double heading = 0;         // rad, world frame
   bool random_heading = false;  // moving target: heading drawn per episode
+  bool operator==(const TargetSpec&) const = default;
 };
 
 // Where starts may be drawn (SPEC §1): inside region, clearance and target
@@ -45,6 +48,7 @@ struct StartRule {
   double min_target_distance = kStartMinD0;
   Vec2 region_min{0, 0};
   Vec2 region_max{cfg::kArenaSize, cfg::kArenaSize};
+  bool operator==(const StartRule&) const = default;
 };
 
 struct Layout {
@@ -58,6 +62,8 @@ struct Layout {
   std::uint64_t seed = 0;
 
   std::size_t obstacle_count() const { return circles.size() + polygons.size(); }
+  // Member by member (0.0 == -0.0): what "the same layout" means for a round trip.
+  bool operator==(const Layout&) const = default;
 };
 
 }  // namespace arcpilot::world

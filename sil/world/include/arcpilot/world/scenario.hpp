@@ -26,12 +26,19 @@ LoadResult load_scenario_text(std::string_view text, std::string_view name);
 // The layout as a version-1 scenario file; load_scenario_text reads it back equal.
 std::string scenario_to_toml(const Layout& layout);
 
+// The round-trip property, for tests and fuzzers: when `text` loads, the file
+// scenario_to_toml writes from it loads to an equal layout, and writing that
+// again gives the same text. Empty when the property holds (or `text` does not
+// load at all); otherwise what broke.
+std::string scenario_round_trip_error(std::string_view text);
+
 // Folder of the shipped scenarios: $ARCPILOT_SCENARIO_DIR, else sil/scenarios of
 // the source tree this was built from.
 std::filesystem::path scenario_dir();
 // Shipped scenario names (file stems in scenario_dir()), sorted.
 std::vector<std::string> shipped_scenarios();
-// An existing file path, or a shipped name ("env7" -> scenario_dir()/env7.toml).
+// An existing file path, or a shipped name ("env7" -> scenario_dir()/env7.toml);
+// any other existing path (a directory, a FIFO) too, so that loading it says why.
 std::optional<std::filesystem::path> find_scenario(std::string_view name_or_path);
 // find_scenario then load_scenario; an unknown name is an error too.
 LoadResult resolve_scenario(std::string_view name_or_path);

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "arcpilot/fw/arch.hpp"
 
@@ -39,10 +41,24 @@ inline constexpr double kReachCell = 2.0;      // m, reachability flood fill (3 
 inline constexpr double kReachClearance = 3.0; // m, a cell centre this clear is passable
 inline constexpr double kPlotStartCell = 5.0;  // m, start-region shading in plots
 
-// Scenario file format.
+// Scenario file format, and the valid range of every value in it (checked at
+// load; table "Valid ranges" in docs/SCENARIO_FORMAT.md).
 inline constexpr int kScenarioVersion = 1;
 inline constexpr int kPolygonMinVertices = 3;
 inline constexpr int kPolygonMaxVertices = 8;
+inline constexpr std::size_t kScenarioMaxFileBytes = 1u << 20;  // a 256-obstacle file is about 64 KiB
+inline constexpr std::size_t kScenarioNameMaxBytes = 64;
+inline constexpr std::size_t kScenarioDescriptionMaxBytes = 256;
+inline constexpr std::size_t kScenarioMaxObstacles = 256;  // circles + polygons
+// Smallest arena that holds a start with a clear turn circle: 2 (rho + d_min1 + 1 m) is about 44 m.
+inline constexpr double kArenaSizeMin = 50.0;
+// Largest arena: its diagonal (1414 m) still fits the CAN D0 field (0..1600 m), and
+// the coverage raster stays at 4e6 cells.
+inline constexpr double kArenaSizeMax = 1000.0;
+inline constexpr double kTargetSpeedMax = 10.0;       // m/s; SPEC's moving targets use kTargetSpeed
+inline constexpr double kTargetHeadingMax = 2 * cfg::kPi;  // |heading| in rad (catches degrees)
+// Seeds are TOML integers: 0 .. 2^63 - 1.
+inline constexpr std::int64_t kScenarioSeedMax = std::numeric_limits<std::int64_t>::max();
 
 // Procedural generator (families of SPEC §1).
 inline constexpr double kTargetKeepOut = 25.0;     // m free around the target
