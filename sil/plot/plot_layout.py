@@ -54,7 +54,7 @@ def main(argv):
     if t.get("heading") == "random":
         motion += ", random heading"
     ax.set_title(f"{lay.get('name', '?')}: {lay.get('obstacles', 0)} obstacles, "
-                 f"coverage {100 * lay.get('coverage', 0):.1f} %, target {motion}", fontsize=9)
+                 f"coverage {100 * lay.get('coverage', 0):.1f} %, target {motion}", fontsize=9, parse_math=False)
     ax.set_xlim(-5, size + 5)
     ax.set_ylim(-5, size + 5)
     ax.set_aspect("equal")

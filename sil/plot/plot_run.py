@@ -63,7 +63,7 @@ def main(argv):
     ax.set_xlim(0, size)
     ax.set_ylim(0, size)
     ax.set_aspect("equal")
-    ax.set_title(f"{lay.get('name', '')}: trajectories (o start, * target)")
+    ax.set_title(f"{lay.get('name', '')}: trajectories (o start, * target)", parse_math=False)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     if keys:
@@ -80,7 +80,7 @@ def main(argv):
     ax.axhline(20 / D0_NORM, color="red", ls="--", lw=0.8, label="capture d_min2")
     ax.set_xlabel("tick (s)")
     ax.set_ylabel("d0 / D0")
-    ax.set_title(f"{lay.get('name', '')}: normalised tracking distance")
+    ax.set_title(f"{lay.get('name', '')}: normalised tracking distance", parse_math=False)
     if keys:
         ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()
