@@ -13,23 +13,15 @@
 #include <string>
 
 #include "arcpilot/hal/linux/bus.hpp"
+#include "support/temp_dir.hpp"
 
 namespace hal = arcpilot::hal;
 namespace host = arcpilot::hal::host;
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/arcpilot-hal-XXXXXX";
-    path_ = ::mkdtemp(tmpl);
-  }
-  ~TempDir() { std::system(("rm -rf '" + path_ + "'").c_str()); }
-  std::string file(const char* name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
+struct TempDir : arcpilot::test::TempDir {
+  TempDir() : arcpilot::test::TempDir("arcpilot-hal") {}
 };
 
 hal::CanFrame frame(std::uint32_t id, std::uint8_t b0) {

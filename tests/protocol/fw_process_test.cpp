@@ -20,6 +20,7 @@
 #include "arcpilot/hal/linux/bus.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "frames.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fw = arcpilot::fw;
 namespace proto = arcpilot::fw::proto;
@@ -28,17 +29,8 @@ namespace host = arcpilot::hal::host;
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/arcpilot-fw-XXXXXX";
-    path_ = ::mkdtemp(tmpl);
-  }
-  ~TempDir() { std::system(("rm -rf '" + path_ + "'").c_str()); }
-  std::string file(const char* name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
+struct TempDir : arcpilot::test::TempDir {
+  TempDir() : arcpilot::test::TempDir("arcpilot-fw") {}
 };
 
 void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {

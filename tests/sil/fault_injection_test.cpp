@@ -39,6 +39,7 @@
 #include "arcpilot/sil/flight_computer.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/world/rng.hpp"
+#include "support/temp_dir.hpp"
 
 namespace arcpilot::sil {
 namespace {
@@ -268,21 +269,8 @@ struct AnswerScan {
   }
 };
 
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/arcpilot-faults-XXXXXX";
-    const char* p = ::mkdtemp(tmpl);
-    if (p != nullptr) path_ = p;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!path_.empty()) fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+struct TempDir : arcpilot::test::TempDir {
+  TempDir() : arcpilot::test::TempDir("arcpilot-faults") {}
 };
 
 // (a) arcpilot-fw as a child process; this test is the unix bus hub (it opens the
@@ -944,7 +932,6 @@ void run_garbage(FirmwareUnderTest& fw, const Bytes& blob, const Tally& x, std::
 
 TEST(SilFaults, FirmwareProcessOnUnixBus) {
   TempDir tmp;
-  ASSERT_FALSE(tmp.path().empty());
   const Bytes blob = tools::make_random_blob(21, fw::NumberType::kFixed, arch::Algorithm::kArc);
   ProcessFirmware fwp(blob, tmp.path());
   std::string error;

@@ -11,20 +11,15 @@
 #include "arcpilot/sil/campaign.hpp"
 #include "arcpilot/sil/kinematic_dynamics.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
+#include "support/temp_dir.hpp"
 
 namespace arcpilot::sil {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("arcpilot-sil-test-" + std::to_string(getpid()) + "-" +
-                                        std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("arcpilot-sil-test") {}
 };
 
 fs::path write_blob(const fs::path& dir, std::uint64_t seed, fw::NumberType type) {
@@ -59,7 +54,7 @@ void expect_same_episodes(const CampaignResult& a, const CampaignResult& b) {
 // rounds through the codec: the same episodes, tick for tick.
 TEST(SilCampaign, KinematicLoopbackEqualsInProcessController) {
   TempDir tmp;
-  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kF32);
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
   const CampaignResult bus = run_campaign(options(blob, "loopback"), nullptr);
   EXPECT_EQ(bus.missed_deadlines, 0u);
 
@@ -84,10 +79,10 @@ TEST(SilCampaign, KinematicLoopbackEqualsInProcessController) {
 TEST(SilCampaign, UnixSocketBusEqualsLoopback) {
   TempDir tmp;
   for (const auto type : {fw::NumberType::kF32, fw::NumberType::kFixed}) {
-    const fs::path blob = write_blob(tmp.path, 9, type);
+    const fs::path blob = write_blob(tmp.path(), 9, type);
     const CampaignResult loop = run_campaign(options(blob, "loopback"), nullptr);
-    CampaignOptions uo = options(blob, "unix:" + (tmp.path / "bus.sock").string());
-    uo.out_dir = tmp.path / "unix-run";
+    CampaignOptions uo = options(blob, "unix:" + (tmp.path() / "bus.sock").string());
+    uo.out_dir = tmp.path() / "unix-run";
     const CampaignResult unix_bus = run_campaign(uo, nullptr);
     EXPECT_EQ(unix_bus.missed_deadlines, 0u);
     expect_same_episodes(loop, unix_bus);
@@ -99,7 +94,7 @@ TEST(SilCampaign, UnixSocketBusEqualsLoopback) {
 
 TEST(SilCampaign, OdeDynamicsIsDeterministic) {
   TempDir tmp;
-  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kFixed);
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kFixed);
   CampaignOptions o = options(blob, "loopback");
   o.dynamics = DynamicsKind::kOde;
   expect_same_episodes(run_campaign(o, nullptr), run_campaign(o, nullptr));
@@ -107,11 +102,11 @@ TEST(SilCampaign, OdeDynamicsIsDeterministic) {
 
 TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
   TempDir tmp;
-  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kF32);
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
   CampaignOptions o = options(blob, "loopback");
   o.scenario = "env99";
   EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
-  o = options(tmp.path / "missing.bin", "loopback");
+  o = options(tmp.path() / "missing.bin", "loopback");
   try {
     run_campaign(o, nullptr);
     FAIL() << "a missing blob must fail";
@@ -121,8 +116,8 @@ TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
   // A corrupted blob: rejected with the reader's specific reason.
   auto bytes = tools::read_file(blob.string());
   bytes[bytes.size() / 2] ^= 0x10;
-  tools::write_file((tmp.path / "bad.bin").string(), bytes);
-  o = options(tmp.path / "bad.bin", "loopback");
+  tools::write_file((tmp.path() / "bad.bin").string(), bytes);
+  o = options(tmp.path() / "bad.bin", "loopback");
   try {
     run_campaign(o, nullptr);
     FAIL() << "a corrupted blob must fail";
@@ -131,8 +126,8 @@ TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
   }
   o = options(blob, "nosuchbus:x");
   EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
-  o = options(blob, "unix:" + (tmp.path / "bus2.sock").string());
-  o.fw_binary = tmp.path / "no-such-firmware";
+  o = options(blob, "unix:" + (tmp.path() / "bus2.sock").string());
+  o.fw_binary = tmp.path() / "no-such-firmware";
   EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
 }
 
@@ -140,18 +135,18 @@ TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
 // what happened, and the logs written so far are kept.
 TEST(SilCampaign, FirmwareThatHangsOrDiesIsReportedAndLogsKept) {
   TempDir tmp;
-  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kF32);
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
   for (const std::string sig : {"STOP", "KILL"}) {
     // exec keeps the PID, so the timer signals the firmware process itself.
-    const fs::path wrapper = tmp.path / ("fw-" + sig + ".sh");
+    const fs::path wrapper = tmp.path() / ("fw-" + sig + ".sh");
     std::ofstream(wrapper) << "#!/bin/sh\n(sleep 1; kill -" << sig << " $$) &\nexec " << ARCPILOT_FW_BINARY
                            << " \"$@\"\n";
     fs::permissions(wrapper, fs::perms::owner_all);
-    CampaignOptions o = options(blob, "unix:" + (tmp.path / ("bus-" + sig + ".sock")).string());
+    CampaignOptions o = options(blob, "unix:" + (tmp.path() / ("bus-" + sig + ".sock")).string());
     o.fw_binary = wrapper;
     o.episodes = 100000;  // far longer than the firmware lives
     o.timeout_ms = 50;
-    o.out_dir = tmp.path / ("run-" + sig);
+    o.out_dir = tmp.path() / ("run-" + sig);
     try {
       run_campaign(o, nullptr);
       FAIL() << "a " << sig << "ped firmware must end the run";

@@ -10,14 +10,21 @@
 #include "arcpilot/target/elf_image.hpp"
 #include "arcpilot/target/qemu_run.hpp"
 #include "arcpilot/target/selftest_log.hpp"
+#include "support/temp_dir.hpp"
 
 namespace arcpilot::target {
 namespace {
 
 namespace fs = std::filesystem;
 
+// One scratch folder for the file's tests, removed when the test program ends.
+const test::TempDir& scratch() {
+  static const test::TempDir dir("arcpilot-budget-test");
+  return dir;
+}
+
 fs::path write_temp(const std::string& name, const std::string& text) {
-  const auto p = fs::temp_directory_path() / ("arcpilot-budget-test-" + std::to_string(::getpid()) + "-" + name);
+  const auto p = scratch() / name;
   std::ofstream(p) << text;
   return p;
 }

@@ -25,6 +25,7 @@
 #include "arcpilot/target/selftest_log.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "image_flash.hpp"
+#include "support/temp_dir.hpp"
 
 namespace arcpilot::target {
 namespace {
@@ -36,17 +37,6 @@ constexpr std::size_t kTicks = 300;
 
 // A scratch directory per test, removed afterwards.
 class TargetTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("arcpilot-target-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
  public:
   fs::path path(const std::string& name) const { return dir_ / name; }
 
@@ -73,7 +63,7 @@ class TargetTest : public ::testing::Test {
   }
 
  private:
-  fs::path dir_;
+  test::TempDir dir_{"arcpilot-target"};
 };
 
 // The host Controller over the same records: what the image must print.

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "run_capture.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -102,9 +103,8 @@ TEST(Runner, CopiesFilesInReturnsTheExitCodeAndKeepsStreamsApart) {
   const fs::path data = scratch / "data";
   fs::create_directories(data / "sub");
   std::ofstream(data / "sub" / "a.txt") << "from-build\n";
-  char tmp_template[] = "/tmp/arcpilot-vcan-test-XXXXXX";
-  ASSERT_NE(::mkdtemp(tmp_template), nullptr);
-  const fs::path tmp = tmp_template;
+  const arcpilot::test::TempDir tmp_dir("arcpilot-vcan-test", "/tmp");
+  const fs::path& tmp = tmp_dir.path();
   std::ofstream(tmp / "b.txt") << "from-tmp\n";
 
   const Captured r = run_runner(
@@ -113,7 +113,6 @@ TEST(Runner, CopiesFilesInReturnsTheExitCodeAndKeepsStreamsApart) {
       {"sh", "-c", "pwd; cat \"$1\"/sub/a.txt copy/sub/a.txt \"$2\"; echo to-stderr >&2; exit 7", "sh",
        data.string(), (tmp / "b.txt").string()},
       scratch);
-  fs::remove_all(tmp);
   if (r.exit_code == kRunnerSkip) GTEST_SKIP() << r.err;
   EXPECT_EQ(r.exit_code, 7) << r.err;
   EXPECT_EQ(r.out, cwd.string() + "\nfrom-build\nfrom-build\nfrom-tmp\n");
