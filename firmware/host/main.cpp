@@ -17,6 +17,7 @@
 #include "arcpilot/fw/version.hpp"
 #include "arcpilot/hal/linux/bus.hpp"
 #include "arcpilot/hal/linux/platform.hpp"
+#include "arcpilot/tools/cli_int.hpp"
 
 namespace {
 
@@ -53,14 +54,18 @@ int main(int argc, char** argv) {
   std::string bus_spec;
   std::string flash_path;
   unsigned status_period_ms = 100;
-  LogLevel level = LogLevel::kInfo;
+  // The level is read as text and mapped afterwards: a CLI11 transformer over the
+  // uint8_t enum would print (and cut) its values as characters.
+  std::string level_name = "info";
   const std::map<std::string, LogLevel> levels{
       {"error", LogLevel::kError}, {"warn", LogLevel::kWarn}, {"info", LogLevel::kInfo}, {"debug", LogLevel::kDebug}};
   app.add_option("--bus", bus_spec, "CAN transport: socketcan:IFACE, unix:PATH or loopback")->required();
   app.add_option("--flash", flash_path, "emulated flash partition holding the weight blob")->required();
   app.add_option("--status-period-ms", status_period_ms, "heartbeat period of the status frames, 0 = off")
-      ->check(CLI::Range(0u, 60000u));
-  app.add_option("--log-level", level, "error, warn, info or debug")->transform(CLI::CheckedTransformer(levels));
+      ->transform(arcpilot::tools::integer_in(0u, 60000u));
+  app.add_option("--log-level", level_name, "error, warn, info or debug")
+      ->check(CLI::IsMember({"error", "warn", "info", "debug"}))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -70,7 +75,7 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
 
-  host::StderrLog log("arcpilot-fw", level);
+  host::StderrLog log("arcpilot-fw", levels.at(level_name));
   std::string error;
   if (!g_flash.load(flash_path, error)) {
     std::fprintf(stderr, "arcpilot-fw: %s\n", error.c_str());

@@ -17,7 +17,7 @@ using namespace arcpilot;
 using namespace arcpilot::fw::blob;
 
 void check_golden(const std::string& name, fw::NumberType type) {
-  const auto b = tools::read_file(std::string(ARCPILOT_TEST_DATA) + "/" + name);
+  const auto b = tools::read_blob_file(std::string(ARCPILOT_TEST_DATA) + "/" + name);
   const auto algo = arch::Algorithm::kArc;
   ASSERT_EQ(b.size(), blob_size(type, algo));
   EXPECT_EQ(std::memcmp(b.data(), "APWB", 4), 0);

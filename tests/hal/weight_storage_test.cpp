@@ -8,13 +8,20 @@
 #include <vector>
 
 #include "arcpilot/hal/linux/platform.hpp"
+#include "support/temp_dir.hpp"
 
 namespace host = arcpilot::hal::host;
 
 namespace {
 
+// One scratch folder for the file's tests, removed when the test program ends.
+const arcpilot::test::TempDir& scratch() {
+  static const arcpilot::test::TempDir dir("arcpilot-flash");
+  return dir;
+}
+
 std::string write_file(const std::string& name, std::size_t size) {
-  const std::string path = testing::TempDir() + "arcpilot-flash-" + name;
+  const std::string path = scratch().file(name);
   std::FILE* f = std::fopen(path.c_str(), "wb");
   for (std::size_t i = 0; i < size; ++i) std::fputc(static_cast<int>((i * 7 + 3) & 0xFF), f);
   std::fclose(f);
@@ -58,6 +65,15 @@ TEST(HalWeightStorage, MissingFileAndEmptyFile) {
   ASSERT_TRUE(storage->load(empty, error)) << error;
   EXPECT_TRUE(storage->weights().empty());
   std::remove(empty.c_str());
+}
+
+// A folder given as the flash file says so, with its path.
+TEST(HalWeightStorage, DirectoryIsNotAFlashFile) {
+  auto storage = std::make_unique<host::FileWeightStorage>();
+  std::string error;
+  EXPECT_FALSE(storage->load(scratch().path().string(), error));
+  EXPECT_EQ(error, scratch().path().string() + ": is a directory, not a flash file");
+  EXPECT_TRUE(storage->weights().empty());
 }
 
 TEST(HalClock, MonotonicMicroseconds) {

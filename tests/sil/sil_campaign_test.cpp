@@ -60,7 +60,7 @@ TEST(SilCampaign, KinematicLoopbackEqualsInProcessController) {
 
   const auto r = world::resolve_scenario("env7");
   ASSERT_TRUE(r.ok());
-  const auto bytes = tools::read_file(blob.string());
+  const auto bytes = tools::read_blob_file(blob.string());
   InProcessFirmware fc(bytes);
   ASSERT_EQ(fc.error(), fw::BlobError::kOk);
   KinematicDynamics dyn(*r.layout, fw::FlightParams{});
@@ -114,7 +114,7 @@ TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
     EXPECT_NE(std::string(e.what()).find("cannot read blob"), std::string::npos) << e.what();
   }
   // A corrupted blob: rejected with the reader's specific reason.
-  auto bytes = tools::read_file(blob.string());
+  auto bytes = tools::read_blob_file(blob.string());
   bytes[bytes.size() / 2] ^= 0x10;
   tools::write_file((tmp.path() / "bad.bin").string(), bytes);
   o = options(tmp.path() / "bad.bin", "loopback");

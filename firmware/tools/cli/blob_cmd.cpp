@@ -6,6 +6,9 @@
 #include <string>
 
 #include "arcpilot/tools/blob_tools.hpp"
+#include "arcpilot/tools/cli_int.hpp"
+#include "arcpilot/tools/files.hpp"
+#include "arcpilot/tools/stop.hpp"
 #include "image_flash.hpp"
 
 namespace arcpilot::cli {
@@ -16,6 +19,23 @@ using fw::BlobError;
 [[noreturn]] void fail(const std::string& what, int code) {
   std::fprintf(stderr, "arcpilot blob: %s\n", what.c_str());
   throw CLI::RuntimeError(code);
+}
+
+// Runs `step`; its std::runtime_error becomes a one-line failure with `code`.
+template <typename F>
+auto checked(int code, F&& step) {
+  try {
+    return step();
+  } catch (const tools::Stopped& e) {
+    fail(std::string(e.what()) + "; nothing written", tools::stopped_exit_code(e.sig));
+  } catch (const std::runtime_error& e) {
+    fail(e.what(), code);
+  }
+}
+
+// Last check before an output is committed: a stop signal leaves nothing behind.
+void commit_point() {
+  checked(1, [] { tools::throw_if_stopped(); });
 }
 
 constexpr const char* kTensorNames[arch::kTensorCount] = {"lstm_wx", "lstm_wh", "lstm_b",   "dense1_w", "dense1_b",
@@ -33,11 +53,7 @@ std::string hex32(std::uint32_t v) {
 }
 
 tools::Bytes load(const std::string& path) {
-  try {
-    return tools::read_file(path);
-  } catch (const std::exception& e) {
-    fail(e.what(), 2);
-  }
+  return checked(2, [&] { return tools::read_blob_file(path); });
 }
 
 fw::BlobInfo parse_or_fail(const std::string& path, const tools::Bytes& b) {
@@ -109,25 +125,22 @@ void add_blob_commands(CLI::App& app) {
   auto nopt = std::make_shared<NewOpts>();
   auto* cnew = blob->add_subcommand("new", "Write a new blob (random Glorot weights, for tests and benchmarks)");
   cnew->add_flag("--random", nopt->random, "Random weights (the only source so far)")->required();
-  cnew->add_option("--seed", nopt->seed, "Seed of the weights and of the calibration windows");
+  cnew->add_option("--seed", nopt->seed, "Seed of the weights and of the calibration windows")
+      ->transform(tools::integer_in<std::uint64_t>());
   cnew->add_option("--type", nopt->type, "Number type")->check(CLI::IsMember({"f32", "fixed"}));
   cnew->add_option("--algo", nopt->algo, "Network")->check(CLI::IsMember({"arc", "ddpg"}));
   cnew->add_option("--out", nopt->out, "Output file")->required();
   cnew->callback([nopt] {
     const auto type = nopt->type == "f32" ? fw::NumberType::kF32 : fw::NumberType::kFixed;
     const auto algo = nopt->algo == "arc" ? arch::Algorithm::kArc : arch::Algorithm::kDdpg;
-    try {
-      const auto b = tools::make_random_blob(nopt->seed, type, algo);
-      tools::write_file(nopt->out, b);
-      fw::BlobInfo info;
-      fw::parse_blob(b, info);
-      std::printf("%s: %s %s blob, %zu bytes, crc32 %s\n", nopt->out.c_str(), nopt->algo.c_str(), nopt->type.c_str(),
-                  b.size(), hex32(info.crc32).c_str());
-    } catch (const CLI::RuntimeError&) {
-      throw;
-    } catch (const std::exception& e) {
-      fail(e.what(), 1);
-    }
+    checked(2, [&] { tools::check_output_file(nopt->out); });
+    const auto b = checked(1, [&] { return tools::make_random_blob(nopt->seed, type, algo); });
+    commit_point();
+    checked(1, [&] { tools::write_file(nopt->out, b); });
+    fw::BlobInfo info;
+    fw::parse_blob(b, info);
+    std::printf("%s: %s %s blob, %zu bytes, crc32 %s\n", nopt->out.c_str(), nopt->algo.c_str(), nopt->type.c_str(),
+                b.size(), hex32(info.crc32).c_str());
   });
 
   auto vopt = std::make_shared<FileOpts>();
@@ -162,22 +175,16 @@ void add_blob_commands(CLI::App& app) {
   cq->callback([qopt] {
     const auto b = load(qopt->in);
     std::vector<fw::ObsWindow> calib;
-    try {
-      if (!qopt->calib.empty()) calib = tools::read_calibration_file(qopt->calib);
-    } catch (const std::exception& e) {
-      fail(e.what(), 2);
-    }
+    if (!qopt->calib.empty()) calib = checked(2, [&] { return tools::read_calibration_file(qopt->calib); });
+    checked(2, [&] { tools::check_output_file(qopt->out); });
     const auto r = tools::quantize_blob(b, calib);
     if (r.error != BlobError::kOk) {
       fail(qopt->in + ": " + (r.error == BlobError::kBadNumberType ? std::string("not an f32 blob")
                                                                      : std::string(fw::blob_error_message(r.error))),
            2);
     }
-    try {
-      tools::write_file(qopt->out, r.blob);
-    } catch (const std::exception& e) {
-      fail(e.what(), 1);
-    }
+    commit_point();
+    checked(1, [&] { tools::write_file(qopt->out, r.blob); });
     std::printf("%s: fixed blob, %zu bytes, %zu calibration windows + 4096 random\n", qopt->out.c_str(), r.blob.size(),
                 calib.size());
   });
@@ -193,6 +200,11 @@ void add_blob_commands(CLI::App& app) {
   cf->callback([fopt] {
     const auto b = load(fopt->blob);
     const fw::BlobInfo info = parse_or_fail(fopt->blob, b);
+    checked(2, [&] {
+      tools::check_input_file(fopt->image, "ELF image");
+      tools::check_output_file(fopt->out);
+    });
+    commit_point();
     std::string err;
     if (!tools::flash_blob_into_image(fopt->image, b, fopt->out, err)) fail(err, 1);
     std::printf("%s: %s %s blob, crc32 %s, flashed and read back\n", fopt->out.c_str(), type_name(info.number_type),

@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include "arcpilot/fw/fixed_point.hpp"
+#include "arcpilot/tools/files.hpp"
 #include "arcpilot/world/rng.hpp"
 
 namespace arcpilot::tools {
@@ -139,28 +139,12 @@ QuantizeResult quantize_blob(std::span<const std::uint8_t> f32_blob, std::span<c
   return res;
 }
 
-Bytes read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error(path + ": cannot open");
-  Bytes b((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (f.bad()) throw std::runtime_error(path + ": read error");
-  return b;
-}
+Bytes read_blob_file(const std::string& path) { return read_input_file(path, "weight blob", kMaxBlobFileBytes); }
 
-void write_file(const std::string& path, std::span<const std::uint8_t> bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error(path + ": cannot create");
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    if (!f) throw std::runtime_error(path + ": write error");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": cannot rename from " + tmp);
-}
+void write_file(const std::string& path, std::span<const std::uint8_t> bytes) { write_file_atomically(path, bytes); }
 
 std::vector<fw::ObsWindow> read_calibration_file(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot open");
+  std::istringstream f(read_input_text(path, "calibration file", kMaxCalibrationFileBytes));
   std::vector<fw::ObsWindow> out;
   std::string line;
   std::size_t lineno = 0;

@@ -1,6 +1,7 @@
 #include "arcpilot/hal/linux/platform.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -21,6 +22,12 @@ bool FileWeightStorage::load(const std::string& path, std::string& error) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     error = "cannot open flash file '" + path + "': " + std::strerror(errno);
+    return false;
+  }
+  struct stat st{};
+  if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
+    error = path + ": is a directory, not a flash file";
+    ::close(fd);
     return false;
   }
   // Read one byte past the partition to tell "fits exactly" from "too large".

@@ -61,8 +61,12 @@ QuantizeResult quantize_blob(std::span<const std::uint8_t> f32_blob, std::span<c
 // Largest fraction in [0, 15] with max_abs * 2^frac <= 32767.
 int frac_bits_for(double max_abs);
 
-// Files. Throw std::runtime_error("<path>: <what>").
-Bytes read_file(const std::string& path);
+// Files (arcpilot/tools/files.hpp). Throw std::runtime_error("<path>: <what>").
+// A larger file is not a weight blob (the flash partition holds 256 KiB).
+inline constexpr std::size_t kMaxBlobFileBytes = std::size_t{1} << 20;
+inline constexpr std::size_t kMaxCalibrationFileBytes = std::size_t{64} << 20;
+Bytes read_blob_file(const std::string& path);
+// Complete or not at all: a temporary sibling renamed into place.
 void write_file(const std::string& path, std::span<const std::uint8_t> bytes);
 // Calibration windows: one per line, kWindow * kObsDim = 60 numbers separated by
 // spaces or commas, oldest observation first; '#' starts a comment line.
