@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <exception>
 
+#include "arcpilot/tools/stop.hpp"
+
 #if ARCPILOT_CLI_SCENARIO
 #include "arcpilot/cli/scenario_cmd.hpp"
 #endif
@@ -22,6 +24,9 @@
 #endif
 
 int main(int argc, char** argv) {
+  // A signal stops a command in order: long loops poll the flag, outputs not
+  // yet complete are removed, child processes are stopped (docs/SIL.md).
+  arcpilot::tools::install_stop_signals();
   CLI::App app{"arcpilot: UAV target-tracking flight software, SIL harness and trainer"};
   app.require_subcommand(1);
 #if ARCPILOT_CLI_SCENARIO

@@ -5,10 +5,16 @@
 #include <memory>
 
 #include "arcpilot/sil/campaign.hpp"
+#include "arcpilot/tools/cli_int.hpp"
+#include "arcpilot/tools/stop.hpp"
 
 namespace arcpilot::cli {
 
 namespace {
+
+// Bounds of the integer flags (a run's results are all kept in memory).
+constexpr std::uint32_t kMaxEpisodes = 1'000'000;
+constexpr std::uint32_t kMaxTimeoutMs = 60'000;
 
 struct SilArgs {
   sil::CampaignOptions opt;
@@ -30,9 +36,12 @@ void run(SilArgs& a) {
   if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
   if (!a.out.empty()) a.opt.out_dir = a.out;
   a.opt.plots = !a.no_plots;
+  a.opt.stop = &tools::stop_signal();
   sil::CampaignResult r;
   try {
     r = sil::run_campaign(a.opt, a.quiet || a.json ? nullptr : &std::cerr);
+  } catch (const sil::CampaignInterrupted& e) {
+    fail(e.what(), tools::stopped_exit_code(e.sig));
   } catch (const sil::CampaignError& e) {
     fail(e.what(), 1);
   }
@@ -58,17 +67,21 @@ void add_sil_commands(CLI::App& app) {
   CLI::App* s = app.add_subcommand("sil", "Fly the firmware against the simulated world over a CAN bus (lockstep)");
   s->add_option("--blob", a->opt.blob, "Weight blob flashed into the firmware")->required();
   s->add_option("--scenario", a->opt.scenario, "env1..env8 or a scenario file")->required();
-  s->add_option("--episodes", a->opt.episodes, "Episodes to fly")->check(CLI::PositiveNumber);
-  s->add_option("--seed", a->opt.seed, "Seed of the episode starts (the same as `arcpilot eval`'s)");
+  s->add_option("--episodes", a->opt.episodes, "Episodes to fly")
+      ->transform(tools::integer_in<std::uint32_t>(1, kMaxEpisodes));
+  s->add_option("--seed", a->opt.seed, "Seed of the episode starts (the same as `arcpilot eval`'s)")
+      ->transform(tools::integer_in<std::uint64_t>());
   s->add_option("--dynamics", a->dynamics, "kinematic (paper eq. 14) or ode (Open Dynamics Engine)");
   s->add_option("--mode", a->mode, "capture (capture ends an episode) or tracking (500 ticks)");
   s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE");
   s->add_flag("--external-fw", a->opt.external_fw, "A firmware is already on the bus: do not start arcpilot-fw");
   s->add_option("--fw", a->opt.fw_binary, "arcpilot-fw binary (default: next to arcpilot)");
-  s->add_option("--timeout-ms", a->opt.timeout_ms, "Per-tick deadline for the command")->check(CLI::PositiveNumber);
+  s->add_option("--timeout-ms", a->opt.timeout_ms, "Per-tick deadline for the command")
+      ->transform(tools::integer_in<std::uint32_t>(1, kMaxTimeoutMs));
   s->add_flag("--realtime", a->opt.realtime, "Pace ticks by the wall clock (a real board on a real bus)");
   s->add_option("--out", a->out, "Write episodes.jsonl, summary.json, trajectories.csv, bus.log, plots here");
-  s->add_option("--trajectory-episodes", a->opt.trajectory_episodes, "Episodes with trajectory rows in --out");
+  s->add_option("--trajectory-episodes", a->opt.trajectory_episodes, "Episodes with trajectory rows in --out")
+      ->transform(tools::integer_in<std::uint32_t>(0, kMaxEpisodes));
   s->add_flag("--no-plots", a->no_plots, "Write no PNG plots into --out (hosts without matplotlib)");
   s->add_flag("--json", a->json, "Print one JSON object with the summary");
   s->add_flag("--quiet", a->quiet, "No progress line");

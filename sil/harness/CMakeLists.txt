@@ -16,7 +16,7 @@ target_include_directories(arcpilot_sil PUBLIC include)
 target_link_libraries(arcpilot_sil
   PUBLIC arcpilot_world arcpilot_firmware arcpilot_blob_tools arcpilot_hal_api arcpilot_hal_linux PkgConfig::ODE
          nlohmann_json::nlohmann_json
-  PRIVATE arcpilot_warnings)
+  PRIVATE arcpilot_host_io arcpilot_warnings)
 target_compile_definitions(arcpilot_sil PRIVATE
   ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
   ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

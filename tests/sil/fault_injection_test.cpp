@@ -278,9 +278,7 @@ struct TempDir : arcpilot::test::TempDir {
 class ProcessFirmware final : public FirmwareUnderTest {
  public:
   ProcessFirmware(const Bytes& blob, const fs::path& dir)
-      : dir_(dir), mirror_(blob, host::BusOptions{proto::kIdBase, proto::kIdMask}) {
-    tools::write_file((dir_ / "flash.bin").string(), blob);
-  }
+      : dir_(dir), blob_(blob), mirror_(blob, host::BusOptions{proto::kIdBase, proto::kIdMask}) {}
   ~ProcessFirmware() override {
     if (raw_fd_ >= 0) ::close(raw_fd_);
   }
@@ -289,7 +287,7 @@ class ProcessFirmware final : public FirmwareUnderTest {
     const std::string spec = "unix:" + (dir_ / "bus.sock").string();
     bus_ = host::open_bus(spec, error);
     if (!bus_) return false;
-    return fw_.start(ARCPILOT_FW_BINARY, spec, dir_ / "flash.bin", dir_ / "fw.log", error);
+    return fw_.start(ARCPILOT_FW_BINARY, spec, blob_, dir_ / "fw.log", error);
   }
   bool open_raw(std::string& error) {
     raw_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -402,6 +400,7 @@ class ProcessFirmware final : public FirmwareUnderTest {
   }
 
   fs::path dir_;
+  Bytes blob_;
   Mirror mirror_;
   std::unique_ptr<host::LinuxCanBus> bus_;
   FirmwareProcess fw_;

@@ -111,7 +111,7 @@ TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
     run_campaign(o, nullptr);
     FAIL() << "a missing blob must fail";
   } catch (const CampaignError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot read blob"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("missing.bin: cannot open weight blob"), std::string::npos) << e.what();
   }
   // A corrupted blob: rejected with the reader's specific reason.
   auto bytes = tools::read_blob_file(blob.string());

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <optional>
 
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/flight_app.hpp"
@@ -17,6 +18,9 @@
 #include "arcpilot/sil/lockstep.hpp"
 #include "arcpilot/sil/plot.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
+#include "arcpilot/tools/blob_tools.hpp"
+#include "arcpilot/tools/files.hpp"
+#include "arcpilot/tools/stop.hpp"
 
 namespace arcpilot::sil {
 
@@ -33,9 +37,12 @@ nlohmann::json CampaignResult::to_json() const {
 namespace {
 
 std::vector<std::uint8_t> read_blob(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw CampaignError("cannot read blob " + p.string());
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes = tools::read_blob_file(p.string());
+  } catch (const std::runtime_error& e) {
+    throw CampaignError(e.what());
+  }
   // Checked here too, so that a bad blob is reported before any bus is opened.
   fw::BlobInfo info;
   const fw::BlobError e = fw::parse_blob(tools::AlignedBlob(bytes).bytes(), info);
@@ -59,33 +66,120 @@ struct InProcessApp {
   std::unique_ptr<tools::AlignedBlob> flash;
 };
 
-}  // namespace
-
-CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) {
-  // Everything that can be wrong with the input is found before anything runs.
-  const world::LoadResult lr = world::resolve_scenario(opt.scenario);
-  if (!lr.ok()) throw CampaignError(lr.error);
-  const world::Layout& layout = *lr.layout;
-  const std::vector<std::uint8_t> blob = read_blob(opt.blob);
-  if (opt.episodes == 0) throw CampaignError("--episodes must be at least 1");
-
+// The run's files in --out. They are written under temporary names while the run
+// goes and renamed into place at its end; destroyed before that (bad input, a bus
+// or firmware that does not come up) they are removed, with the folder if this
+// run created it. A run that stops midway keeps its logs so far (commit_logs) but
+// no summary.json: that file exists only for a complete run.
+struct RunFiles {
+  tools::OutputDir dir;
+  tools::StagedFile episodes, trajectories, bus_log, scenario, firmware_log, summary;
   std::ofstream jsonl, traj;
   CandumpLog candump;
-  if (opt.out_dir) {
-    std::error_code ec;
-    fs::create_directories(*opt.out_dir, ec);
-    if (ec) throw CampaignError("cannot create output folder " + opt.out_dir->string() + ": " + ec.message());
-    jsonl.open(*opt.out_dir / "episodes.jsonl");
-    traj.open(*opt.out_dir / "trajectories.csv");
-    std::ofstream(*opt.out_dir / "scenario.toml") << world::scenario_to_toml(layout);
+
+  explicit RunFiles(const fs::path& d)
+      : dir(d),
+        episodes(dir / "episodes.jsonl"),
+        trajectories(dir / "trajectories.csv"),
+        bus_log(dir / "bus.log"),
+        scenario(dir / "scenario.toml"),
+        firmware_log(dir / "firmware.log"),
+        summary(dir / "summary.json") {}
+
+  void open(const world::Layout& layout, const std::string& bus) {
+    for (const char* f : {"episodes.jsonl", "trajectories.csv", "bus.log", "scenario.toml", "summary.json"}) {
+      if (fs::is_directory(dir / f)) throw CampaignError((dir / f).string() + ": is a directory, not a file to write");
+    }
+    jsonl.open(episodes.temp_path());
+    traj.open(trajectories.temp_path());
+    std::ofstream(scenario.temp_path()) << world::scenario_to_toml(layout);
     std::string err;
-    if (!jsonl || !traj || !candump.open(*opt.out_dir / "bus.log", log_iface(opt.bus), err)) {
-      throw CampaignError("cannot write into " + opt.out_dir->string());
+    if (!jsonl || !traj || !fs::exists(scenario.temp_path()) ||
+        !candump.open(bus_log.temp_path(), log_iface(bus), err)) {
+      throw CampaignError("cannot write into " + dir.path().string());
     }
     traj << trajectory_header() << '\n';
   }
 
-  // The bus and the firmware on its other end.
+  // Closes the logs and renames them into place.
+  void commit_logs() {
+    jsonl.close();
+    traj.close();
+    const bool bus_ok = candump.close();
+    if (!jsonl || !traj || !bus_ok) throw CampaignError("cannot write into " + dir.path().string());
+    for (tools::StagedFile* f : {&episodes, &trajectories, &bus_log, &scenario, &firmware_log}) {
+      if (fs::exists(f->temp_path())) f->commit();
+    }
+    dir.keep();
+  }
+
+  // A run that stopped midway: its logs so far, and nothing that claims a
+  // complete run (an earlier run's summary and plots in the same folder go).
+  void keep_incomplete() noexcept {
+    try {
+      commit_logs();
+    } catch (const std::exception&) {
+      // The run has already failed; its own message says why.
+    }
+    std::error_code ec;
+    for (const char* f : {"summary.json", "trajectories.png", "tracking.png"}) fs::remove(dir / f, ec);
+  }
+};
+
+// The last line the child firmware wrote to its log, for an error message.
+std::string last_line(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+// Checks the stop flag before every tick, so a signal ends the run within one
+// tick (at most one command deadline).
+class StoppableFirmware final : public FlightComputer {
+ public:
+  StoppableFirmware(FlightComputer& inner, const std::atomic<int>* stop) : inner_(inner), stop_(stop) {}
+  fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override {
+    if (stop_ != nullptr) {
+      if (const int sig = stop_->load()) throw tools::Stopped(sig);
+    }
+    return inner_.exchange(s, sim_time_ms, new_episode);
+  }
+  std::uint64_t missed_deadlines() const override { return inner_.missed_deadlines(); }
+
+ private:
+  FlightComputer& inner_;
+  const std::atomic<int>* stop_;
+};
+
+}  // namespace
+
+CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) {
+  // 1. Everything that can be wrong with the input is found before anything is
+  // opened or created.
+  if (opt.episodes == 0) throw CampaignError("--episodes must be at least 1");
+  const world::LoadResult lr = world::resolve_scenario(opt.scenario);
+  if (!lr.ok()) throw CampaignError(lr.error);
+  const world::Layout& layout = *lr.layout;
+  const std::vector<std::uint8_t> blob = read_blob(opt.blob);
+  const bool child_fw = opt.bus != "loopback" && !opt.external_fw;
+  const fs::path fw_bin = opt.fw_binary.empty() ? default_firmware_binary() : opt.fw_binary;
+  if (child_fw) {
+    if (std::string why = firmware_binary_problem(fw_bin); !why.empty()) throw CampaignError(why);
+  }
+
+  // 2. The output folder and files (temporary names), the bus, the firmware.
+  std::optional<RunFiles> files;
+  if (opt.out_dir) {
+    try {
+      files.emplace(*opt.out_dir);
+    } catch (const std::runtime_error& e) {
+      throw CampaignError(e.what());
+    }
+    files->open(layout, opt.bus);
+  }
   std::string err;
   hal::host::BusOptions filter;
   filter.filter_id = fw::proto::kIdBase;
@@ -106,22 +200,25 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     local.flash = std::make_unique<tools::AlignedBlob>(blob);
     local.app->init(local.flash->bytes());
     pump = [&local] { local.app->poll(); };
-  } else if (!opt.external_fw) {
-    const fs::path dir = opt.out_dir ? *opt.out_dir : fs::temp_directory_path();
-    const fs::path flash = dir / ("arcpilot-fw-flash-" + std::to_string(getpid()) + ".bin");
-    std::ofstream(flash, std::ios::binary).write(reinterpret_cast<const char*>(blob.data()),
-                                                 static_cast<std::streamsize>(blob.size()));
-    const fs::path fw_log = opt.out_dir ? *opt.out_dir / "firmware.log" : fs::path{};
-    const fs::path bin = opt.fw_binary.empty() ? default_firmware_binary() : opt.fw_binary;
-    if (!child.start(bin, opt.bus, flash, fw_log, err)) throw CampaignError(err);
+  } else if (child_fw) {
+    const fs::path fw_log = files ? files->firmware_log.temp_path() : fs::path{};
+    if (!child.start(fw_bin, opt.bus, blob, fw_log, err)) throw CampaignError(err);
   }
 
   LockstepOptions lo;
   lo.timeout_us = opt.timeout_ms * 1000;
   lo.realtime = opt.realtime;
-  Lockstep lockstep(*bus, lo, pump, opt.out_dir ? &candump : nullptr);
+  Lockstep lockstep(*bus, lo, pump, files ? &files->candump : nullptr);
   if (!lockstep.wait_for_status(opt.startup_timeout_ms * 1000)) {
-    if (auto e = child.ended()) throw CampaignError("arcpilot-fw " + *e + " before it answered on " + opt.bus);
+    if (opt.stop != nullptr && opt.stop->load() != 0) {
+      throw CampaignInterrupted(opt.stop->load(), "interrupted by " + tools::signal_name(opt.stop->load()) +
+                                                      " before the firmware answered; nothing written");
+    }
+    if (auto e = child.ended()) {
+      const std::string said = files ? last_line(files->firmware_log.temp_path()) : std::string{};
+      throw CampaignError("arcpilot-fw " + *e + " before it answered on " + opt.bus +
+                          (said.empty() ? std::string{} : " (" + said + ")"));
+    }
     throw CampaignError("no firmware answered on " + opt.bus + " within " + std::to_string(opt.startup_timeout_ms) +
                         " ms");
   }
@@ -130,7 +227,9 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
                         std::string(fw::blob_error_message(static_cast<fw::BlobError>(lockstep.last_status().blob_error))));
   }
 
-  BusFirmware fc(lockstep);
+  // 3. The run.
+  BusFirmware bus_fc(lockstep);
+  StoppableFirmware fc(bus_fc, opt.stop);
   std::unique_ptr<Dynamics> dyn = make_dynamics(opt.dynamics, layout, fw::FlightParams{});
   EpisodeOptions eo;
   eo.seed = opt.seed;
@@ -142,48 +241,64 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   res.summary.scenario = layout.name;
   res.summary.mode = opt.mode;
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::uint32_t ep = 0; ep < opt.episodes; ++ep) {
-    std::ostream* rows = (opt.out_dir && ep < opt.trajectory_episodes) ? &traj : nullptr;
-    EpisodeResult r;
-    try {
-      r = run_episode(layout, *dyn, fc, ep, eo, rows);
-    } catch (const FirmwareUnresponsive& e) {
-      const auto ended = child.ended();
-      throw CampaignError(std::string(e.what()) + (ended ? "; arcpilot-fw " + *ended : std::string{}) +
-                          " in episode " + std::to_string(ep) +
-                          (opt.out_dir ? "; logs so far are in " + opt.out_dir->string() : std::string{}));
+  std::uint32_t ep = 0;
+  try {
+    for (; ep < opt.episodes; ++ep) {
+      std::ostream* rows = (files && ep < opt.trajectory_episodes) ? &files->traj : nullptr;
+      EpisodeResult r;
+      try {
+        r = run_episode(layout, *dyn, fc, ep, eo, rows);
+      } catch (const FirmwareUnresponsive& e) {
+        const auto ended = child.ended();
+        throw CampaignError(std::string(e.what()) + (ended ? "; arcpilot-fw " + *ended : std::string{}) +
+                            " in episode " + std::to_string(ep));
+      }
+      res.summary.add(r);
+      res.episodes.push_back(r);
+      if (files) files->jsonl << episode_json(r).dump() << '\n';
+      if (opt.stop != nullptr && opt.stop->load() != 0) throw tools::Stopped(opt.stop->load());
+      if (auto e = child.ended()) throw CampaignError("arcpilot-fw " + *e + " during episode " + std::to_string(ep));
+      if (progress) {
+        const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        char line[160];
+        std::snprintf(line, sizeof line, "\r%s ep %u/%u  success %.1f %%  missed %llu  %.0f ticks/s   ",
+                      layout.name.c_str(), ep + 1, opt.episodes, 100 * res.summary.success_rate(),
+                      static_cast<unsigned long long>(lockstep.counters().missed_deadlines),
+                      secs > 0 ? static_cast<double>(res.summary.ticks) / secs : 0.0);
+        *progress << line << std::flush;
+      }
     }
-    res.summary.add(r);
-    res.episodes.push_back(r);
-    if (jsonl.is_open()) jsonl << episode_json(r).dump() << '\n';
-    if (auto e = child.ended()) {
-      throw CampaignError("arcpilot-fw " + *e + " during episode " + std::to_string(ep) +
-                          (opt.out_dir ? "; logs so far are in " + opt.out_dir->string() : std::string{}));
+  } catch (const std::exception& e) {
+    // Midway: the logs so far are kept, marked incomplete by the missing summary.
+    if (progress) *progress << '\n';
+    child.stop();
+    const std::string done = std::to_string(res.episodes.size()) + " of " + std::to_string(opt.episodes) +
+                             " episodes done";
+    const std::string kept = files ? "; run incomplete (" + done + "): logs so far are in " +
+                                         files->dir.path().string() + ", no summary.json"
+                                   : "; run incomplete (" + done + ")";
+    if (files) files->keep_incomplete();
+    if (const auto* s = dynamic_cast<const tools::Stopped*>(&e)) {
+      throw CampaignInterrupted(s->sig, "interrupted by " + tools::signal_name(s->sig) + " in episode " +
+                                            std::to_string(ep) + kept);
     }
-    if (progress) {
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      char line[160];
-      std::snprintf(line, sizeof line, "\r%s ep %u/%u  success %.1f %%  missed %llu  %.0f ticks/s   ",
-                    layout.name.c_str(), ep + 1, opt.episodes, 100 * res.summary.success_rate(),
-                    static_cast<unsigned long long>(lockstep.counters().missed_deadlines),
-                    secs > 0 ? static_cast<double>(res.summary.ticks) / secs : 0.0);
-      *progress << line << std::flush;
-    }
+    if (dynamic_cast<const CampaignError*>(&e) != nullptr) throw CampaignError(e.what() + kept);
+    throw CampaignError(std::string(e.what()) + " in episode " + std::to_string(ep) + kept);
   }
   res.summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.missed_deadlines = lockstep.counters().missed_deadlines;
   if (progress) *progress << '\n';
   child.stop();
 
-  if (opt.out_dir) {
-    jsonl.close();
-    traj.close();
-    candump.flush();
-    std::ofstream(*opt.out_dir / "summary.json") << res.to_json().dump(2) << '\n';
-    if (opt.plots && !run_plot("plot_run.py",
-                               {(*opt.out_dir / "scenario.toml").string(), (*opt.out_dir / "trajectories.csv").string(),
-                                opt.out_dir->string()},
-                               err)) {
+  // 4. A complete run: logs, then the summary, then the plots.
+  if (files) {
+    files->commit_logs();
+    try {
+      tools::write_file_atomically(files->summary.path(), res.to_json().dump(2) + "\n");
+    } catch (const std::runtime_error& e) {
+      throw CampaignError(e.what());
+    }
+    if (opt.plots && !plot_run_into(files->scenario.path(), files->trajectories.path(), files->dir.path(), err)) {
       throw CampaignError(err);
     }
   }

@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,35 +21,80 @@ std::filesystem::path default_firmware_binary() {
   return ec ? std::filesystem::path("arcpilot-fw") : self.parent_path() / "arcpilot-fw";
 }
 
+std::string firmware_binary_problem(const std::filesystem::path& binary) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(binary, ec)) return binary.string() + ": is a directory, not the arcpilot-fw binary";
+  if (!std::filesystem::is_regular_file(binary, ec) || access(binary.c_str(), X_OK) != 0) {
+    return "firmware binary " + binary.string() + " not found or not executable";
+  }
+  return {};
+}
+
+namespace {
+
+// The blob in an anonymous file: a memfd, else a temporary file unlinked at once.
+// -1 with `error` set when neither can be made.
+int flash_fd(std::span<const std::uint8_t> blob, std::string& error) {
+  int fd = memfd_create("arcpilot-fw-flash", MFD_CLOEXEC);
+  if (fd < 0) {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "arcpilot-fw-flash-XXXXXX").string();
+    fd = mkostemp(tmpl.data(), O_CLOEXEC);
+    if (fd >= 0) unlink(tmpl.c_str());
+  }
+  if (fd < 0) {
+    error = std::string("cannot create the firmware's flash file: ") + std::strerror(errno);
+    return -1;
+  }
+  for (std::size_t done = 0; done < blob.size();) {
+    const ssize_t n = write(fd, blob.data() + done, blob.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      error = std::string("cannot write the firmware's flash file: ") + std::strerror(errno);
+      close(fd);
+      return -1;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return fd;
+}
+
+}  // namespace
+
 bool FirmwareProcess::start(const std::filesystem::path& binary, const std::string& bus,
-                            const std::filesystem::path& flash, const std::filesystem::path& stderr_log,
+                            std::span<const std::uint8_t> flash, const std::filesystem::path& stderr_log,
                             std::string& error) {
-  if (access(binary.c_str(), X_OK) != 0) {
-    error = "firmware binary " + binary.string() + " not found or not executable";
+  if (std::string why = firmware_binary_problem(binary); !why.empty()) {
+    error = why;
     return false;
   }
+  const int fd = flash_fd(flash, error);
+  if (fd < 0) return false;
   // Its info lines go to the run's firmware.log; on a terminal only warnings.
-  std::vector<std::string> args{binary.string(), "--bus", bus, "--flash", flash.string(), "--log-level",
-                                stderr_log.empty() ? "warn" : "info"};
+  std::vector<std::string> args{binary.string(), "--bus", bus, "--flash", "/proc/self/fd/" + std::to_string(fd),
+                                "--log-level", stderr_log.empty() ? "warn" : "info"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
     error = std::string("fork failed: ") + std::strerror(errno);
+    close(fd);
     return false;
   }
   if (pid == 0) {
+    // Ends with the SIL, even when the SIL is killed (SIGKILL runs no cleanup).
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);
+    fcntl(fd, F_SETFD, 0);  // the flash file, inherited across exec
     if (!stderr_log.empty()) {
-      const int fd = open(stderr_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        dup2(fd, STDERR_FILENO);
-        close(fd);
-      }
+      const int log_fd = open(stderr_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+      if (log_fd >= 0) dup2(log_fd, STDERR_FILENO);  // dup2 clears close-on-exec on the copy
     }
     execv(argv[0], argv.data());
     _exit(127);
   }
+  close(fd);
   pid_ = pid;
   reaped_ = false;
   return true;

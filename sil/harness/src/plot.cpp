@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <string>
 
 namespace arcpilot::sil {
 
@@ -14,8 +15,40 @@ std::filesystem::path plot_dir() {
 }
 
 bool run_plot(const std::string& script, const std::vector<std::string>& args, std::string& error) {
+  return run_python_script(plot_dir() / script, args, error);
+}
+
+bool plot_run_into(const std::filesystem::path& scenario_toml, const std::filesystem::path& trajectories_csv,
+                   const std::filesystem::path& out_dir, std::string& error) {
+  namespace fs = std::filesystem;
+  const fs::path tmp = out_dir / (".partial-" + std::to_string(getpid()) + "-plots");
+  struct Remove {
+    fs::path p;
+    ~Remove() {
+      std::error_code ec;
+      fs::remove_all(p, ec);
+    }
+  } remove{tmp};
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  if (!fs::create_directory(tmp, ec)) {
+    error = "cannot plot: cannot create " + tmp.string() + ": " + ec.message();
+    return false;
+  }
+  if (!run_plot("plot_run.py", {scenario_toml.string(), trajectories_csv.string(), tmp.string()}, error)) return false;
+  for (const char* png : {"trajectories.png", "tracking.png"}) {
+    fs::rename(tmp / png, out_dir / png, ec);
+    if (ec) {
+      error = "cannot plot: " + (out_dir / png).string() + ": " + ec.message();
+      return false;
+    }
+  }
+  return true;
+}
+
+bool run_python_script(const std::filesystem::path& script, const std::vector<std::string>& args, std::string& error) {
   const std::string python = ARCPILOT_PYTHON;
-  const std::string path = (plot_dir() / script).string();
+  const std::string path = script.string();
   if (access(python.c_str(), X_OK) != 0) {
     error = "cannot plot: " + python + " not found (apt-get install python3)";
     return false;
@@ -44,7 +77,7 @@ bool run_plot(const std::string& script, const std::vector<std::string>& args, s
   const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
   if (code == 0) return true;
   if (code == 3) error = "cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)";
-  else error = "plot script " + script + " failed (exit " + std::to_string(code) + ")";
+  else error = "plot script " + script.filename().string() + " failed (exit " + std::to_string(code) + ")";
   return false;
 }
 

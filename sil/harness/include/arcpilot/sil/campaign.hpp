@@ -3,6 +3,7 @@
 // Unix-socket bus or SocketCAN), with results, logs and plots.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -17,9 +18,16 @@
 
 namespace arcpilot::sil {
 
-// Bad input or a failed run; the message is one line, logs written so far stay.
+// Bad input or a failed run; the message is one line. Bad input is found before
+// any output is created; a run that fails after it started keeps its logs so far
+// in out_dir and writes no summary.json (docs/SIL.md, "Outputs and failures").
 struct CampaignError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+// The run was stopped by a signal (CampaignOptions::stop).
+struct CampaignInterrupted : CampaignError {
+  CampaignInterrupted(int s, const std::string& what) : CampaignError(what), sig(s) {}
+  int sig;
 };
 
 struct CampaignOptions {
@@ -38,6 +46,8 @@ struct CampaignOptions {
   bool realtime = false;
   std::uint32_t trajectory_episodes = 20;  // the first episodes get trajectory rows
   bool plots = true;
+  // A signal number set from a signal handler (0: run on); checked every tick.
+  const std::atomic<int>* stop = nullptr;
 };
 
 struct CampaignResult {

@@ -22,6 +22,12 @@ class CandumpLog {
   bool is_open() const { return out_.is_open(); }
   void write(const hal::CanFrame& f, std::uint64_t time_us);
   void flush() { out_.flush(); }
+  // Closes the file; false when a write failed.
+  bool close() {
+    if (!out_.is_open()) return true;
+    out_.close();
+    return static_cast<bool>(out_);
+  }
 
  private:
   std::ofstream out_;

@@ -11,8 +11,16 @@ namespace arcpilot::sil {
 // Folder holding the plot scripts (sil/plot); $ARCPILOT_PLOT_DIR overrides.
 std::filesystem::path plot_dir();
 
-// Runs `python script args...`; false with a reason (missing interpreter or
-// script, matplotlib not importable, the script's failure).
+// Runs `python script args...` (no shell); false with a reason (missing
+// interpreter or script, matplotlib not importable, the script's failure).
+bool run_python_script(const std::filesystem::path& script, const std::vector<std::string>& args, std::string& error);
+// The same for a script in plot_dir().
 bool run_plot(const std::string& script, const std::vector<std::string>& args, std::string& error);
+
+// plot_run.py for a run folder: trajectories.png and tracking.png are drawn into
+// a temporary folder inside `out_dir` and renamed into place only when the
+// script succeeded, so a failed or interrupted plot leaves no half-written PNG.
+bool plot_run_into(const std::filesystem::path& scenario_toml, const std::filesystem::path& trajectories_csv,
+                   const std::filesystem::path& out_dir, std::string& error);
 
 }  // namespace arcpilot::sil
