@@ -20,7 +20,7 @@ add_library(arcpilot_trainer STATIC
 target_include_directories(arcpilot_trainer PUBLIC include)
 target_link_libraries(arcpilot_trainer
   PUBLIC Eigen3::Eigen arcpilot_world arcpilot_firmware arcpilot_sil
-  PRIVATE arcpilot_warnings arcpilot_trainer_opt)
+  PRIVATE arcpilot_host_io arcpilot_warnings arcpilot_trainer_opt)
 
 # These two include firmware headers: their inline float code must round as the
 # firmware's own objects do, whichever copy the linker keeps.
@@ -29,7 +29,7 @@ set_source_files_properties(src/evaluate.cpp cli/train_cmd.cpp PROPERTIES COMPIL
 add_library(arcpilot_cli_train STATIC cli/train_cmd.cpp)
 target_include_directories(arcpilot_cli_train PUBLIC cli/include)
 target_link_libraries(arcpilot_cli_train PUBLIC CLI11::CLI11
-  PRIVATE arcpilot_trainer arcpilot_blob_tools nlohmann_json::nlohmann_json arcpilot_warnings arcpilot_trainer_opt)
+  PRIVATE arcpilot_trainer arcpilot_blob_tools arcpilot_host_io nlohmann_json::nlohmann_json arcpilot_warnings arcpilot_trainer_opt)
 target_compile_definitions(arcpilot_cli_train PRIVATE
   ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
   ARCPILOT_TRAINER_PLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plot")

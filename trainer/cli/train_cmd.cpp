@@ -1,8 +1,6 @@
 #include "arcpilot/cli/train_cmd.hpp"
 
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -11,6 +9,7 @@
 #include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -18,6 +17,9 @@
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
+#include "arcpilot/tools/cli_int.hpp"
+#include "arcpilot/tools/files.hpp"
+#include "arcpilot/tools/stop.hpp"
 #include "arcpilot/trainer/evaluate.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/hparams.hpp"
@@ -29,6 +31,7 @@ namespace arcpilot::cli {
 
 namespace fs = std::filesystem;
 namespace tr = arcpilot::trainer;
+namespace tools = arcpilot::tools;
 
 namespace {
 
@@ -37,8 +40,21 @@ namespace {
   throw CLI::RuntimeError(code);
 }
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_sigint(int) { g_stop.store(true); }
+// Runs `step`; its std::runtime_error becomes a one-line failure with `code`.
+template <typename F>
+auto checked(const char* sub, int code, F&& step) {
+  try {
+    return step();
+  } catch (const std::runtime_error& e) {
+    fail(sub, e.what(), code);
+  }
+}
+
+// Bounds of the integer flags.
+constexpr int kMaxTrainEpisodes = 1'000'000;
+constexpr int kMaxUavs = 64;
+constexpr int kMaxThreads = 64;
+constexpr std::uint32_t kMaxEvalEpisodes = 1'000'000;  // every episode's result is kept in memory
 
 std::string fmt_duration(double s) {
   if (!(s >= 0) || s > 1e7) return "?";
@@ -48,24 +64,12 @@ std::string fmt_duration(double s) {
   return b;
 }
 
-// The out folder must exist (or be creatable) and accept files.
-void check_out_dir(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) fail("train", "cannot create output folder " + dir.string() + (ec ? ": " + ec.message() : ""));
-  const fs::path probe = dir / ".write-probe";
-  {
-    std::ofstream f(probe);
-    f << "x";
-    if (!f) fail("train", "output folder " + dir.string() + " is not writable");
+// Output names that are folders would only fail at the end of a run.
+void check_output_names(const char* sub, const fs::path& dir, std::initializer_list<const char*> names) {
+  for (const char* n : names) {
+    std::error_code ec;
+    if (fs::is_directory(dir / n, ec)) fail(sub, (dir / n).string() + ": is a directory, not a file to write");
   }
-  fs::remove(probe, ec);
-}
-
-std::vector<std::uint8_t> read_file(const char* sub, const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) fail(sub, "cannot read " + path);
-  return {std::istreambuf_iterator<char>(f), {}};
 }
 
 struct TrainArgs {
@@ -82,7 +86,7 @@ struct TrainArgs {
 };
 
 // The quantiser's calibration file format: one window per line, 60 numbers.
-void write_calibration(const fs::path& path, const std::vector<arcpilot::fw::ObsWindow>& w) {
+std::string calibration_text(const std::vector<arcpilot::fw::ObsWindow>& w) {
   std::ostringstream s;
   s.precision(9);
   s << "# calibration windows recorded during training: oldest observation first\n";
@@ -95,7 +99,7 @@ void write_calibration(const fs::path& path, const std::vector<arcpilot::fw::Obs
       }
     s << '\n';
   }
-  tr::write_file_atomic(path, s.str());
+  return s.str();
 }
 
 void run_train(const TrainArgs& a) {
@@ -103,85 +107,111 @@ void run_train(const TrainArgs& a) {
   if (!algo) fail("train", "unknown --algo '" + a.algo + "' (arc, ddpg)");
   auto hp = tr::make_preset(a.preset, *algo);
   if (!hp) fail("train", "unknown --preset '" + a.preset + "' (paper)");
-  if (a.episodes != -1) {
-    if (a.episodes < 1) fail("train", "--episodes must be at least 1");
-    hp->episodes = a.episodes;
-  }
-  if (a.uavs != -1) {
-    if (a.uavs < 1 || a.uavs > 64) fail("train", "--uavs must be in 1..64");
-    hp->uavs = a.uavs;
-  }
-  if (a.checkpoint_every != -1) {
-    if (a.checkpoint_every < 1) fail("train", "--checkpoint-every must be at least 1");
-    hp->checkpoint_every = a.checkpoint_every;
-  }
-  if (a.threads < 1) fail("train", "--threads must be at least 1");
-  const fs::path out(a.out);
-  check_out_dir(out);
+  // The integer flags' ranges are checked by their validators (-1: the preset's).
+  if (a.episodes != -1) hp->episodes = a.episodes;
+  if (a.uavs != -1) hp->uavs = a.uavs;
+  if (a.checkpoint_every != -1) hp->checkpoint_every = a.checkpoint_every;
 
-  std::ofstream csv(out / "training.csv", std::ios::trunc);
-  if (!csv) fail("train", "cannot write " + (out / "training.csv").string());
+  // The folder and the log, before any training (docs/SIL.md, "Outputs and failures").
+  std::optional<tools::OutputDir> out_holder;
+  checked("train", 2, [&] { out_holder.emplace(a.out); });
+  tools::OutputDir& out_dir = *out_holder;
+  const fs::path out = out_dir.path();
+  check_output_names("train", out,
+                     {"training.csv", "checkpoint-f32.bin", "policy-f32.bin", "policy-fixed.bin",
+                      "calibration-windows.txt", "curves.png"});
+  tools::StagedFile csv_file(out / "training.csv");
+  std::ofstream csv(csv_file.temp_path(), std::ios::trunc);
+  if (!csv) fail("train", "cannot write " + csv_file.path().string());
   csv << "episode,family,ticks,steps,reward,average_reward,captures,collisions,timeouts,updates,wall_seconds";
   for (int k = 0; k < hp->uavs; ++k) csv << ",steps_" << k << ",reward_" << k << ",outcome_" << k;
   csv << '\n' << std::flush;
+  // A run that stops midway keeps its log and its last checkpoint.
+  const auto keep_log = [&] {
+    csv.close();
+    csv_file.commit();
+    out_dir.keep();
+  };
 
-  g_stop.store(false);
-  auto* const old = std::signal(SIGINT, on_sigint);
   tr::Trainer trainer(*hp, a.seed);
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t captures = 0, flights = 0;
   const tr::Provenance prov_base{a.seed, 0, std::string("arcpilot-train ") + a.algo + " " + a.preset};
   bool interrupted = false;
-  for (int ep = 0; ep < hp->episodes; ++ep) {
-    const tr::EpisodeLog log = trainer.run_episode(&g_stop);
-    if (log.interrupted) {
-      interrupted = true;
-      break;
+  try {
+    for (int ep = 0; ep < hp->episodes; ++ep) {
+      const tr::EpisodeLog log = trainer.run_episode(&tools::stop_requested());
+      if (log.interrupted) {
+        interrupted = true;
+        break;
+      }
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      captures += log.count(arcpilot::world::Outcome::kCapture);
+      flights += log.uavs.size();
+      csv << log.episode << ',' << log.family << ',' << log.ticks << ',' << log.steps() << ',' << log.reward() << ','
+          << log.average_reward() << ',' << log.count(arcpilot::world::Outcome::kCapture) << ','
+          << log.count(arcpilot::world::Outcome::kCollision) << ',' << log.count(arcpilot::world::Outcome::kTimeout)
+          << ',' << log.updates << ',' << wall;
+      for (const auto& u : log.uavs)
+        csv << ',' << u.steps << ',' << u.reward << ',' << arcpilot::world::outcome_name(u.outcome);
+      csv << '\n' << std::flush;
+      if (!a.quiet) {
+        const double ups = wall > 0 ? static_cast<double>(trainer.updates()) / wall : 0;
+        const double eta = wall / (ep + 1) * (hp->episodes - ep - 1);
+        std::fprintf(stderr, "\rep %d/%d  steps %u  reward %.1f  avg %.3f  success %.1f%%  upd/s %.0f  ETA %s   ",
+                     ep + 1, hp->episodes, log.steps(), log.reward(), log.average_reward(),
+                     100.0 * static_cast<double>(captures) / static_cast<double>(flights), ups,
+                     fmt_duration(eta).c_str());
+        std::fflush(stderr);
+      }
+      if ((ep + 1) % hp->checkpoint_every == 0) {
+        tr::Provenance p = prov_base;
+        p.episodes = trainer.episodes_done();
+        tr::write_file_atomic(out / "checkpoint-f32.bin", tr::export_f32_blob(trainer.agent(), p));
+      }
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    captures += log.count(arcpilot::world::Outcome::kCapture);
-    flights += log.uavs.size();
-    csv << log.episode << ',' << log.family << ',' << log.ticks << ',' << log.steps() << ',' << log.reward() << ','
-        << log.average_reward() << ',' << log.count(arcpilot::world::Outcome::kCapture) << ','
-        << log.count(arcpilot::world::Outcome::kCollision) << ',' << log.count(arcpilot::world::Outcome::kTimeout)
-        << ',' << log.updates << ',' << wall;
-    for (const auto& u : log.uavs)
-      csv << ',' << u.steps << ',' << u.reward << ',' << arcpilot::world::outcome_name(u.outcome);
-    csv << '\n' << std::flush;
-    if (!a.quiet) {
-      const double ups = wall > 0 ? static_cast<double>(trainer.updates()) / wall : 0;
-      const double eta = wall / (ep + 1) * (hp->episodes - ep - 1);
-      std::fprintf(stderr, "\rep %d/%d  steps %u  reward %.1f  avg %.3f  success %.1f%%  upd/s %.0f  ETA %s   ",
-                   ep + 1, hp->episodes, log.steps(), log.reward(), log.average_reward(),
-                   100.0 * static_cast<double>(captures) / static_cast<double>(flights), ups,
-                   fmt_duration(eta).c_str());
-      std::fflush(stderr);
-    }
-    if ((ep + 1) % hp->checkpoint_every == 0) {
-      tr::Provenance p = prov_base;
-      p.episodes = trainer.episodes_done();
-      tr::write_file_atomic(out / "checkpoint-f32.bin", tr::export_f32_blob(trainer.agent(), p));
-    }
+  } catch (const std::exception& e) {
+    if (!a.quiet) std::fprintf(stderr, "\n");
+    keep_log();
+    fail("train", std::string(e.what()) + "; run incomplete after " + std::to_string(trainer.episodes_done()) +
+                      " episodes: training.csv and the last checkpoint are kept", 1);
   }
-  std::signal(SIGINT, old);
   if (!a.quiet) std::fprintf(stderr, "\n");
-  csv.close();
-  if (interrupted) fail("train", "interrupted after " + std::to_string(trainer.episodes_done()) +
-                                     " episodes; training.csv and the last checkpoint are kept", 130);
+  if (interrupted) {
+    keep_log();
+    const int sig = tools::stop_signal().load();
+    fail("train", "interrupted by " + tools::signal_name(sig) + " after " + std::to_string(trainer.episodes_done()) +
+                      " episodes; training.csv and the last checkpoint are kept",
+         tools::stopped_exit_code(sig));
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   tr::Provenance p = prov_base;
   p.episodes = trainer.episodes_done();
+  // The results, made whole in memory, then written.
   const std::vector<std::uint8_t> f32 = tr::export_f32_blob(trainer.agent(), p);
-  tr::write_file_atomic(out / "policy-f32.bin", f32);
-  write_calibration(out / "calibration-windows.txt", trainer.calibration_windows());
   const auto fixed = arcpilot::tools::quantize_blob(f32, trainer.calibration_windows());
-  if (fixed.error != arcpilot::fw::BlobError::kOk)
-    fail("train", std::string("quantising the policy failed: ") + arcpilot::fw::blob_error_message(fixed.error), 1);
-  tr::write_file_atomic(out / "policy-fixed.bin", fixed.blob);
-  const std::string plot = std::string(ARCPILOT_PYTHON) + " " + ARCPILOT_TRAINER_PLOT_DIR "/curves.py '" +
-                           (out / "training.csv").string() + "' '" + (out / "curves.png").string() + "' " +
-                           a.algo + " > /dev/null 2>&1";
-  if (std::system(plot.c_str()) != 0) std::fprintf(stderr, "arcpilot train: warning: curves.png not written\n");
+  if (fixed.error != arcpilot::fw::BlobError::kOk) {
+    keep_log();
+    tr::write_file_atomic(out / "checkpoint-f32.bin", f32);
+    fail("train",
+         std::string("quantising the policy failed: ") + arcpilot::fw::blob_error_message(fixed.error) +
+             "; the trained f32 policy is kept as checkpoint-f32.bin",
+         1);
+  }
+  checked("train", 1, [&] {
+    tr::write_file_atomic(out / "policy-f32.bin", f32);
+    tr::write_file_atomic(out / "calibration-windows.txt", calibration_text(trainer.calibration_windows()));
+    tr::write_file_atomic(out / "policy-fixed.bin", fixed.blob);
+    keep_log();
+  });
+  tools::StagedFile curves(out / "curves.png");
+  std::string err;
+  if (arcpilot::sil::run_python_script(fs::path(ARCPILOT_TRAINER_PLOT_DIR) / "curves.py",
+                                       {csv_file.path().string(), curves.temp_path().string(), a.algo}, err)) {
+    checked("train", 1, [&] { curves.commit(); });
+  } else {
+    std::fprintf(stderr, "arcpilot train: warning: curves.png not written: %s\n", err.c_str());
+  }
   if (a.json) {
     nlohmann::json j;
     j["algo"] = a.algo;
@@ -216,50 +246,75 @@ struct EvalArgs {
 void run_eval(const EvalArgs& a) {
   tr::EvalOptions opt;
   if (!arcpilot::sil::parse_mode(a.mode, opt.mode)) fail("eval", "unknown --mode '" + a.mode + "' (capture, tracking)");
-  if (a.episodes < 1) fail("eval", "--episodes must be at least 1");
+  // Inputs first: nothing is created unless they are all good.
   const auto loaded = arcpilot::world::resolve_scenario(a.scenario);
-  if (!loaded) fail("eval", "scenario " + a.scenario + ": " + loaded.error);
-  const std::vector<std::uint8_t> blob = read_file("eval", a.blob);
+  if (!loaded) fail("eval", loaded.error);
+  const std::vector<std::uint8_t> blob = checked("eval", 2, [&] { return tools::read_blob_file(a.blob); });
   arcpilot::fw::BlobInfo info;
   const auto e = arcpilot::fw::parse_blob(arcpilot::tools::AlignedBlob(blob).bytes(), info);
   if (e != arcpilot::fw::BlobError::kOk) fail("eval", a.blob + ": " + arcpilot::fw::blob_error_message(e));
   const char* blob_algo = info.algorithm == arcpilot::arch::Algorithm::kArc ? "arc" : "ddpg";
   if (!a.algo.empty() && a.algo != blob_algo)
     fail("eval", a.blob + " holds a " + blob_algo + " policy, --algo says " + a.algo);
+
+  // Outputs: folders checked now, files written under temporary names and
+  // renamed into place only once the whole evaluation is done.
+  std::optional<tools::OutputDir> tdir;
+  tools::StagedFile traj_file, lay_file, eps_file;
   std::ofstream traj;
-  fs::path tdir;
   if (!a.trajectories.empty()) {
-    tdir = a.trajectories;
-    std::error_code ec;
-    fs::create_directories(tdir, ec);
-    traj.open(tdir / "trajectories.csv", std::ios::trunc);
-    if (!traj) fail("eval", "cannot write " + (tdir / "trajectories.csv").string());
+    checked("eval", 2, [&] { tdir.emplace(a.trajectories); });
+    check_output_names("eval", tdir->path(), {"trajectories.csv", "scenario.toml"});
+    traj_file = tools::StagedFile(*tdir / "trajectories.csv");
+    lay_file = tools::StagedFile(*tdir / "scenario.toml");
+    traj.open(traj_file.temp_path(), std::ios::trunc);
+    if (!traj) fail("eval", "cannot write " + traj_file.path().string());
     traj << arcpilot::sil::trajectory_header() << '\n';
     opt.trajectories = &traj;
     opt.trajectory_episodes = a.trajectory_episodes;
   }
-  std::ofstream per_episode;
   if (!a.episodes_out.empty()) {
-    per_episode.open(a.episodes_out, std::ios::trunc);
-    if (!per_episode) fail("eval", "cannot write " + a.episodes_out);
+    checked("eval", 2, [&] { tools::check_output_file(a.episodes_out); });
+    eps_file = tools::StagedFile(a.episodes_out);
   }
   opt.episodes = a.episodes;
   opt.seed = a.seed;
+  opt.stop = &tools::stop_signal();
   tr::EvalResult r;
   try {
     r = tr::evaluate(blob, *loaded.layout, opt);
   } catch (const std::exception& ex) {
-    fail("eval", ex.what());
+    fail("eval", std::string(ex.what()) + "; nothing written", 1);
   }
-  for (const auto& ep : r.episodes) {
-    if (per_episode.is_open()) per_episode << arcpilot::sil::episode_json(ep).dump() << '\n';
+  if (r.stopped_by != 0) {
+    fail("eval",
+         "interrupted by " + tools::signal_name(r.stopped_by) + " after " + std::to_string(r.episodes.size()) + " of " +
+             std::to_string(a.episodes) + " episodes; nothing written",
+         tools::stopped_exit_code(r.stopped_by));
   }
-  if (traj.is_open()) {
+  if (!eps_file.empty()) {
+    std::ofstream per_episode(eps_file.temp_path(), std::ios::trunc);
+    for (const auto& ep : r.episodes) per_episode << arcpilot::sil::episode_json(ep).dump() << '\n';
+    per_episode.close();
+    if (!per_episode) fail("eval", "cannot write " + a.episodes_out, 1);
+  }
+  if (tdir) {
     traj.close();
-    const fs::path lay = tdir / "scenario.toml";
-    tr::write_file_atomic(lay, arcpilot::world::scenario_to_toml(*loaded.layout));
+    if (!traj) fail("eval", "cannot write " + traj_file.path().string(), 1);
+    std::ofstream lay(lay_file.temp_path(), std::ios::trunc);
+    lay << arcpilot::world::scenario_to_toml(*loaded.layout);
+    lay.close();
+    if (!lay) fail("eval", "cannot write " + lay_file.path().string(), 1);
+  }
+  checked("eval", 1, [&] {
+    eps_file.commit();
+    traj_file.commit();
+    lay_file.commit();
+  });
+  if (tdir) {
+    tdir->keep();
     std::string err;
-    if (!arcpilot::sil::run_plot("plot_run.py", {lay.string(), (tdir / "trajectories.csv").string(), tdir.string()}, err))
+    if (!arcpilot::sil::plot_run_into(lay_file.path(), traj_file.path(), tdir->path(), err))
       std::fprintf(stderr, "arcpilot eval: warning: trajectory plots not written: %s\n", err.c_str());
   }
   const arcpilot::sil::Summary& s = r.summary;
@@ -285,13 +340,18 @@ void add_train_commands(CLI::App& app) {
   auto ta = std::make_shared<TrainArgs>();
   CLI::App* t = app.add_subcommand("train", "train an ARC or DDPG policy (SPEC §3)");
   t->add_option("--algo", ta->algo, "arc or ddpg")->capture_default_str();
-  t->add_option("--episodes", ta->episodes, "episodes (default: the preset's, 300)");
-  t->add_option("--seed", ta->seed, "training seed")->capture_default_str();
+  t->add_option("--episodes", ta->episodes, "episodes (default: the preset's, 300)")
+      ->transform(tools::integer_in(1, kMaxTrainEpisodes));
+  t->add_option("--seed", ta->seed, "training seed")->capture_default_str()->transform(tools::integer_in<std::uint64_t>());
   t->add_option("--out", ta->out, "output folder")->required();
-  t->add_option("--uavs", ta->uavs, "UAVs per episode (default: the preset's; ARC 4, DDPG 1)");
+  t->add_option("--uavs", ta->uavs, "UAVs per episode (default: the preset's; ARC 4, DDPG 1)")
+      ->transform(tools::integer_in(1, kMaxUavs));
   t->add_option("--preset", ta->preset, "hyper-parameter preset")->capture_default_str();
-  t->add_option("--threads", ta->threads, "worker threads (the result depends on it)")->capture_default_str();
-  t->add_option("--checkpoint-every", ta->checkpoint_every, "episodes between checkpoint blobs (default 10)");
+  t->add_option("--threads", ta->threads, "worker threads (the result depends on it)")
+      ->capture_default_str()
+      ->transform(tools::integer_in(1, kMaxThreads));
+  t->add_option("--checkpoint-every", ta->checkpoint_every, "episodes between checkpoint blobs (default 10)")
+      ->transform(tools::integer_in(1, kMaxTrainEpisodes));
   t->add_flag("--json", ta->json, "print a final JSON object on stdout");
   t->add_flag("--quiet", ta->quiet, "no progress line");
   t->callback([ta] { run_train(*ta); });
@@ -300,12 +360,16 @@ void add_train_commands(CLI::App& app) {
   CLI::App* e = app.add_subcommand("eval", "evaluate a policy blob in process (SPEC §3)");
   e->add_option("--blob", ea->blob, "weight blob")->required();
   e->add_option("--scenario", ea->scenario, "shipped scenario name or file")->required();
-  e->add_option("--episodes", ea->episodes, "episodes")->capture_default_str();
-  e->add_option("--seed", ea->seed, "evaluation seed")->capture_default_str();
+  e->add_option("--episodes", ea->episodes, "episodes")
+      ->capture_default_str()
+      ->transform(tools::integer_in<std::uint32_t>(1, kMaxEvalEpisodes));
+  e->add_option("--seed", ea->seed, "evaluation seed")->capture_default_str()->transform(tools::integer_in<std::uint64_t>());
   e->add_option("--mode", ea->mode, "capture or tracking")->capture_default_str();
   e->add_option("--algo", ea->algo, "expected algorithm of the blob (arc, ddpg)");
   e->add_option("--trajectories", ea->trajectories, "folder for trajectory CSV and plots");
-  e->add_option("--trajectory-episodes", ea->trajectory_episodes, "episodes logged to the CSV")->capture_default_str();
+  e->add_option("--trajectory-episodes", ea->trajectory_episodes, "episodes logged to the CSV")
+      ->capture_default_str()
+      ->transform(tools::integer_in<std::uint32_t>(0, kMaxEvalEpisodes));
   e->add_option("--episodes-out", ea->episodes_out, "write one JSON line per episode (outcome, steps) to this file");
   e->add_flag("--json", ea->json, "print a JSON object");
   e->callback([ea] { run_eval(*ea); });

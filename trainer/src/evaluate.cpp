@@ -24,6 +24,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   res.summary.mode = opt.mode;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint32_t ep = 0; ep < opt.episodes; ++ep) {
+    if (opt.stop != nullptr && (res.stopped_by = opt.stop->load()) != 0) break;
     std::ostream* rows = ep < opt.trajectory_episodes ? opt.trajectories : nullptr;
     res.episodes.push_back(sil::run_episode(layout, dyn, fc, ep, eo, rows));
     res.summary.add(res.episodes.back());

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "arcpilot/fw/blob.hpp"
+#include "arcpilot/tools/files.hpp"
 
 namespace arcpilot::trainer {
 
@@ -60,20 +61,11 @@ std::vector<std::uint8_t> export_f32_blob(const Agent<float>& agent, const Prove
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  tools::write_file_atomically(path, bytes);
 }
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  tools::write_file_atomically(path, text);
 }
 
 }  // namespace arcpilot::trainer

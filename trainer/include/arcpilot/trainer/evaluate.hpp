@@ -4,6 +4,7 @@
 // firmware called directly, so `arcpilot eval` and `arcpilot sil` agree tick for tick.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <ostream>
 #include <span>
@@ -24,11 +25,14 @@ struct EvalOptions {
   std::uint32_t max_ticks = 500;
   std::ostream* trajectories = nullptr;   // CSV rows (header written by the caller)
   std::uint32_t trajectory_episodes = 10; // the first episodes get rows
+  // A signal number set from a signal handler (0: run on); checked every episode.
+  const std::atomic<int>* stop = nullptr;
 };
 
 struct EvalResult {
   sil::Summary summary;
   std::vector<sil::EpisodeResult> episodes;
+  int stopped_by = 0;  // the signal that ended the evaluation early, 0 when complete
 };
 
 // A blob that fails a check throws std::runtime_error naming the blob error.
