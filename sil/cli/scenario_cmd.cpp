@@ -1,20 +1,25 @@
 #include "arcpilot/cli/scenario_cmd.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "arcpilot/world/generator.hpp"
 #include "arcpilot/world/geometry.hpp"
 #include "arcpilot/world/scenario.hpp"
+#include "arcpilot/tools/files.hpp"
+#include "arcpilot/tools/stop.hpp"
 
 namespace arcpilot::cli {
 namespace {
@@ -74,12 +79,19 @@ std::string summary_line(const w::Layout& l) {
   return buf;
 }
 
-// Runs the plot script on a JSON description; every failure is one clear line.
+// Runs the plot script on a JSON description (through a pipe: no temporary
+// file); the PNG is written under a temporary name and renamed into place.
+// Every failure is one clear line.
 void render_png(const w::Layout& l, const fs::path& png) {
   const std::string python = ARCPILOT_PYTHON;
   const std::string script = std::string(ARCPILOT_SOURCE_DIR) + "/sil/plot/plot_layout.py";
   if (access(python.c_str(), X_OK) != 0) die("cannot plot: " + python + " not found (install python3)");
   if (access(script.c_str(), R_OK) != 0) die("cannot plot: plot tool " + script + " not found");
+  try {
+    tools::check_output_file(png);
+  } catch (const std::runtime_error& e) {
+    die(e.what());
+  }
   json j = layout_json(l);
   const w::StartMask m = w::start_mask(l);
   json rows = json::array();
@@ -93,36 +105,54 @@ void render_png(const w::Layout& l, const fs::path& png) {
     rows.push_back(row);
   }
   j["start_mask"] = {{"cell", m.cell}, {"cols", m.cols}, {"rows", m.rows}, {"data", rows}};
+  const std::string text = j.dump();
 
-  static std::atomic<unsigned> counter{0};
-  const fs::path tmp = fs::temp_directory_path() /
-                       ("arcpilot-layout-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".json");
-  {
-    std::ofstream out(tmp);
-    out << j.dump();
-    if (!out) die("cannot write temporary file " + tmp.string());
-  }
-  const std::string png_s = png.string();
-  const std::string tmp_s = tmp.string();
+  tools::StagedFile out(png);
+  const std::string tmp_s = out.temp_path().string();
+  int pipe_fd[2];
+  if (pipe2(pipe_fd, O_CLOEXEC) != 0) die("cannot start " + python);
   std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid < 0) {
-    fs::remove(tmp);
+    close(pipe_fd[0]);
+    close(pipe_fd[1]);
     die("cannot start " + python);
   }
   if (pid == 0) {
-    const char* args[] = {python.c_str(), script.c_str(), tmp_s.c_str(), png_s.c_str(), nullptr};
+    dup2(pipe_fd[0], STDIN_FILENO);
+    const char* args[] = {python.c_str(), script.c_str(), "-", tmp_s.c_str(), nullptr};
     execv(python.c_str(), const_cast<char* const*>(args));
     _exit(127);
   }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
+  close(pipe_fd[0]);
+  // A script that dies early must not take this process with SIGPIPE.
+  struct sigaction ignore{}, old_pipe{};
+  ignore.sa_handler = SIG_IGN;
+  sigaction(SIGPIPE, &ignore, &old_pipe);
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = write(pipe_fd[1], text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // the script ended early; its exit code says why
+    done += static_cast<std::size_t>(n);
   }
-  std::error_code ec;
-  fs::remove(tmp, ec);
+  close(pipe_fd[1]);
+  sigaction(SIGPIPE, &old_pipe, nullptr);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (code == 3) die("cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)");
-  if (code != 0) die("plot tool failed (exit " + std::to_string(code) + ") writing " + png_s);
+  if (code != 0) die("plot tool failed (exit " + std::to_string(code) + ") writing " + png.string());
+  if (const int sig = tools::stop_signal().load()) {
+    std::fprintf(stderr, "arcpilot scenario: stopped by %s; %s not written\n", tools::signal_name(sig).c_str(),
+                 png.string().c_str());
+    throw CLI::RuntimeError(tools::stopped_exit_code(sig));
+  }
+  try {
+    out.commit();
+  } catch (const std::runtime_error& e) {
+    die(e.what());
+  }
 }
 
 struct ShowOpts {
@@ -139,6 +169,13 @@ struct RenderOpts {
 
 void show(const ShowOpts& o) {
   const w::Layout l = load_or_die(o.scenario);
+  if (!o.png.empty()) {
+    try {
+      tools::check_output_file(o.png);
+    } catch (const std::runtime_error& e) {
+      die(e.what());
+    }
+  }
   if (o.json) {
     std::printf("%s\n", layout_json(l).dump().c_str());
   } else {
@@ -182,14 +219,20 @@ void render(const RenderOpts& o) {
     names.insert(names.end(), shipped.begin(), shipped.end());
   }
   if (names.empty()) die("render: name scenarios or pass --all");
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) die("cannot create " + o.out + ": " + ec.message());
-  for (const std::string& n : names) {
-    const w::Layout l = load_or_die(n);
-    const fs::path png = fs::path(o.out) / (fs::path(n).stem().string() + ".png");
-    render_png(l, png);
-    std::printf("wrote %s  (%s)\n", png.string().c_str(), summary_line(l).c_str());
+  // Every scenario loads before the first PNG is drawn.
+  std::vector<w::Layout> layouts;
+  for (const std::string& n : names) layouts.push_back(load_or_die(n));
+  std::optional<tools::OutputDir> dir;
+  try {
+    dir.emplace(o.out);
+  } catch (const std::runtime_error& e) {
+    die(e.what());
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const fs::path png = *dir / (fs::path(names[i]).stem().string() + ".png");
+    render_png(layouts[i], png);
+    dir->keep();
+    std::printf("wrote %s  (%s)\n", png.string().c_str(), summary_line(layouts[i]).c_str());
   }
 }
 

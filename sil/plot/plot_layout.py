@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Renders one layout to PNG: arena, obstacles, target, shaded start region.
 
-usage: plot_layout.py LAYOUT.json OUT.png
-The JSON is what `arcpilot scenario show --png` writes (its --json object plus a
-start_mask). Exit codes: 0 done, 2 bad arguments or input, 3 matplotlib missing.
+usage: plot_layout.py LAYOUT.json|- OUT.png
+The JSON (from stdin with "-") is what `arcpilot scenario show --png` passes: its
+--json object plus a start_mask. Exit codes: 0 done, 2 bad arguments or input,
+3 matplotlib missing.
 """
 import json
 import math
@@ -12,7 +13,7 @@ import sys
 
 def main(argv):
     if len(argv) != 3:
-        print("usage: plot_layout.py LAYOUT.json OUT.png", file=sys.stderr)
+        print("usage: plot_layout.py LAYOUT.json|- OUT.png", file=sys.stderr)
         return 2
     try:
         import matplotlib
@@ -23,8 +24,11 @@ def main(argv):
         print(f"plot_layout.py: matplotlib not importable ({e})", file=sys.stderr)
         return 3
     try:
-        with open(argv[1], encoding="utf-8") as f:
-            lay = json.load(f)
+        if argv[1] == "-":
+            lay = json.load(sys.stdin)
+        else:
+            with open(argv[1], encoding="utf-8") as f:
+                lay = json.load(f)
         size = float(lay["arena"]["size"])
     except (OSError, ValueError, KeyError, TypeError) as e:
         print(f"plot_layout.py: bad layout JSON {argv[1]}: {e}", file=sys.stderr)
