@@ -14,7 +14,7 @@ add_library(arcpilot_cli_budget STATIC
 target_include_directories(arcpilot_cli_budget PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
 target_link_libraries(arcpilot_cli_budget
   PUBLIC CLI11::CLI11 arcpilot_target_harness
-  PRIVATE arcpilot_image_flash arcpilot_blob_tools nlohmann_json::nlohmann_json arcpilot_warnings)
+  PRIVATE arcpilot_image_flash arcpilot_blob_tools arcpilot_host_io nlohmann_json::nlohmann_json arcpilot_warnings)
 target_compile_definitions(arcpilot_cli_budget PRIVATE
   ARCPILOT_DEFAULT_IMAGE="${ARCPILOT_TARGET_IMAGE}"
   ARCPILOT_DEFAULT_BUDGETS="${PROJECT_SOURCE_DIR}/toolchain/budgets.json"

@@ -2,9 +2,11 @@
 
 #include "arcpilot/target/qemu_run.hpp"
 
-#include <fstream>
 #include <set>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
+
+#include "arcpilot/tools/files.hpp"
 
 namespace arcpilot::target {
 namespace {
@@ -23,12 +25,24 @@ const Budget* BudgetFile::find(const std::string& id) const {
   return nullptr;
 }
 
-bool load_budgets(const std::filesystem::path& path, BudgetFile& out, std::string& error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = "cannot open budgets file " + path.string();
+namespace {
+
+// A JSON input read whole through the shared checks ("PATH: is a directory, not ...").
+bool read_json_text(const std::filesystem::path& path, std::string_view kind, std::string& text, std::string& error) {
+  try {
+    text = tools::read_input_text(path, kind, std::size_t{64} << 20);
+    return true;
+  } catch (const std::runtime_error& e) {
+    error = e.what();
     return false;
   }
+}
+
+}  // namespace
+
+bool load_budgets(const std::filesystem::path& path, BudgetFile& out, std::string& error) {
+  std::string in;
+  if (!read_json_text(path, "budgets file", in, error)) return false;
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
@@ -104,11 +118,8 @@ bool measure_image(const ElfImage& image, ImageFigures& out, std::string& error)
 
 bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us,
                          std::string& error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = "cannot open benchmark JSON " + path.string();
-    return false;
-  }
+  std::string in;
+  if (!read_json_text(path, "benchmark JSON file", in, error)) return false;
   try {
     const auto j = nlohmann::json::parse(in);
     std::map<std::string, double> plain, median;
@@ -138,11 +149,8 @@ bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string
 
 bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out,
                              std::string& error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = "cannot open benchmark JSON " + path.string();
-    return false;
-  }
+  std::string in;
+  if (!read_json_text(path, "benchmark JSON file", in, error)) return false;
   static const std::set<std::string> kNotCounters{
       "name", "run_name", "run_type", "repetitions", "repetition_index", "threads", "iterations", "real_time",
       "cpu_time", "time_unit", "family_index", "per_family_instance_index", "aggregate_name", "aggregate_unit"};

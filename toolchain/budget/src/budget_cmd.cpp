@@ -3,11 +3,13 @@
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <iterator>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -18,6 +20,9 @@
 #include "arcpilot/target/qemu_run.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
+#include "arcpilot/tools/cli_int.hpp"
+#include "arcpilot/tools/files.hpp"
+#include "arcpilot/tools/stop.hpp"
 #include "image_flash.hpp"
 
 namespace arcpilot::cli {
@@ -45,10 +50,28 @@ struct Options {
 
 constexpr double kKiB = 1024.0;
 
+// Input files, through the checks every command uses ("PATH: is a directory, not ...").
+constexpr std::size_t kMaxTextInputBytes = std::size_t{64} << 20;
+
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail("cannot open blob " + path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  try {
+    return tools::read_blob_file(path);
+  } catch (const std::runtime_error& e) {
+    fail(e.what());
+  }
+}
+
+std::string read_text(const std::string& path, std::string_view kind) {
+  try {
+    return tools::read_input_text(path, kind, kMaxTextInputBytes);
+  } catch (const std::runtime_error& e) {
+    fail(e.what());
+  }
+}
+
+// Between the steps that run other programs (objcopy, QEMU).
+void check_stop() {
+  if (const int sig = tools::stop_signal().load()) fail("stopped by " + tools::signal_name(sig), tools::stopped_exit_code(sig));
 }
 
 using tools::AlignedBlob;  // the reader wants a 16-byte aligned base
@@ -91,6 +114,20 @@ void run(const Options& o) {
   if (!o.image.empty()) {
     target::ElfImage image;
     if (!image.load(o.image, error)) fail(error);
+    // Scratch images for the self-test runs: one private folder, removed however the run ends.
+    std::optional<std::filesystem::path> scratch;
+    struct RemoveScratch {
+      std::optional<std::filesystem::path>& s;
+      ~RemoveScratch() {
+        std::error_code ec;
+        if (s) std::filesystem::remove_all(*s, ec);
+      }
+    } remove_scratch{scratch};
+    if (!o.qemu.empty()) {
+      std::string tmpl = (std::filesystem::temp_directory_path() / "arcpilot-budget-XXXXXX").string();
+      if (::mkdtemp(tmpl.data()) == nullptr) fail("cannot create a scratch folder " + tmpl + ": " + std::strerror(errno));
+      scratch = tmpl;
+    }
     target::ImageFigures f;
     if (!target::measure_image(image, f, error)) fail(error);
     details["image"] = {{"path", o.image},
@@ -137,24 +174,17 @@ void run(const Options& o) {
 
       // Run the self-test with this blob for stack and step figures.
       if (o.qemu.empty()) continue;
-      const auto dir = std::filesystem::temp_directory_path();
-      const auto stem = "arcpilot-budget-" + std::to_string(::getpid()) + (f32 ? "-f32" : "-fixed");
-      const auto flashed = dir / (stem + ".elf");
+      const auto flashed = *scratch / (f32 ? "f32.elf" : "fixed.elf");
       const auto golden = target::serialise_golden(target::make_flight_sequence(o.seed, o.ticks));
-      struct Cleanup {
-        std::filesystem::path p;
-        ~Cleanup() {
-          std::error_code ec;
-          std::filesystem::remove(p, ec);
-        }
-      } cleanup{flashed};
       if (!tools::flash_blob_into_image(o.image, bytes, flashed, error) ||
           !tools::patch_image_section(flashed, ".golden", "__golden_window_size", golden, flashed, error))
         fail(error);
+      check_stop();
       target::QemuResult qr;
       target::QemuOptions qo;
       qo.qemu = o.qemu;
       if (!target::run_image(flashed, qo, qr, error)) fail(error);
+      check_stop();
       target::SelftestLog log;
       if (!target::parse_selftest_log(qr.output, log, error)) fail(error);
       if (qr.exit_code != 0) fail("self-test with blob " + name + " exited " + std::to_string(qr.exit_code));
@@ -177,9 +207,7 @@ void run(const Options& o) {
   }
 
   for (const auto& path : o.selftest_logs) {
-    std::ifstream in(path);
-    if (!in) fail("cannot open self-test log " + path);
-    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    const std::string text = read_text(path, "self-test log");
     target::SelftestLog log;
     target::SelftestFigures sf;
     if (!target::parse_selftest_log(text, log, error) || !target::selftest_figures(log, sf, error))
@@ -208,10 +236,9 @@ void run(const Options& o) {
   }
   if (!o.train_json.empty()) {
     // `arcpilot train --json` of a 300-episode ARC run.
-    std::ifstream in(o.train_json);
-    if (!in) fail("cannot open " + o.train_json);
+    const std::string text = read_text(o.train_json, "arcpilot train --json output");
     try {
-      const auto j = nlohmann::json::parse(in);
+      const auto j = nlohmann::json::parse(text);
       if (j.at("algo") != "arc" || j.at("episodes") != 300) fail(o.train_json + " is not a 300-episode ARC run");
       for (auto& r : rows) {
         if (r.budget.id != "trainer.arc_300_episodes") continue;
@@ -264,9 +291,11 @@ void add_budget_commands(CLI::App& app) {
   cmd->add_option("--train-json", opt->train_json, "`arcpilot train --json` output of a 300-episode ARC run");
   cmd->add_option("--budgets", opt->budgets, "budgets file")->capture_default_str();
   cmd->add_option("--qemu", opt->qemu, "qemu-system-arm; empty to skip the self-test runs")->capture_default_str();
-  cmd->add_option("--seed", opt->seed, "seed of the self-test sensor sequence")->capture_default_str();
+  cmd->add_option("--seed", opt->seed, "seed of the self-test sensor sequence")
+      ->capture_default_str()
+      ->transform(tools::integer_in<std::uint64_t>());
   cmd->add_option("--ticks", opt->ticks, "length of the self-test sensor sequence")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{target::golden::kMaxRecords}))
+      ->transform(tools::integer_in(std::size_t{1}, std::size_t{target::golden::kMaxRecords}))
       ->capture_default_str();
   cmd->callback([opt] { run(*opt); });
 }

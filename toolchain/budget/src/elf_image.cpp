@@ -1,8 +1,9 @@
 #include "arcpilot/target/elf_image.hpp"
 
 #include <array>
-#include <fstream>
-#include <iterator>
+#include <stdexcept>
+
+#include "arcpilot/tools/files.hpp"
 
 namespace arcpilot::target {
 namespace {
@@ -38,13 +39,16 @@ struct Segment {
 
 }  // namespace
 
+// Larger files are not a firmware image (one is well under 1 MiB with its symbols).
+constexpr std::size_t kMaxImageBytes = std::size_t{64} << 20;
+
 bool ElfImage::load(const std::filesystem::path& path, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = "cannot open " + path.string();
+  try {
+    bytes_ = tools::read_input_file(path, "ELF image", kMaxImageBytes);
+  } catch (const std::runtime_error& e) {
+    error = e.what();
     return false;
   }
-  bytes_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   sections_.clear();
   symbols_.clear();
   const Reader r{bytes_};
