@@ -1,5 +1,6 @@
 #include "arcpilot/sil/campaign.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <unistd.h>
@@ -209,7 +210,17 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   lo.timeout_us = opt.timeout_ms * 1000;
   lo.realtime = opt.realtime;
   Lockstep lockstep(*bus, lo, pump, files ? &files->candump : nullptr);
-  if (!lockstep.wait_for_status(opt.startup_timeout_ms * 1000)) {
+  // Wait for the firmware in slices, so that a child that dies at once or a stop
+  // signal ends the wait early.
+  const auto startup_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(opt.startup_timeout_ms);
+  bool up = false;
+  while (!up) {
+    const auto left = std::chrono::duration_cast<std::chrono::microseconds>(startup_end - std::chrono::steady_clock::now());
+    if (left.count() <= 0) break;
+    up = lockstep.wait_for_status(static_cast<std::uint32_t>(std::min<std::int64_t>(left.count(), 100'000)));
+    if (!up && (child.ended() || (opt.stop != nullptr && opt.stop->load() != 0))) break;
+  }
+  if (!up) {
     if (opt.stop != nullptr && opt.stop->load() != 0) {
       throw CampaignInterrupted(opt.stop->load(), "interrupted by " + tools::signal_name(opt.stop->load()) +
                                                       " before the firmware answered; nothing written");
