@@ -322,6 +322,11 @@ LoadResult load_scenario(const std::filesystem::path& file) {
     return r;
   }
   text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kScenarioMaxFileBytes) {
+    r.error = file.string() + ": more than " + std::to_string(kScenarioMaxFileBytes) +
+              " bytes, larger than a scenario file may be";
+    return r;
+  }
   return load_scenario_text(text, file.string());
 }
 
