@@ -2,7 +2,7 @@
 # target, vcan). Helpers every folder may use live in tests/support
 # (#include "support/temp_dir.hpp").
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
-foreach(part world blob policy control protocol hal trainer sil target vcan)
+foreach(part support world blob policy control protocol hal trainer sil target vcan)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

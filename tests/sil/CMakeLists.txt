@@ -24,3 +24,13 @@ add_test(NAME SilCli.KinematicLoopbackEqualsEval
   COMMAND sh -c "set -e; rm -rf \"$2\"; mkdir -p \"$2\"; \"$1\" blob new --random --seed 8 --type f32 --out \"$2/b.bin\" >/dev/null; \"$1\" eval --blob \"$2/b.bin\" --scenario env8 --episodes 40 --seed 6 --episodes-out \"$2/eval.jsonl\" >/dev/null; \"$1\" sil --blob \"$2/b.bin\" --scenario env8 --episodes 40 --seed 6 --dynamics kinematic --bus loopback --out \"$2/sil\" --no-plots --quiet >/dev/null; test \$(wc -l < \"$2/eval.jsonl\") -eq 40; cmp \"$2/eval.jsonl\" \"$2/sil/episodes.jsonl\""
     sh $<TARGET_FILE:arcpilot> ${CMAKE_CURRENT_BINARY_DIR}/eval-vs-sil)
 set_tests_properties(SilCli.KinematicLoopbackEqualsEval PROPERTIES LABELS integration)
+
+# The host commands run as processes: flags, file inputs, outputs, signals.
+add_executable(sil_cli_tests cli_test.cpp)
+target_link_libraries(sil_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json arcpilot_warnings)
+target_compile_definitions(sil_cli_tests PRIVATE
+  ARCPILOT_CLI="$<TARGET_FILE:arcpilot>"
+  ARCPILOT_FW_BINARY="$<TARGET_FILE:arcpilot-fw>"
+  ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(sil_cli_tests arcpilot arcpilot-fw)
+gtest_discover_tests(sil_cli_tests PROPERTIES LABELS integration)

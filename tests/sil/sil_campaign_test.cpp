@@ -7,6 +7,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "arcpilot/sil/campaign.hpp"
 #include "arcpilot/sil/kinematic_dynamics.hpp"
@@ -131,6 +133,41 @@ TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
   EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
 }
 
+// Nothing of a run is created before its bus and firmware are up: a bus that
+// cannot be opened, or a firmware that dies before it answers, leaves no output
+// (and an earlier run's files in the same folder are untouched).
+TEST(SilCampaign, NoOutputBeforeTheFirmwareAnswers) {
+  TempDir tmp;
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
+  const fs::path used = tmp.path() / "used";
+  fs::create_directories(used);
+  std::ofstream(used / "summary.json") << "{\"earlier\": true}\n";
+  const fs::path dies = tmp.path() / "fw-exits.sh";
+  std::ofstream(dies) << "#!/bin/sh\necho 'no flash for me' >&2\nexit 4\n";
+  fs::permissions(dies, fs::perms::owner_all);
+  for (const fs::path& out : {tmp.path() / "fresh", used}) {
+    for (const std::string& bus : {std::string("unix:/nonexistent/dir/x.sock"), std::string("nosuchbus:x"),
+                                  "unix:" + (tmp.path() / "b.sock").string()}) {
+      CampaignOptions o = options(blob, bus);
+      o.out_dir = out;
+      if (bus.find("b.sock") != std::string::npos) o.fw_binary = dies;
+      try {
+        run_campaign(o, nullptr);
+        FAIL() << bus << " must fail";
+      } catch (const CampaignError& e) {
+        if (o.fw_binary == dies) {
+          EXPECT_NE(std::string(e.what()).find("exited with code 4 before it answered"), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("(no flash for me)"), std::string::npos) << e.what();
+        }
+      }
+    }
+  }
+  EXPECT_FALSE(fs::exists(tmp.path() / "fresh"));
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(used)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"summary.json"});
+}
+
 // A firmware that hangs (SIGSTOP) or dies (SIGKILL) mid-run: a clear error naming
 // what happened, and the logs written so far are kept.
 TEST(SilCampaign, FirmwareThatHangsOrDiesIsReportedAndLogsKept) {
@@ -147,6 +184,10 @@ TEST(SilCampaign, FirmwareThatHangsOrDiesIsReportedAndLogsKept) {
     o.episodes = 100000;  // far longer than the firmware lives
     o.timeout_ms = 50;
     o.out_dir = tmp.path() / ("run-" + sig);
+    // An earlier complete run in the same folder: its summary must not stay
+    // beside this run's partial logs.
+    fs::create_directories(*o.out_dir);
+    std::ofstream(*o.out_dir / "summary.json") << "{}\n";
     try {
       run_campaign(o, nullptr);
       FAIL() << "a " << sig << "ped firmware must end the run";
@@ -155,6 +196,11 @@ TEST(SilCampaign, FirmwareThatHangsOrDiesIsReportedAndLogsKept) {
       const char* expected = sig == "STOP" ? "deadlines in a row" : "signal 9";
       EXPECT_NE(what.find(expected), std::string::npos) << what;
       EXPECT_NE(what.find("logs so far"), std::string::npos) << what;
+      EXPECT_NE(what.find("run incomplete"), std::string::npos) << what;
+    }
+    EXPECT_FALSE(fs::exists(*o.out_dir / "summary.json")) << "an incomplete run has no summary";
+    for (const auto& e : fs::directory_iterator(*o.out_dir)) {
+      EXPECT_NE(e.path().filename().string().rfind(".partial-", 0), 0u) << e.path();
     }
     std::ifstream jsonl(*o.out_dir / "episodes.jsonl");
     std::string first;

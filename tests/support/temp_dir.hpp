@@ -21,9 +21,10 @@ class TempDir {
   explicit TempDir(std::string_view prefix = "arcpilot-test") : TempDir(prefix, system_temp()) {}
   // In `base` instead (a test that needs /tmp itself, whatever TMPDIR says).
   TempDir(std::string_view prefix, const std::filesystem::path& base) {
-    std::string tmpl = (base / (std::string(prefix) + "-XXXXXX")).string();
+    const std::string pattern = (base / (std::string(prefix) + "-XXXXXX")).string();
+    std::string tmpl = pattern;
     if (::mkdtemp(tmpl.data()) == nullptr) {
-      throw std::runtime_error("TempDir: mkdtemp(" + tmpl + ") failed: " + std::strerror(errno));
+      throw std::runtime_error("TempDir: mkdtemp(" + pattern + ") failed: " + std::strerror(errno));
     }
     path_ = tmpl;
   }

@@ -8,6 +8,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -47,10 +50,10 @@ TEST(ScenarioCli, ShowJsonCoverage) {
 }
 
 TEST(ScenarioCli, BadFileIsOneClearLine) {
-  const auto path = std::filesystem::temp_directory_path() / ("arcpilot-cli-bad-" + std::to_string(getpid()) + ".toml");
+  const arcpilot::test::TempDir dir("arcpilot-cli-bad");
+  const auto path = dir / "bad.toml";
   std::ofstream(path) << "format = \"arcpilot-scenario\"\nversion = 3\n";
   const CliRun r = run("scenario show " + path.string() + " --json");
-  std::filesystem::remove(path);
   EXPECT_NE(r.code, 0);
   EXPECT_EQ(r.out, "arcpilot scenario: " + path.string() + ":2: unsupported version 3 (this build reads version 1)\n");
   const CliRun u = run("scenario show no-such-env");
@@ -62,7 +65,8 @@ TEST(ScenarioCli, ListAndPng) {
   const CliRun l = run("scenario list");
   ASSERT_EQ(l.code, 0) << l.out;
   for (int i = 1; i <= 8; ++i) EXPECT_NE(l.out.find("env" + std::to_string(i) + " "), std::string::npos);
-  const auto png = std::filesystem::temp_directory_path() / ("arcpilot-cli-" + std::to_string(getpid()) + ".png");
+  const arcpilot::test::TempDir dir("arcpilot-cli-png");
+  const auto png = dir / "env2.png";
   const CliRun r = run("scenario show env2 --png " + png.string());
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(png, std::ios::binary);
@@ -70,7 +74,26 @@ TEST(ScenarioCli, ListAndPng) {
   in.read(magic, 8);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
   EXPECT_GT(std::filesystem::file_size(png), 10000u);
-  std::filesystem::remove(png);
+  // Only the PNG: no temporary JSON or half-drawn image beside it.
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"env2.png"});
+}
+
+// A number out of its range is the file's line, not undefined behaviour and a
+// std::bad_alloc later (an arena of 1e308 m used to reach an int conversion of inf).
+TEST(ScenarioCli, OutOfRangeNumbersAreALineError) {
+  const arcpilot::test::TempDir dir("arcpilot-cli-range");
+  const auto path = dir / "huge.toml";
+  std::ofstream(path) << "format = \"arcpilot-scenario\"\nversion = 1\nname = \"huge\"\nseed = 1\n\n[arena]\n"
+                         "size = 1e308\n\n[target]\nposition = [300.0, 300.0]\nspeed = 0.0\nheading = 0.0\n\n"
+                         "[start]\nmin_clearance = 10.0\nmin_target_distance = 100.0\n";
+  for (const std::string& cmd : {std::string("scenario show "), "scenario render --out " + (dir / "png").string() + " "}) {
+    const CliRun r = run(cmd + path.string());
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_EQ(r.out, "arcpilot scenario: " + path.string() + ":7: arena size must be in [50, 1000] m (got 1e+308)\n");
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "png"));
 }
 
 }  // namespace

@@ -1,0 +1,496 @@
+// The host commands as a user runs them (integration): every integer flag and
+// every file input refuses bad values with a clear message, bad input creates no
+// output, a run stopped by a signal ends in order and leaves nothing behind,
+// and the scenario a run writes back loads and plots (docs/SIL.md, "Outputs and
+// failures"; docs/SCENARIO_FORMAT.md).
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "support/temp_dir.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using arcpilot::test::TempDir;
+using Clock = std::chrono::steady_clock;
+
+const std::string kCli = ARCPILOT_CLI;
+const std::string kFw = ARCPILOT_FW_BINARY;
+const std::string kBlob = std::string(ARCPILOT_SOURCE_DIR) + "/firmware/weights/arc-f32.bin";
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A child process with stdout and stderr in files of `dir` and TMPDIR set to
+// `tmpdir` (when given), so that anything it leaves in its temp directory shows.
+struct Child {
+  pid_t pid = -1;
+  fs::path out, err;
+};
+
+Child spawn(const std::vector<std::string>& argv, const TempDir& dir, const fs::path& tmpdir = {}) {
+  static int n = 0;
+  Child c;
+  c.out = dir / ("out-" + std::to_string(n) + ".txt");
+  c.err = dir / ("err-" + std::to_string(n++) + ".txt");
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (!tmpdir.empty() && std::strncmp(*e, "TMPDIR=", 7) == 0) continue;
+    env.emplace_back(*e);
+  }
+  if (!tmpdir.empty()) env.push_back("TMPDIR=" + tmpdir.string());
+  std::vector<char*> args, envp;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  for (const auto& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 1, c.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (posix_spawn(&c.pid, args[0], &fa, nullptr, args.data(), envp.data()) != 0) c.pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return c;
+}
+
+// The exit status as the shell reports it (128 + signal when killed).
+int wait_code(pid_t pid) {
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+struct Ran {
+  int code;
+  std::string out, err;
+};
+
+Ran run(const std::vector<std::string>& argv, const fs::path& tmpdir = {}) {
+  const TempDir dir("arcpilot-cli-run");
+  const Child c = spawn(argv, dir, tmpdir);
+  if (c.pid < 0) return {-1, "", "spawn failed"};
+  const int code = wait_code(c.pid);
+  return {code, read_text(c.out), read_text(c.err)};
+}
+
+std::vector<std::string> list(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : " ") + x;
+  return s;
+}
+
+// Waits until `pred` holds, at most `seconds`.
+template <typename P>
+bool wait_for(P pred, double seconds) {
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  while (Clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return pred();
+}
+
+// Whether any process has `needle` in its command line (the unique bus path of
+// a test's firmware child).
+bool process_with_arg(const std::string& needle) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmd = read_text(e.path() / "cmdline");
+    for (char& ch : cmd) {
+      if (ch == '\0') ch = ' ';
+    }
+    if (cmd.find(needle) != std::string::npos) return true;
+  }
+  return false;
+}
+
+bool has_partial(const fs::path& dir) {
+  for (const auto& n : list(dir)) {
+    if (n.rfind(".partial-", 0) == 0) return true;
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------- integer flags
+
+struct IntFlag {
+  std::vector<std::string> command;  // everything but the flag
+  std::string flag;
+  std::string range;                 // as the message prints it
+  std::string below, above;          // the first values outside the range ("" if none)
+};
+
+TEST(CliFlags, EveryIntegerFlagRefusesBadValuesWithItsNameAndRange) {
+  const TempDir dir("arcpilot-cli-flags");
+  const std::string out = dir.file("out");
+  const std::string u64 = "0..18446744073709551615";
+  const std::vector<std::string> eval = {kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes-out", out};
+  const std::vector<std::string> sil = {kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out};
+  const std::vector<std::string> train = {kCli, "train", "--out", out};
+  const std::vector<IntFlag> flags = {
+      {eval, "--episodes", "1..1000000", "0", "1000001"},
+      {eval, "--seed", u64, "", "18446744073709551616"},
+      {eval, "--trajectory-episodes", "0..1000000", "", "1000001"},
+      {sil, "--episodes", "1..1000000", "0", "1000001"},
+      {sil, "--seed", u64, "", "18446744073709551616"},
+      {sil, "--timeout-ms", "1..60000", "0", "60001"},
+      {sil, "--trajectory-episodes", "0..1000000", "", "1000001"},
+      {train, "--episodes", "1..1000000", "0", "1000001"},
+      {train, "--seed", u64, "", "18446744073709551616"},
+      {train, "--uavs", "1..64", "0", "65"},
+      {train, "--threads", "1..64", "0", "65"},
+      {train, "--checkpoint-every", "1..1000000", "0", "1000001"},
+      {{kCli, "blob", "new", "--random", "--out", out}, "--seed", u64, "", "18446744073709551616"},
+      {{kCli, "budget", "--image", ""}, "--seed", u64, "", "18446744073709551616"},
+      {{kCli, "budget", "--image", ""}, "--ticks", "1..8000", "0", "8001"},
+      {{kFw, "--bus", "loopback", "--flash", out}, "--status-period-ms", "0..60000", "", "60001"},
+  };
+  for (const IntFlag& f : flags) {
+    std::vector<std::string> bad = {"-5", "18446744073709551616", "1e23", "1.5", "abc", "0x10", "+7", " 7", ""};
+    if (!f.below.empty()) bad.push_back(f.below);
+    if (!f.above.empty()) bad.push_back(f.above);
+    for (const std::string& v : bad) {
+      std::vector<std::string> argv = f.command;
+      argv.push_back(f.flag);
+      argv.push_back(v);
+      const Ran r = run(argv);
+      const std::string what = f.command[1] + " " + f.flag + " '" + v + "'";
+      EXPECT_NE(r.code, 0) << what;
+      EXPECT_NE(r.err.find(f.flag + ": must be an integer in " + f.range + ", got '" + v + "'"), std::string::npos)
+          << what << "\n" << r.err;
+      EXPECT_FALSE(fs::exists(out)) << what << " created an output";
+    }
+  }
+}
+
+TEST(CliFlags, IntegersAreDecimalAndTheWholeRangeIsAccepted) {
+  const Ran r = run({kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes", "2", "--seed", "010", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["seed"], 10u);  // not octal 8
+  const Ran m = run({kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes", "1", "--seed",
+                     "18446744073709551615", "--json"});
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(nlohmann::json::parse(m.out)["seed"], 18446744073709551615ull);
+}
+
+TEST(CliFlags, EpisodesZeroGetsAHumanRange) {
+  const Ran r = run({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "0"});
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.err.rfind("--episodes: must be an integer in 1..1000000, got '0'\n", 0), 0u) << r.err;
+  EXPECT_LT(r.err.size(), 120u) << r.err;
+}
+
+TEST(CliFlags, FirmwareLogLevelIsListedAsText) {
+  const Ran h = run({kFw, "--help"});
+  EXPECT_EQ(h.code, 0);
+  for (const char c : h.out) EXPECT_TRUE(c == '\n' || static_cast<unsigned char>(c) >= 0x20) << "control byte in --help";
+  EXPECT_NE(h.out.find("--log-level TEXT:{error,warn,info,debug}"), std::string::npos) << h.out;
+  const Ran bad = run({kFw, "--bus", "loopback", "--flash", "/nonexistent", "--log-level", "loud"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(bad.err.find('\0'), std::string::npos);
+  EXPECT_NE(bad.err.find("--log-level: loud not in {error,warn,info,debug}"), std::string::npos) << bad.err;
+}
+
+// ---------------------------------------------------------------- file inputs
+
+TEST(CliFiles, ADirectoryGivenAsAnInputSaysWhatItShouldHaveBeen) {
+  const TempDir dir("arcpilot-cli-files");
+  const std::string d = dir.file("folder");
+  fs::create_directory(d);
+  const std::string out = dir.file("out.bin");
+  struct Case {
+    std::vector<std::string> argv;
+    std::string kind;
+  };
+  const std::vector<Case> cases = {
+      {{kCli, "eval", "--blob", d, "--scenario", "env7"}, "a weight blob"},
+      {{kCli, "sil", "--blob", d, "--scenario", "env7"}, "a weight blob"},
+      {{kCli, "blob", "verify", d}, "a weight blob"},
+      {{kCli, "blob", "info", d}, "a weight blob"},
+      {{kCli, "blob", "quantize", d, "--out", out}, "a weight blob"},
+      {{kCli, "blob", "quantize", kBlob, "--calib", d, "--out", out}, "a calibration file"},
+      {{kCli, "blob", "flash", "--image", d, "--blob", kBlob, "--out", out}, "an ELF image"},
+      {{kCli, "blob", "flash", "--image", d, "--blob", d, "--out", out}, "a weight blob"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", d}, "a scenario file"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", d}, "a scenario file"},
+      {{kCli, "scenario", "show", d}, "a scenario file"},
+      {{kCli, "budget", "--image", d, "--qemu", ""}, "an ELF image"},
+      {{kCli, "budget", "--image", "", "--budgets", d}, "a budgets file"},
+      {{kCli, "budget", "--image", "", "--bench-json", d}, "a benchmark JSON file"},
+      {{kCli, "budget", "--image", "", "--selftest-log", d}, "a self-test log"},
+      {{kFw, "--bus", "loopback", "--flash", d}, "a flash file"},
+  };
+  for (const Case& c : cases) {
+    const Ran r = run(c.argv);
+    const std::string what = joined(c.argv);
+    EXPECT_NE(r.code, 0) << what;
+    EXPECT_NE(r.err.find(d + ": is a directory, not " + c.kind), std::string::npos) << what << "\n" << r.err;
+    EXPECT_EQ(r.err.find("basic_filebuf"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << what;
+  }
+}
+
+// ---------------------------------------------------------------- outputs
+
+TEST(CliOutputs, ABusThatCannotBeOpenedLeavesNoOutput) {
+  const TempDir dir("arcpilot-cli-bus");
+  const fs::path fresh = dir / "fresh";
+  const fs::path used = dir / "used";
+  fs::create_directory(used);
+  std::ofstream(used / "episodes.jsonl") << "an earlier run\n";
+  for (const std::string bus : {"unix:/nonexistent/dir/x.sock", "socketcan:nosuch0"}) {
+    for (const fs::path& out : {fresh, used}) {
+      const Ran r = run({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "2", "--bus", bus, "--out",
+                         out.string(), "--quiet"},
+                        dir.path());
+      EXPECT_EQ(r.code, 1) << r.err;
+      EXPECT_NE(r.err.find("bus " + bus + ": "), std::string::npos) << r.err;
+    }
+    EXPECT_FALSE(fs::exists(fresh)) << bus << ": " << joined(list(fresh));
+    EXPECT_EQ(list(used), std::vector<std::string>{"episodes.jsonl"}) << bus;
+    EXPECT_EQ(read_text(used / "episodes.jsonl"), "an earlier run\n");
+  }
+}
+
+TEST(CliOutputs, AFailingEvalWritesNothing) {
+  const TempDir dir("arcpilot-cli-eval");
+  // Valid, but no start can satisfy it: the evaluation fails in its first episode.
+  const fs::path scenario = dir / "nostart.toml";
+  std::ofstream(scenario) << "format = \"arcpilot-scenario\"\nversion = 1\nname = \"nostart\"\nseed = 1\n"
+                             "[arena]\nsize = 500\n[target]\nposition = [250.0, 250.0]\nspeed = 0\nheading = 0\n"
+                             "[start]\nmin_clearance = 250\nmin_target_distance = 0\n";
+  const fs::path traj = dir / "traj";
+  const fs::path eps = dir / "eps.jsonl";
+  const Ran r = run({kCli, "eval", "--blob", kBlob, "--scenario", scenario.string(), "--episodes", "3", "--trajectories",
+                     traj.string(), "--episodes-out", eps.string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no start state satisfies the start rule"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(traj)) << joined(list(traj));
+  EXPECT_FALSE(fs::exists(eps));
+  EXPECT_EQ(list(dir.path()), std::vector<std::string>{"nostart.toml"});
+}
+
+TEST(CliOutputs, ASocketBusRunLeavesNoFileInTheTempDirectory) {
+  const TempDir dir("arcpilot-cli-tmp");
+  const fs::path tmp = dir / "tmp";
+  fs::create_directory(tmp);
+  const Ran r = run({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "2", "--bus",
+                     "unix:" + dir.file("bus.sock"), "--quiet"},
+                    tmp);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(list(tmp), std::vector<std::string>{});
+  const fs::path out = dir / "run";
+  const Ran o = run({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "2", "--bus",
+                     "unix:" + dir.file("bus.sock"), "--out", out.string(), "--no-plots", "--quiet"},
+                    tmp);
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(list(tmp), std::vector<std::string>{});
+  const std::vector<std::string> expected{"bus.log",       "episodes.jsonl", "firmware.log",
+                                          "scenario.toml", "summary.json",   "trajectories.csv"};
+  EXPECT_EQ(list(out), expected);
+}
+
+// SIGINT or SIGTERM in the middle of a socket-bus run: the firmware child is
+// stopped, the logs so far are kept under their names, no summary.json claims
+// a complete run, and nothing is left in the temp directory or the out folder.
+TEST(CliOutputs, ASignalStopsASilRunInOrder) {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig == SIGINT ? "SIGINT" : "SIGTERM");
+    const TempDir dir("arcpilot-cli-signal");
+    const fs::path tmp = dir / "tmp";
+    fs::create_directory(tmp);
+    const fs::path out = dir / "run";
+    const std::string sock = dir.file("stop.sock");
+    const Child c = spawn({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "1000000", "--bus",
+                           "unix:" + sock, "--out", out.string(), "--no-plots", "--quiet"},
+                          dir, tmp);
+    ASSERT_GT(c.pid, 0);
+    // Until the first episodes are logged (the firmware is up and flying).
+    const bool flying = wait_for(
+        [&] {
+          for (const auto& n : list(out)) {
+            if (n.find("episodes.jsonl") != std::string::npos && fs::file_size(out / n) > 200) return true;
+          }
+          return false;
+        },
+        30);
+    EXPECT_TRUE(flying) << read_text(c.err);
+    kill(c.pid, sig);
+    EXPECT_EQ(wait_code(c.pid), 128 + sig) << read_text(c.err);
+    const std::string err = read_text(c.err);
+    EXPECT_NE(err.find(std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : "SIGTERM")), std::string::npos)
+        << err;
+    EXPECT_NE(err.find("run incomplete"), std::string::npos) << err;
+    const std::vector<std::string> kept{"bus.log", "episodes.jsonl", "firmware.log", "scenario.toml",
+                                        "trajectories.csv"};
+    EXPECT_EQ(list(out), kept);
+    EXPECT_GT(fs::file_size(out / "episodes.jsonl"), 0u);
+    EXPECT_NE(read_text(out / "firmware.log").find("stopping on SIGTERM"), std::string::npos);
+    EXPECT_EQ(list(tmp), std::vector<std::string>{});
+    EXPECT_FALSE(process_with_arg(sock)) << "the firmware child outlived the SIL";
+    EXPECT_FALSE(fs::exists(sock));
+  }
+}
+
+// SIGKILL runs no cleanup in the SIL; its firmware child still goes (it gets
+// SIGTERM when its parent dies) and no flash copy exists to be left behind.
+TEST(CliOutputs, AKilledSilTakesItsFirmwareAlong) {
+  const TempDir dir("arcpilot-cli-kill");
+  const fs::path tmp = dir / "tmp";
+  fs::create_directory(tmp);
+  const std::string sock = dir.file("kill.sock");
+  const Child c = spawn({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "1000000", "--bus",
+                         "unix:" + sock, "--quiet"},
+                        dir, tmp);
+  ASSERT_GT(c.pid, 0);
+  EXPECT_TRUE(wait_for([&] { return process_with_arg("--bus unix:" + sock + " --flash"); }, 30));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(c.pid, SIGKILL);
+  EXPECT_EQ(wait_code(c.pid), 128 + SIGKILL);
+  EXPECT_TRUE(wait_for([&] { return !process_with_arg(sock); }, 5)) << "the firmware child outlived the SIL";
+  EXPECT_EQ(list(tmp), std::vector<std::string>{});
+}
+
+TEST(CliOutputs, ASignalStopsAnEvalAndNothingIsWritten) {
+  const TempDir dir("arcpilot-cli-eval-signal");
+  const fs::path traj = dir / "traj";
+  const fs::path eps = dir / "eps.jsonl";
+  const Child c = spawn({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "1000000",
+                         "--trajectories", traj.string(), "--episodes-out", eps.string()},
+                        dir);
+  ASSERT_GT(c.pid, 0);
+  EXPECT_TRUE(wait_for([&] { return has_partial(traj); }, 30));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(c.pid, SIGTERM);
+  EXPECT_EQ(wait_code(c.pid), 128 + SIGTERM);
+  EXPECT_NE(read_text(c.err).find("interrupted by SIGTERM after"), std::string::npos) << read_text(c.err);
+  EXPECT_FALSE(fs::exists(traj)) << joined(list(traj));
+  EXPECT_FALSE(fs::exists(eps));
+}
+
+TEST(CliOutputs, AStoppedTrainingKeepsItsLogAndNothingElse) {
+  const TempDir dir("arcpilot-cli-train");
+  const fs::path out = dir / "train";
+  const Child c = spawn({kCli, "train", "--out", out.string(), "--episodes", "100000", "--quiet"}, dir);
+  ASSERT_GT(c.pid, 0);
+  EXPECT_TRUE(wait_for([&] { return has_partial(out); }, 30));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(c.pid, SIGTERM);
+  EXPECT_EQ(wait_code(c.pid), 128 + SIGTERM);
+  EXPECT_NE(read_text(c.err).find("interrupted by SIGTERM"), std::string::npos) << read_text(c.err);
+  const auto names = list(out);
+  EXPECT_FALSE(has_partial(out)) << joined(names);
+  EXPECT_NE(std::find(names.begin(), names.end(), "training.csv"), names.end()) << joined(names);
+  EXPECT_EQ(std::find(names.begin(), names.end(), "policy-f32.bin"), names.end()) << joined(names);
+  EXPECT_EQ(read_text(out / "training.csv").rfind("episode,family,", 0), 0u);
+}
+
+TEST(CliOutputs, OutputsThatCannotBeWrittenAreRefusedBeforeAnyWork) {
+  const TempDir dir("arcpilot-cli-outs");
+  const std::string file = dir.file("a-file");
+  std::ofstream(file) << "x";
+  const std::string nodir = dir.file("no/such/dir/x.bin");
+  struct Case {
+    std::vector<std::string> argv;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", file}, file + ": exists and is not a folder"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", file}, file + ": exists and is not a folder"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes-out", dir.path().string()},
+       dir.path().string() + ": is a directory, not a file to write"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes-out", nodir}, "does not exist"},
+      {{kCli, "train", "--out", file, "--episodes", "1"}, file + ": exists and is not a folder"},
+      {{kCli, "blob", "new", "--random", "--out", dir.path().string()}, dir.path().string() + ": is a directory, not a file to write"},
+      {{kCli, "blob", "new", "--random", "--out", nodir}, "does not exist"},
+      {{kCli, "scenario", "show", "env2", "--png", nodir}, "does not exist"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--bus", "unix:" + dir.file("b.sock"), "--fw", dir.path().string()},
+       dir.path().string() + ": is a directory, not the arcpilot-fw binary"},
+  };
+  for (const Case& c : cases) {
+    const Ran r = run(c.argv);
+    EXPECT_NE(r.code, 0) << joined(c.argv);
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << joined(c.argv) << "\n" << r.err;
+    EXPECT_EQ(r.out, "") << joined(c.argv);
+  }
+  EXPECT_EQ(list(dir.path()), std::vector<std::string>{"a-file"});
+}
+
+// ---------------------------------------------------------------- scenario round trip
+
+// The scenario.toml that eval and sil write back loads to the same layout and
+// plots, whatever printable text the name holds.
+TEST(CliScenario, TheLayoutARunWritesBackLoadsAndPlots) {
+  const TempDir dir("arcpilot-cli-scenario");
+  const fs::path scenario = dir / "named.toml";
+  std::string text = read_text(std::string(ARCPILOT_SOURCE_DIR) + "/sil/scenarios/env7.toml");
+  text.replace(text.find("name = \"env7\""), 13, "name = \"q \\\"x\\\" $\\\\frac{$ ü 'y'\"");
+  std::ofstream(scenario) << text;
+  const Ran shown = run({kCli, "scenario", "show", scenario.string(), "--json"});
+  ASSERT_EQ(shown.code, 0) << shown.err;
+  const auto original = nlohmann::json::parse(shown.out);
+  EXPECT_EQ(original["name"], "q \"x\" $\\frac{$ ü 'y'");
+
+  const fs::path traj = dir / "traj";
+  const Ran e = run({kCli, "eval", "--blob", kBlob, "--scenario", scenario.string(), "--episodes", "2",
+                     "--trajectories", traj.string()});
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_EQ(e.err, "") << "plots or the written scenario failed";
+  const fs::path sil_out = dir / "sil";
+  const Ran s = run({kCli, "sil", "--blob", kBlob, "--scenario", scenario.string(), "--episodes", "2", "--out",
+                     sil_out.string(), "--quiet"});
+  ASSERT_EQ(s.code, 0) << s.err;
+  for (const fs::path& d : {traj, sil_out}) {
+    const Ran back = run({kCli, "scenario", "show", (d / "scenario.toml").string(), "--json"});
+    ASSERT_EQ(back.code, 0) << back.err;
+    EXPECT_EQ(nlohmann::json::parse(back.out), original) << d;
+    EXPECT_GT(fs::file_size(d / "trajectories.png"), 10000u) << d;
+    EXPECT_GT(fs::file_size(d / "tracking.png"), 10000u) << d;
+  }
+  // A control character is refused where it was written, with its line.
+  text.replace(text.find("name = \""), 8, "name = \"\\b");
+  std::ofstream(scenario) << text;
+  const Ran bad = run({kCli, "eval", "--blob", kBlob, "--scenario", scenario.string(), "--trajectories",
+                       (dir / "traj2").string()});
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find(scenario.string() + ":3: name must not contain control characters (U+0008 at byte 1)"),
+            std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "traj2"));
+}
+
+}  // namespace
