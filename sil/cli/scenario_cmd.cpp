@@ -28,9 +28,13 @@ namespace w = arcpilot::world;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// A failure while a stop signal is pending (the plot script got the terminal's
+// SIGINT too) is reported as the stop it is.
 [[noreturn]] void die(const std::string& what) {
-  std::fprintf(stderr, "arcpilot scenario: %s\n", what.c_str());
-  throw CLI::RuntimeError(1);
+  const int sig = tools::stop_signal().load();
+  std::fprintf(stderr, "arcpilot scenario: %s%s\n", what.c_str(),
+               sig != 0 ? (" (stopped by " + tools::signal_name(sig) + ")").c_str() : "");
+  throw CLI::RuntimeError(sig != 0 ? tools::stopped_exit_code(sig) : 1);
 }
 
 w::Layout load_or_die(const std::string& name_or_path) {
@@ -141,13 +145,9 @@ void render_png(const w::Layout& l, const fs::path& png) {
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (tools::stop_signal().load() != 0) die(png.string() + " not written");
   if (code == 3) die("cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)");
   if (code != 0) die("plot tool failed (exit " + std::to_string(code) + ") writing " + png.string());
-  if (const int sig = tools::stop_signal().load()) {
-    std::fprintf(stderr, "arcpilot scenario: stopped by %s; %s not written\n", tools::signal_name(sig).c_str(),
-                 png.string().c_str());
-    throw CLI::RuntimeError(tools::stopped_exit_code(sig));
-  }
   try {
     out.commit();
   } catch (const std::runtime_error& e) {

@@ -43,9 +43,13 @@ struct Options {
   std::size_t ticks = 300;
 };
 
+// A failure while a stop signal is pending (objcopy or QEMU got the terminal's
+// SIGINT too) is reported as the stop it is.
 [[noreturn]] void fail(const std::string& what, int code = 2) {
-  std::fprintf(stderr, "arcpilot budget: %s\n", what.c_str());
-  throw CLI::RuntimeError(code);
+  const int sig = tools::stop_signal().load();
+  std::fprintf(stderr, "arcpilot budget: %s%s\n", what.c_str(),
+               sig != 0 ? (" (stopped by " + tools::signal_name(sig) + ")").c_str() : "");
+  throw CLI::RuntimeError(sig != 0 ? tools::stopped_exit_code(sig) : code);
 }
 
 constexpr double kKiB = 1024.0;
@@ -71,7 +75,7 @@ std::string read_text(const std::string& path, std::string_view kind) {
 
 // Between the steps that run other programs (objcopy, QEMU).
 void check_stop() {
-  if (const int sig = tools::stop_signal().load()) fail("stopped by " + tools::signal_name(sig), tools::stopped_exit_code(sig));
+  if (tools::stop_signal().load() != 0) fail("the self-test runs did not finish");
 }
 
 using tools::AlignedBlob;  // the reader wants a 16-byte aligned base
