@@ -39,6 +39,7 @@
 #include "arcpilot/sil/flight_computer.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/world/rng.hpp"
+#include "support/temp_dir.hpp"
 
 namespace arcpilot::sil {
 namespace {
@@ -268,21 +269,8 @@ struct AnswerScan {
   }
 };
 
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/arcpilot-faults-XXXXXX";
-    const char* p = ::mkdtemp(tmpl);
-    if (p != nullptr) path_ = p;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!path_.empty()) fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+struct TempDir : arcpilot::test::TempDir {
+  TempDir() : arcpilot::test::TempDir("arcpilot-faults") {}
 };
 
 // (a) arcpilot-fw as a child process; this test is the unix bus hub (it opens the
@@ -290,9 +278,7 @@ class TempDir {
 class ProcessFirmware final : public FirmwareUnderTest {
  public:
   ProcessFirmware(const Bytes& blob, const fs::path& dir)
-      : dir_(dir), mirror_(blob, host::BusOptions{proto::kIdBase, proto::kIdMask}) {
-    tools::write_file((dir_ / "flash.bin").string(), blob);
-  }
+      : dir_(dir), blob_(blob), mirror_(blob, host::BusOptions{proto::kIdBase, proto::kIdMask}) {}
   ~ProcessFirmware() override {
     if (raw_fd_ >= 0) ::close(raw_fd_);
   }
@@ -301,7 +287,7 @@ class ProcessFirmware final : public FirmwareUnderTest {
     const std::string spec = "unix:" + (dir_ / "bus.sock").string();
     bus_ = host::open_bus(spec, error);
     if (!bus_) return false;
-    return fw_.start(ARCPILOT_FW_BINARY, spec, dir_ / "flash.bin", dir_ / "fw.log", error);
+    return fw_.start(ARCPILOT_FW_BINARY, spec, blob_, dir_ / "fw.log", error);
   }
   bool open_raw(std::string& error) {
     raw_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -414,6 +400,7 @@ class ProcessFirmware final : public FirmwareUnderTest {
   }
 
   fs::path dir_;
+  Bytes blob_;
   Mirror mirror_;
   std::unique_ptr<host::LinuxCanBus> bus_;
   FirmwareProcess fw_;
@@ -939,7 +926,6 @@ void run_garbage(FirmwareUnderTest& fw, const Bytes& blob, const Tally& x, std::
 
 TEST(SilFaults, FirmwareProcessOnUnixBus) {
   TempDir tmp;
-  ASSERT_FALSE(tmp.path().empty());
   const Bytes blob = tools::make_random_blob(21, fw::NumberType::kFixed, arch::Algorithm::kArc);
   ProcessFirmware fwp(blob, tmp.path());
   std::string error;

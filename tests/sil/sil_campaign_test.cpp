@@ -7,24 +7,21 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "arcpilot/sil/campaign.hpp"
 #include "arcpilot/sil/kinematic_dynamics.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
+#include "support/temp_dir.hpp"
 
 namespace arcpilot::sil {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("arcpilot-sil-test-" + std::to_string(getpid()) + "-" +
-                                        std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("arcpilot-sil-test") {}
 };
 
 fs::path write_blob(const fs::path& dir, std::uint64_t seed, fw::NumberType type) {
@@ -59,13 +56,13 @@ void expect_same_episodes(const CampaignResult& a, const CampaignResult& b) {
 // rounds through the codec: the same episodes, tick for tick.
 TEST(SilCampaign, KinematicLoopbackEqualsInProcessController) {
   TempDir tmp;
-  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kF32);
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
   const CampaignResult bus = run_campaign(options(blob, "loopback"), nullptr);
   EXPECT_EQ(bus.missed_deadlines, 0u);
 
   const auto r = world::resolve_scenario("env7");
   ASSERT_TRUE(r.ok());
-  const auto bytes = tools::read_file(blob.string());
+  const auto bytes = tools::read_blob_file(blob.string());
   InProcessFirmware fc(bytes);
   ASSERT_EQ(fc.error(), fw::BlobError::kOk);
   KinematicDynamics dyn(*r.layout, fw::FlightParams{});
@@ -84,10 +81,10 @@ TEST(SilCampaign, KinematicLoopbackEqualsInProcessController) {
 TEST(SilCampaign, UnixSocketBusEqualsLoopback) {
   TempDir tmp;
   for (const auto type : {fw::NumberType::kF32, fw::NumberType::kFixed}) {
-    const fs::path blob = write_blob(tmp.path, 9, type);
+    const fs::path blob = write_blob(tmp.path(), 9, type);
     const CampaignResult loop = run_campaign(options(blob, "loopback"), nullptr);
-    CampaignOptions uo = options(blob, "unix:" + (tmp.path / "bus.sock").string());
-    uo.out_dir = tmp.path / "unix-run";
+    CampaignOptions uo = options(blob, "unix:" + (tmp.path() / "bus.sock").string());
+    uo.out_dir = tmp.path() / "unix-run";
     const CampaignResult unix_bus = run_campaign(uo, nullptr);
     EXPECT_EQ(unix_bus.missed_deadlines, 0u);
     expect_same_episodes(loop, unix_bus);
@@ -99,7 +96,7 @@ TEST(SilCampaign, UnixSocketBusEqualsLoopback) {
 
 TEST(SilCampaign, OdeDynamicsIsDeterministic) {
   TempDir tmp;
-  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kFixed);
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kFixed);
   CampaignOptions o = options(blob, "loopback");
   o.dynamics = DynamicsKind::kOde;
   expect_same_episodes(run_campaign(o, nullptr), run_campaign(o, nullptr));
@@ -107,22 +104,22 @@ TEST(SilCampaign, OdeDynamicsIsDeterministic) {
 
 TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
   TempDir tmp;
-  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kF32);
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
   CampaignOptions o = options(blob, "loopback");
   o.scenario = "env99";
   EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
-  o = options(tmp.path / "missing.bin", "loopback");
+  o = options(tmp.path() / "missing.bin", "loopback");
   try {
     run_campaign(o, nullptr);
     FAIL() << "a missing blob must fail";
   } catch (const CampaignError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot read blob"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("missing.bin: cannot open weight blob"), std::string::npos) << e.what();
   }
   // A corrupted blob: rejected with the reader's specific reason.
-  auto bytes = tools::read_file(blob.string());
+  auto bytes = tools::read_blob_file(blob.string());
   bytes[bytes.size() / 2] ^= 0x10;
-  tools::write_file((tmp.path / "bad.bin").string(), bytes);
-  o = options(tmp.path / "bad.bin", "loopback");
+  tools::write_file((tmp.path() / "bad.bin").string(), bytes);
+  o = options(tmp.path() / "bad.bin", "loopback");
   try {
     run_campaign(o, nullptr);
     FAIL() << "a corrupted blob must fail";
@@ -131,27 +128,66 @@ TEST(SilCampaign, BadInputIsReportedBeforeAnythingRuns) {
   }
   o = options(blob, "nosuchbus:x");
   EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
-  o = options(blob, "unix:" + (tmp.path / "bus2.sock").string());
-  o.fw_binary = tmp.path / "no-such-firmware";
+  o = options(blob, "unix:" + (tmp.path() / "bus2.sock").string());
+  o.fw_binary = tmp.path() / "no-such-firmware";
   EXPECT_THROW(run_campaign(o, nullptr), CampaignError);
+}
+
+// Nothing of a run is created before its bus and firmware are up: a bus that
+// cannot be opened, or a firmware that dies before it answers, leaves no output
+// (and an earlier run's files in the same folder are untouched).
+TEST(SilCampaign, NoOutputBeforeTheFirmwareAnswers) {
+  TempDir tmp;
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
+  const fs::path used = tmp.path() / "used";
+  fs::create_directories(used);
+  std::ofstream(used / "summary.json") << "{\"earlier\": true}\n";
+  const fs::path dies = tmp.path() / "fw-exits.sh";
+  std::ofstream(dies) << "#!/bin/sh\necho 'no flash for me' >&2\nexit 4\n";
+  fs::permissions(dies, fs::perms::owner_all);
+  for (const fs::path& out : {tmp.path() / "fresh", used}) {
+    for (const std::string& bus : {std::string("unix:/nonexistent/dir/x.sock"), std::string("nosuchbus:x"),
+                                  "unix:" + (tmp.path() / "b.sock").string()}) {
+      CampaignOptions o = options(blob, bus);
+      o.out_dir = out;
+      if (bus.find("b.sock") != std::string::npos) o.fw_binary = dies;
+      try {
+        run_campaign(o, nullptr);
+        FAIL() << bus << " must fail";
+      } catch (const CampaignError& e) {
+        if (o.fw_binary == dies) {
+          EXPECT_NE(std::string(e.what()).find("exited with code 4 before it answered"), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("(no flash for me)"), std::string::npos) << e.what();
+        }
+      }
+    }
+  }
+  EXPECT_FALSE(fs::exists(tmp.path() / "fresh"));
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(used)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"summary.json"});
 }
 
 // A firmware that hangs (SIGSTOP) or dies (SIGKILL) mid-run: a clear error naming
 // what happened, and the logs written so far are kept.
 TEST(SilCampaign, FirmwareThatHangsOrDiesIsReportedAndLogsKept) {
   TempDir tmp;
-  const fs::path blob = write_blob(tmp.path, 5, fw::NumberType::kF32);
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
   for (const std::string sig : {"STOP", "KILL"}) {
     // exec keeps the PID, so the timer signals the firmware process itself.
-    const fs::path wrapper = tmp.path / ("fw-" + sig + ".sh");
+    const fs::path wrapper = tmp.path() / ("fw-" + sig + ".sh");
     std::ofstream(wrapper) << "#!/bin/sh\n(sleep 1; kill -" << sig << " $$) &\nexec " << ARCPILOT_FW_BINARY
                            << " \"$@\"\n";
     fs::permissions(wrapper, fs::perms::owner_all);
-    CampaignOptions o = options(blob, "unix:" + (tmp.path / ("bus-" + sig + ".sock")).string());
+    CampaignOptions o = options(blob, "unix:" + (tmp.path() / ("bus-" + sig + ".sock")).string());
     o.fw_binary = wrapper;
     o.episodes = 100000;  // far longer than the firmware lives
     o.timeout_ms = 50;
-    o.out_dir = tmp.path / ("run-" + sig);
+    o.out_dir = tmp.path() / ("run-" + sig);
+    // An earlier complete run in the same folder: its summary must not stay
+    // beside this run's partial logs.
+    fs::create_directories(*o.out_dir);
+    std::ofstream(*o.out_dir / "summary.json") << "{}\n";
     try {
       run_campaign(o, nullptr);
       FAIL() << "a " << sig << "ped firmware must end the run";
@@ -160,6 +196,11 @@ TEST(SilCampaign, FirmwareThatHangsOrDiesIsReportedAndLogsKept) {
       const char* expected = sig == "STOP" ? "deadlines in a row" : "signal 9";
       EXPECT_NE(what.find(expected), std::string::npos) << what;
       EXPECT_NE(what.find("logs so far"), std::string::npos) << what;
+      EXPECT_NE(what.find("run incomplete"), std::string::npos) << what;
+    }
+    EXPECT_FALSE(fs::exists(*o.out_dir / "summary.json")) << "an incomplete run has no summary";
+    for (const auto& e : fs::directory_iterator(*o.out_dir)) {
+      EXPECT_NE(e.path().filename().string().rfind(".partial-", 0), 0u) << e.path();
     }
     std::ifstream jsonl(*o.out_dir / "episodes.jsonl");
     std::string first;
