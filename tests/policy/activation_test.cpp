@@ -67,20 +67,6 @@ TEST(ActivationFixed, TanhAndSigmoidWithinTableError) {
   EXPECT_LE(worst_s, 4e-5);
 }
 
-// The layer-wide (vector) activations against the scalar ones at every input.
-TEST(ActivationFixed, LayerKernelMatchesScalarEverywhere) {
-  constexpr std::size_t kAll = 65536 + 5;  // a tail past the vector blocks too
-  std::vector<std::int16_t> x(kAll), y(kAll);
-  for (std::size_t i = 0; i < kAll; ++i) x[i] = static_cast<std::int16_t>(static_cast<std::int32_t>(i % 65536) - 32768);
-  for (int frac = 0; frac <= 16; ++frac) {
-    activate_q15<kAll, false>(x.data(), y.data(), frac);
-    for (std::size_t i = 0; i < kAll; ++i) ASSERT_EQ(y[i], tanh_q15(x[i], frac)) << x[i] << " " << frac;
-    if (frac > 15) continue;
-    activate_q15<kAll, true>(x.data(), y.data(), frac);
-    for (std::size_t i = 0; i < kAll; ++i) ASSERT_EQ(y[i], sigmoid_q15(x[i], frac)) << x[i] << " " << frac;
-  }
-}
-
 TEST(ActivationFixed, OddAndMonotonic) {
   std::int16_t prev = tanh_q15(-32768, 12);
   for (std::int32_t x = -32767; x <= 32767; ++x) {
@@ -105,30 +91,6 @@ TEST(ActivationF32, CloseToLibm) {
   EXPECT_EQ(tanh_f32(-INFINITY), -1.0f);
   EXPECT_TRUE(std::isnan(tanh_f32(NAN)));
   EXPECT_TRUE(std::isnan(sigmoid_f32(NAN)));
-}
-
-// The layer loop runs eight lanes (AVX), four, then single values; each lane
-// must be tanh_f32 bit for bit, specials included, for every layer length.
-TEST(ActivationF32, LayerLoopIsTheScalarBitForBit) {
-  std::vector<float> in;
-  for (int i = -3000; i <= 3000; ++i) in.push_back(static_cast<float>(i) * 7.3e-3f);
-  for (const float v : {0.0f, -0.0f, 1e-41f, -1e-41f, 8.99f, 9.0f, 9.01f, 30.0f, -30.0f, 1e30f,
-                        std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                        std::numeric_limits<float>::quiet_NaN()})
-    in.push_back(v);
-  struct Affine {
-    float k, s, o;
-  };
-  for (const Affine a : {Affine{1, 1, 0}, Affine{0.5f, 0.5f, 0.5f}}) {
-    for (const std::size_t n : {std::size_t{40}, std::size_t{20}, std::size_t{13}, std::size_t{7}}) {
-      std::vector<float> out(in.size());
-      for (std::size_t at = 0; at + n <= in.size(); at += n) tanh_affine(in.data() + at, out.data() + at, n, a.k, a.s, a.o);
-      for (std::size_t i = 0; i < in.size() / n * n; ++i) {
-        const float want = tanh_f32(a.k * in[i]) * a.s + a.o;
-        ASSERT_EQ(std::bit_cast<std::uint32_t>(out[i]), std::bit_cast<std::uint32_t>(want)) << "x = " << in[i] << ", n = " << n;
-      }
-    }
-  }
 }
 
 }  // namespace

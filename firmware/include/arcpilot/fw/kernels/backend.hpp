@@ -1,0 +1,59 @@
+// The one place that picks the inference kernels, from the build's target
+// macros (one backend per build, like RTNeural's). Every backend computes the
+// scalar kernels' results bit for bit (float32 rounding order:
+// docs/BLOB_FORMAT.md), so the choice changes speed only.
+//   x86-64-v3 (AVX2 + FMA, the host build)  avx2_f32.hpp, avx2_fixed.hpp
+//   Cortex-M4F (DSP extension)               cm4_fixed.hpp's SMLALD matvec; the
+//                                            rest scalar (VFMA loops)
+//   anything else (e.g. -march=x86-64)       scalar_f32.hpp, scalar_fixed.hpp
+// The layers call kernels::selected only; tests/policy checks each compiled
+// backend against the scalar one.
+#pragma once
+
+#include "arcpilot/fw/kernels/scalar_f32.hpp"
+#include "arcpilot/fw/kernels/scalar_fixed.hpp"
+
+#if defined(__AVX2__) && defined(__FMA__)
+#define ARCPILOT_KERNELS_AVX2 1
+#include "arcpilot/fw/kernels/avx2_f32.hpp"
+#include "arcpilot/fw/kernels/avx2_fixed.hpp"
+#elif defined(__ARM_FEATURE_DSP)
+#define ARCPILOT_KERNELS_CM4 1
+#include "arcpilot/fw/kernels/cm4_fixed.hpp"
+#endif
+
+namespace arcpilot::fw::kernels::selected {
+
+#if defined(ARCPILOT_KERNELS_AVX2)
+inline constexpr const char* kName = "avx2";
+using avx2::dense_f32;
+using avx2::GateCacheF32;
+using avx2::gates_f32;
+using avx2::tanh_affine;
+using avx2::matvec_exact;
+using avx2::requantize_sums;
+using avx2::activate_q15;
+using avx2::lstm_update_q15;
+#elif defined(ARCPILOT_KERNELS_CM4)
+inline constexpr const char* kName = "cm4";
+using scalar::dense_f32;
+using scalar::GateCacheF32;
+using scalar::gates_f32;
+using scalar::tanh_affine;
+using cm4::matvec_exact;
+using scalar::requantize_sums;
+using scalar::activate_q15;
+using scalar::lstm_update_q15;
+#else
+inline constexpr const char* kName = "scalar";
+using scalar::dense_f32;
+using scalar::GateCacheF32;
+using scalar::gates_f32;
+using scalar::tanh_affine;
+using scalar::matvec_exact;
+using scalar::requantize_sums;
+using scalar::activate_q15;
+using scalar::lstm_update_q15;
+#endif
+
+}  // namespace arcpilot::fw::kernels::selected
