@@ -8,7 +8,8 @@ add_library(arcpilot_trainer_opt INTERFACE)
 # trained so at x86-64-v3 and reproduce byte for byte there.
 # GCC 12 reports false maybe-uninitialized warnings inside vector intrinsics
 # when they are inlined into Eigen's kernels.
-target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=${ARCPILOT_HOST_ARCH} -ffp-contract=fast -Wno-maybe-uninitialized)
+target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=${ARCPILOT_HOST_ARCH} -ffp-contract=fast
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 add_library(arcpilot_trainer STATIC
   src/hparams.cpp

@@ -132,14 +132,14 @@ TEST_P(BlobReader, EachFieldWrongHasItsOwnCode) {
     expect("param negative", BlobError::kBadParams, [p](B& b) { put_u32(b, kOffParams + 4 * p, std::bit_cast<std::uint32_t>(-1.0f)); });
     expect("param inf", BlobError::kBadParams, [p](B& b) { put_u32(b, kOffParams + 4 * p, std::bit_cast<std::uint32_t>(std::numeric_limits<float>::infinity())); });
   }
-  const std::size_t d2 = static_cast<std::size_t>(arch::Tensor::kDense2W);
-  const std::size_t d3b = static_cast<std::size_t>(arch::Tensor::kDense3B);
-  expect("count", BlobError::kTensorSizeMismatch, [d2](B& b) { put_u32(b, kOffDirectory + 8 * d2 + 4, 39999); });
-  expect("offset misaligned", BlobError::kTensorMisaligned, [d2](B& b) { put_u32(b, kOffDirectory + 8 * d2, get_u32(b, kOffDirectory + 8 * d2) + 8); });
-  expect("offset past end", BlobError::kTensorOutOfBounds, [d3b](B& b) { put_u32(b, kOffDirectory + 8 * d3b, get_u32(b, kOffTotalSize)); });
-  expect("offset in header", BlobError::kTensorOutOfBounds, [d2](B& b) { put_u32(b, kOffDirectory + 8 * d2, 128); });
-  expect("offset huge", BlobError::kTensorOutOfBounds, [d2](B& b) { put_u32(b, kOffDirectory + 8 * d2, 0xFFFFFFF0u); });
-  expect("overlap", BlobError::kTensorOverlap, [d2](B& b) { put_u32(b, kOffDirectory + 8 * d2, get_u32(b, kOffDirectory + 8 * (d2 - 1))); });
+  constexpr std::size_t d2 = static_cast<std::size_t>(arch::Tensor::kDense2W);
+  constexpr std::size_t d3b = static_cast<std::size_t>(arch::Tensor::kDense3B);
+  expect("count", BlobError::kTensorSizeMismatch, [](B& b) { put_u32(b, kOffDirectory + 8 * d2 + 4, 39999); });
+  expect("offset misaligned", BlobError::kTensorMisaligned, [](B& b) { put_u32(b, kOffDirectory + 8 * d2, get_u32(b, kOffDirectory + 8 * d2) + 8); });
+  expect("offset past end", BlobError::kTensorOutOfBounds, [](B& b) { put_u32(b, kOffDirectory + 8 * d3b, get_u32(b, kOffTotalSize)); });
+  expect("offset in header", BlobError::kTensorOutOfBounds, [](B& b) { put_u32(b, kOffDirectory + 8 * d2, 128); });
+  expect("offset huge", BlobError::kTensorOutOfBounds, [](B& b) { put_u32(b, kOffDirectory + 8 * d2, 0xFFFFFFF0u); });
+  expect("overlap", BlobError::kTensorOverlap, [](B& b) { put_u32(b, kOffDirectory + 8 * d2, get_u32(b, kOffDirectory + 8 * (d2 - 1))); });
   expect("padding", BlobError::kBadPadding, [](B& b) { b[get_u32(b, kOffTotalSize) - 1] = 0x5A; });
   expect("stale crc", BlobError::kBadCrc, [](B& b) { b[get_u32(b, kOffDirectory + 8 * 5) + 7] ^= 0x10; }, false);
   expect("crc field", BlobError::kBadCrc, [](B& b) { b[kOffCrc] ^= 1; }, false);
