@@ -1,6 +1,6 @@
 // The Cortex-M4F image under qemu-system-arm against the host's own Controller:
 // the same golden sensor sequence through both, bit-exact in both number types
-// (the f32 kernels fix every rounding, policy_net.hpp); blobs swapped in by
+// (the f32 kernels fix every rounding, kernels/scalar_f32.hpp); blobs swapped in by
 // patching the image, a corrupt blob never arms.
 #include <gtest/gtest.h>
 
