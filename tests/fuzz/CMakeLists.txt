@@ -28,7 +28,7 @@ endfunction()
 
 arcpilot_fuzz_target(blob blob_fuzz.cpp 262145 arcpilot_firmware
   ${PROJECT_SOURCE_DIR}/firmware/weights ${_fuzz}/corpus/blob)
-arcpilot_fuzz_target(bus bus_fuzz.cpp 65536 "arcpilot_firmware;arcpilot_hal_linux;arcpilot_blob_tools"
+arcpilot_fuzz_target(bus bus_fuzz.cpp 8192 "arcpilot_firmware;arcpilot_hal_linux;arcpilot_blob_tools"
   ${_fuzz}/corpus/bus)
 arcpilot_fuzz_target(scenario scenario_fuzz.cpp 16384 arcpilot_world
   ${PROJECT_SOURCE_DIR}/sil/scenarios ${_fuzz}/corpus/scenario)

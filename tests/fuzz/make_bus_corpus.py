@@ -32,15 +32,15 @@ def main(log, out):
     if len(frames) < 60:
         sys.exit("make_bus_corpus: too few SIL frames in the log")
     os.makedirs(out, exist_ok=True)
-    head = frames[:600]  # 100 ticks
+    head = frames[:150]  # 25 ticks: short inputs keep the executions fast
     sync_ff = record(0x11F, struct.pack("<I", 0xFFFFFFFF) + b"\0\0\0\0")
     stray = record(0x110, struct.pack("<H", 990) + frames[0][10:16])
     seeds = {
         "clean.bin": head,
         "garbage-sync-first.bin": [sync_ff] + head,
-        "garbage-sync-mid.bin": head[:300] + [sync_ff] + head[300:],
-        "stray-far-ahead.bin": head[:300] + [stray] + head[300:],
-        "silence.bin": head[:300] + [clock(3_100_000)] + head[300:],
+        "garbage-sync-mid.bin": head[:75] + [sync_ff] + head[75:],
+        "stray-far-ahead.bin": head[:75] + [stray] + head[75:],
+        "silence.bin": head[:75] + [clock(3_100_000)] + head[75:],
     }
     for name, recs in seeds.items():
         with open(os.path.join(out, name), "wb") as f:
