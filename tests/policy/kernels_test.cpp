@@ -253,8 +253,14 @@ void requantize_case(std::uint64_t seed) {
   for (int pass = 0; pass < 400; ++pass) {
     const int from = static_cast<int>(rng.uniform_int(0, 45)), to = static_cast<int>(rng.uniform_int(0, 15));
     const int ka = static_cast<int>(rng.uniform_int(0, 8)), ka2 = static_cast<int>(rng.uniform_int(0, 8));
-    const int kb = static_cast<int>(rng.uniform_int(0, 30));
-    const int mag = static_cast<int>(rng.uniform_int(0, 50));  // |a| up to 2^mag
+    int kb = static_cast<int>(rng.uniform_int(0, 30));
+    int mag = static_cast<int>(rng.uniform_int(0, 50));  // |a| up to 2^mag
+    // A left shift (to > from) must keep |v| * 2^(to - from) below 2^63, as
+    // requantize's callers do (the sums stay exact in int64).
+    if (const int left = to - from; left > 0) {
+      mag = std::min(mag, 61 - left - 10);
+      kb = std::min(kb, 61 - left - 16);
+    }
     for (std::size_t j = 0; j < N; ++j) {
       const std::int64_t m = std::int64_t{1} << mag;
       a[j] = rng.uniform_int(-m, m);
