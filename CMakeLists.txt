@@ -12,8 +12,7 @@ include(toolchain/warnings.cmake)
 
 option(ARCPILOT_FUZZ "link the tests/fuzz targets with libFuzzer (clang; the fuzz preset)" OFF)
 
-# A cross build (Cortex-M4F) has no host libraries: it builds firmware/ and the
-# board backend of hal/ only.
+# A cross build (Cortex-M4F) has no host libraries: it builds hal/ and firmware/ only.
 if(CMAKE_CROSSCOMPILING)
   set(ARCPILOT_HOST OFF)
 else()
@@ -22,23 +21,23 @@ endif()
 
 # Host builds: one instruction set for every target, so an inline firmware
 # kernel has one definition in every object (ODR) and the benchmark measures
-# the code the SIL runs. x86-64-v3 (AVX2, FMA) selects the host SIMD kernels;
-# the trainer already required it. Contraction stays off: firmware arithmetic
-# is exactly as written, so host and Cortex-M4F round the same way.
+# the code the SIL runs. x86-64-v3 (AVX2, FMA) selects the host SIMD kernels.
+# Contraction stays off: firmware arithmetic is exactly as written, so host and
+# Cortex-M4F round the same way (the trainer's own math opts back in).
 if(ARCPILOT_HOST)
   set(ARCPILOT_HOST_ARCH "x86-64-v3" CACHE STRING "-march of every host target (x86-64-v3: the AVX2/FMA kernels)")
   add_compile_options(-march=${ARCPILOT_HOST_ARCH} -ffp-contract=off)
-endif()
-
-add_subdirectory(firmware)
-add_subdirectory(hal)
-
-if(ARCPILOT_HOST)
   include(toolchain/host-deps.cmake)
   enable_testing()
+endif()
+
+# The layers, bottom up (docs/ARCHITECTURE.md): each folder includes only the
+# ones before it, which toolchain/check-layering enforces.
+add_subdirectory(hal)
+add_subdirectory(firmware)
+if(ARCPILOT_HOST)
   add_subdirectory(sil)
   add_subdirectory(trainer)
+  add_subdirectory(toolchain)
   add_subdirectory(tests)
-  # The host CLI links every component's subcommands, so it comes last.
-  add_subdirectory(sil/cli)
 endif()

@@ -1,13 +1,35 @@
 # The flight software. The core library builds for the host and for Cortex-M4F
-# with no host library; host-only tools and the Linux process are separate targets.
-add_library(arcpilot_firmware STATIC src/version.cpp)
+# with no host library; the host-only targets (the Linux process, the blob
+# tools and CLI, benchmarks) and the image are subfolders.
+add_library(arcpilot_firmware STATIC
+  src/version.cpp
+  # weight blob (format, reader, writer, CRC) and policy inference
+  src/crc32.cpp
+  src/blob.cpp
+  src/blob_writer.cpp
+  src/activation_tables.cpp
+  src/policy.cpp
+  # control core: observation, history, limiter, state machine, controller
+  src/observation.cpp
+  src/history.cpp
+  src/limiter.cpp
+  src/state_machine.cpp
+  src/controller.cpp
+  # CAN protocol: codec, bus decoder, and the main loop over the HAL
+  src/can_codec.cpp
+  src/bus_decoder.cpp
+  src/flight_app.cpp)
 target_include_directories(arcpilot_firmware PUBLIC include)
 target_link_libraries(arcpilot_firmware PUBLIC arcpilot_hal_api PRIVATE arcpilot_firmware_flags)
 
-include(${CMAKE_CURRENT_SOURCE_DIR}/model.cmake OPTIONAL)    # blob, policy inference
-include(${CMAKE_CURRENT_SOURCE_DIR}/control.cmake OPTIONAL)  # observation, limiter, state machine, protocol
+# The self-test's golden-vector format, shared by the image and the host harness.
+add_library(arcpilot_target_format INTERFACE)
+target_include_directories(arcpilot_target_format INTERFACE target/include)
+
 if(ARCPILOT_HOST)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/host.cmake OPTIONAL)   # arcpilot-fw process, blob CLI, bench
+  add_subdirectory(tools)  # blob tools, ELF reader and flasher, host I/O, `arcpilot blob`
+  add_subdirectory(host)   # arcpilot-fw, arcpilot-protocol
+  add_subdirectory(bench)  # arcpilot-bench
 else()
-  include(${CMAKE_CURRENT_SOURCE_DIR}/target.cmake OPTIONAL) # Cortex-M4F image
+  add_subdirectory(target) # the Cortex-M4F image
 endif()

@@ -1,4 +1,5 @@
+# Software in the loop: the world model, the harness (dynamics, lockstep over
+# CAN, episodes, campaigns), and the `scenario` and `sil` subcommands.
 add_subdirectory(world)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/harness/CMakeLists.txt)
-  add_subdirectory(harness)
-endif()
+add_subdirectory(harness)
+add_subdirectory(cli)

@@ -3,7 +3,5 @@
 # (#include "support/temp_dir.hpp").
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 foreach(part support world blob policy control protocol hal trainer sil target vcan fuzz)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
-  endif()
+  add_subdirectory(${part})
 endforeach()

@@ -18,7 +18,7 @@
 #include "arcpilot/hal/linux/platform.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "eigen_reference.hpp"
 
 namespace {
@@ -33,7 +33,7 @@ constexpr std::size_t kFramesPerTick = 6;
 using TickFrames = std::array<hal::CanFrame, kFramesPerTick>;
 
 std::vector<TickFrames> make_frames() {
-  world::Rng rng(77);
+  tools::Rng rng(77);
   std::vector<TickFrames> all(kSets);
   for (auto& f : all) {
     (void)proto::encode(proto::NavMsg{0, static_cast<float>(rng.uniform(-3.1, 3.1)), 3.0f}, f[0]);

@@ -21,7 +21,7 @@ target_compile_definitions(arcpilot_sil PRIVATE
   ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
   ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(sil-bench ${CMAKE_CURRENT_SOURCE_DIR}/../bench/sil_bench.cpp)
+add_executable(sil-bench ${PROJECT_SOURCE_DIR}/sil/bench/sil_bench.cpp)
 target_link_libraries(sil-bench PRIVATE arcpilot_sil arcpilot_blob_tools benchmark::benchmark arcpilot_warnings)
 target_compile_definitions(sil-bench PRIVATE ARCPILOT_FW_BINARY="$<TARGET_FILE:arcpilot-fw>")
 add_dependencies(sil-bench arcpilot-fw)

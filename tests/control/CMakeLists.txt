@@ -11,7 +11,7 @@ gtest_discover_tests(control_unit_tests PROPERTIES LABELS unit)
 # The allocation-free proof: global operator new replaced, the malloc family
 # wrapped at link time for every object in the executable (firmware library included).
 add_executable(control_alloc_free_test alloc_free_test.cpp alloc_hook.cpp)
-target_link_libraries(control_alloc_free_test PRIVATE arcpilot_firmware arcpilot_blob_tools arcpilot_world GTest::gtest_main arcpilot_warnings)
+target_link_libraries(control_alloc_free_test PRIVATE arcpilot_firmware arcpilot_blob_tools arcpilot_rng GTest::gtest_main arcpilot_warnings)
 target_link_options(control_alloc_free_test PRIVATE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=aligned_alloc -Wl,--wrap=posix_memalign)
 gtest_discover_tests(control_alloc_free_test PROPERTIES LABELS unit)

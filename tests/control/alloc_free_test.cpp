@@ -12,7 +12,7 @@
 #include "arcpilot/fw/bus_decoder.hpp"
 #include "arcpilot/fw/can_codec.hpp"
 #include "arcpilot/fw/controller.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "random_blob.hpp"
 
 namespace fw = arcpilot::fw;
@@ -48,7 +48,7 @@ std::size_t sil_frames(std::uint32_t tick, const fw::SensorSet& s, bool drop_sen
 }
 
 void run_loop(fw::Controller& c, fw::BusDecoder& dec, Visits& v) {
-  arcpilot::world::Rng rng(2024);
+  arcpilot::tools::Rng rng(2024);
   std::array<CanFrame, 8> frames{};
   float psi = 0.0f;
   for (std::uint32_t tick = 1; tick <= kSteps; ++tick) {

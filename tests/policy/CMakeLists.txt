@@ -1,5 +1,5 @@
 add_executable(policy_tests reference_net.cpp policy_f32_test.cpp policy_fixed_test.cpp activation_test.cpp kernels_test.cpp)
-target_link_libraries(policy_tests PRIVATE arcpilot_blob_tools arcpilot_firmware arcpilot_world GTest::gtest_main arcpilot_warnings)
+target_link_libraries(policy_tests PRIVATE arcpilot_blob_tools arcpilot_firmware arcpilot_rng GTest::gtest_main arcpilot_warnings)
 gtest_discover_tests(policy_tests PROPERTIES LABELS unit)
 
 # Speed of Policy::act against a plain fixed-size Eigen network (not a test).

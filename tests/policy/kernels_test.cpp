@@ -20,7 +20,7 @@
 
 #include "arcpilot/fw/arch.hpp"
 #include "arcpilot/fw/kernels/backend.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 
 namespace {
 
@@ -48,7 +48,7 @@ class Floats {
  public:
   Floats(std::uint64_t seed, std::size_t n, double lo, double hi)
       : p_(static_cast<float*>(::operator new(n * sizeof(float), std::align_val_t{16}))) {
-    world::Rng rng(seed);
+    tools::Rng rng(seed);
     for (std::size_t i = 0; i < n; ++i) p_[i] = static_cast<float>(rng.uniform(lo, hi));
   }
   ~Floats() { ::operator delete(p_, std::align_val_t{16}); }
@@ -176,7 +176,7 @@ TEST(Kernels, TanhAffineIsTanhF32LaneByLane) {
 // rows that have a successor) or an alignment assumption shows up under ASan.
 template <std::size_t In, std::size_t Out>
 void matvec_case(std::uint64_t seed) {
-  world::Rng rng(seed);
+  tools::Rng rng(seed);
   std::vector<std::int16_t> wbuf(In * Out + 1), xbuf(In + 1);
   std::vector<std::int64_t> ref(Out), y(Out);
   constexpr std::int16_t kEdges[] = {-32768, -32767, -257, -256, -255, -1, 0, 1, 255, 256, 32766, 32767};
@@ -247,7 +247,7 @@ TEST(Kernels, MatvecIsExactAtExtremesForEveryLayerShape) {
 // at the rounding boundary.
 template <std::size_t N, bool Relu>
 void requantize_case(std::uint64_t seed) {
-  world::Rng rng(seed);
+  tools::Rng rng(seed);
   std::vector<std::int64_t> a(N), a2(N);
   std::vector<std::int16_t> b(N), want(N), got(N);
   for (int pass = 0; pass < 400; ++pass) {
@@ -330,7 +330,7 @@ TEST(Kernels, ActivationsMatchTheScalarFunctions) {
 // in [0, 32767], g in [-32767, 32767]), extreme ones, and any cell state.
 template <std::size_t U>
 void lstm_update_case(std::uint64_t seed) {
-  world::Rng rng(seed);
+  tools::Rng rng(seed);
   const auto r16 = [&] { return static_cast<std::int16_t>(rng.uniform_int(-32768, 32767)); };
   std::vector<std::int16_t> z(4 * U), c0(U), c_want(U), h_want(U), c(U), h(U);
   for (int pass = 0; pass < 3000; ++pass) {

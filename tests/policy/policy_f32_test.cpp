@@ -12,7 +12,7 @@
 
 #include "arcpilot/fw/policy.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "reference_net.hpp"
 
 namespace {

@@ -12,7 +12,7 @@
 #include "arcpilot/fw/kernels/backend.hpp"
 #include "arcpilot/fw/policy.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 
 namespace {
 
@@ -28,7 +28,7 @@ void fixed_vs_f32(arch::Algorithm algo, std::uint64_t seed) {
   ASSERT_EQ(pq.info().number_type, fw::NumberType::kFixed);
   double worst = 0, sum = 0;
   constexpr std::size_t kWindows = 100000;
-  world::Rng rng(seed * 1000 + 17);  // independent of the calibration windows
+  tools::Rng rng(seed * 1000 + 17);  // independent of the calibration windows
   fw::ObsWindow w;
   for (std::size_t n = 0; n < kWindows; ++n) {
     for (auto& o : w) {
@@ -90,7 +90,7 @@ TEST(FixedPoint, MatvecExtremeSumNeedsMoreThanInt32) {
 // extreme gate pre-activations and cell states, over Q formats.
 TEST(FixedPoint, LstmCellMatchesTheInt64Formula) {
   constexpr std::size_t kU = arch::kLstmUnits;
-  world::Rng rng(41);
+  tools::Rng rng(41);
   const auto r16 = [&] { return static_cast<std::int16_t>(rng.uniform_int(-32768, 32767)); };
   for (int pass = 0; pass < 3000; ++pass) {
     fw::nn::Fixed::LstmQ<arch::kObsDim, kU> q;
@@ -126,7 +126,7 @@ TEST(FixedPoint, FromFloatRoundsHalfAwayAndSaturates) {
   EXPECT_EQ(from_float(1e30f, 3), 32767);
   EXPECT_EQ(from_float(-INFINITY, 3), -32768);
   EXPECT_EQ(from_float(NAN, 3), 0);
-  world::Rng rng(2);
+  tools::Rng rng(2);
   for (int n = 0; n < 100000; ++n) {
     const float x = static_cast<float>(rng.uniform(-3.0, 3.0));
     const int frac = static_cast<int>(rng.uniform_int(0, 15));

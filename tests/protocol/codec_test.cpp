@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "arcpilot/fw/can_codec.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 
 namespace proto = arcpilot::fw::proto;
 using arcpilot::fw::FwState;
@@ -202,7 +202,7 @@ TEST(ProtocolCodec, ByteLayoutIsLittleEndianAtTheTableOffsets) {
 }
 
 TEST(ProtocolCodec, RandomValuesRoundTripWithinHalfAnLsb) {
-  arcpilot::world::Rng rng(20240611);
+  arcpilot::tools::Rng rng(20240611);
   CanFrame f;
   for (int i = 0; i < 20000; ++i) {
     const auto psi = static_cast<float>(rng.uniform(-M_PI, M_PI));

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "arcpilot/fw/bus_decoder.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "frames.hpp"
 
 using arcpilot::fw::BusDecoder;
@@ -18,7 +18,7 @@ using arcpilot::hal::CanFrame;
 namespace proto = arcpilot::fw::proto;
 
 TEST(ProtocolDecoderFuzz, RandomFramesKeepTheCountersConsistent) {
-  arcpilot::world::Rng rng(77);
+  arcpilot::tools::Rng rng(77);
   BusDecoder d;
   std::uint32_t tick = 1000;
   std::uint32_t stored = 0, rejected = 0, fresh = 0, stale = 0, last_sync = 0, resyncs = 0;
@@ -115,7 +115,7 @@ TEST(ProtocolDecoderFuzz, RandomFramesKeepTheCountersConsistent) {
 namespace {
 
 // A valid frame of any protocol ID with random fields (a spoofing or corrupting peer).
-CanFrame valid_random_frame(arcpilot::world::Rng& rng) {
+CanFrame valid_random_frame(arcpilot::tools::Rng& rng) {
   for (;;) {
     const auto& m = proto::kMessages[static_cast<std::size_t>(rng.uniform_int(0, proto::kMessageCount - 1))];
     CanFrame f;
@@ -134,7 +134,7 @@ CanFrame valid_random_frame(arcpilot::world::Rng& rng) {
 // g, g+1, ... (sensor frames, then SYNC) gets every SYNC from g + kResyncSyncs
 // on answered from a fresh set: the documented recovery bound.
 TEST(ProtocolDecoderFuzz, GoodTrafficIsFreshWithinTheResyncBoundAfterAnyGarbage) {
-  arcpilot::world::Rng rng(2026);
+  arcpilot::tools::Rng rng(2026);
   constexpr int kTrials = 2000;
   std::uint32_t worst = 0;
   for (int trial = 0; trial < kTrials; ++trial) {

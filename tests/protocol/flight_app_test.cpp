@@ -10,7 +10,7 @@
 #include "arcpilot/fw/flight_app.hpp"
 #include "arcpilot/hal/linux/bus.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "frames.hpp"
 
 namespace fw = arcpilot::fw;
@@ -244,7 +244,7 @@ TEST(ProtocolFlightApp, HundredThousandRandomProtocolFramesThenGoodTraffic) {
   Rig rig(10, 0);
   ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
   for (std::uint32_t t = 1; t <= 5; ++t) rig.tick(t, t == 1 ? proto::kSyncNewEpisode : 0);
-  arcpilot::world::Rng rng(4242);
+  arcpilot::tools::Rng rng(4242);
   for (int k = 0; k < 100000; ++k) {
     const auto& m = proto::kMessages[static_cast<std::size_t>(rng.uniform_int(0, proto::kMessageCount - 1))];
     hal::CanFrame f;

@@ -7,10 +7,16 @@ target_link_libraries(sil_campaign_tests PRIVATE arcpilot_sil arcpilot_blob_tool
 target_compile_definitions(sil_campaign_tests PRIVATE ARCPILOT_FW_BINARY="$<TARGET_FILE:arcpilot-fw>")
 add_dependencies(sil_campaign_tests arcpilot-fw)
 gtest_discover_tests(sil_campaign_tests PROPERTIES LABELS integration)
-include(${CMAKE_CURRENT_LIST_DIR}/faults.cmake OPTIONAL)
+
+# Fault injection through a real bus into arcpilot-fw and the in-process FlightApp
+# and what a correct decoder keeps.
+add_executable(sil_fault_tests fault_injection_test.cpp)
+target_link_libraries(sil_fault_tests PRIVATE arcpilot_sil arcpilot_blob_tools GTest::gtest_main arcpilot_warnings)
+target_compile_definitions(sil_fault_tests PRIVATE ARCPILOT_FW_BINARY="$<TARGET_FILE:arcpilot-fw>")
+add_dependencies(sil_fault_tests arcpilot-fw)
+gtest_discover_tests(sil_fault_tests PROPERTIES LABELS integration)
 
 # can-utils and python3-canmatrix read the SIL's candump log with our DBC.
-find_program(ARCPILOT_LOG2ASC log2asc REQUIRED)
 add_test(NAME SilBusLog.ReadByCanUtilsAndCanmatrix
   COMMAND sh -c "rm -rf \"$1\" && \"$2\" blob new --random --seed 3 --type f32 --out \"$1.blob\" >/dev/null && \"$2\" sil --blob \"$1.blob\" --scenario env7 --episodes 2 --seed 4 --bus unix:\"$1.sock\" --out \"$1\" --quiet && ${ARCPILOT_PYTHON} \"$3\" \"$1\" \"$4\" \"$5\""
     sh ${CMAKE_CURRENT_BINARY_DIR}/interop-run $<TARGET_FILE:arcpilot>
@@ -18,7 +24,7 @@ add_test(NAME SilBusLog.ReadByCanUtilsAndCanmatrix
     ${ARCPILOT_LOG2ASC})
 set_tests_properties(SilBusLog.ReadByCanUtilsAndCanmatrix PROPERTIES LABELS integration)
 
-# Issue 5: with kinematic dynamics, the loopback bus and an f32 blob, `arcpilot sil`
+# With kinematic dynamics, the loopback bus and an f32 blob, `arcpilot sil`
 # flies exactly the episodes of `arcpilot eval` (outcomes, steps, rewards).
 add_test(NAME SilCli.KinematicLoopbackEqualsEval
   COMMAND sh -c "set -e; rm -rf \"$2\"; mkdir -p \"$2\"; \"$1\" blob new --random --seed 8 --type f32 --out \"$2/b.bin\" >/dev/null; \"$1\" eval --blob \"$2/b.bin\" --scenario env8 --episodes 40 --seed 6 --episodes-out \"$2/eval.jsonl\" >/dev/null; \"$1\" sil --blob \"$2/b.bin\" --scenario env8 --episodes 40 --seed 6 --dynamics kinematic --bus loopback --out \"$2/sil\" --no-plots --quiet >/dev/null; test \$(wc -l < \"$2/eval.jsonl\") -eq 40; cmp \"$2/eval.jsonl\" \"$2/sil/episodes.jsonl\""

@@ -38,7 +38,7 @@
 #include "arcpilot/sil/firmware_process.hpp"
 #include "arcpilot/sil/flight_computer.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "support/temp_dir.hpp"
 
 namespace arcpilot::sil {
@@ -826,7 +826,7 @@ void run_script(FirmwareUnderTest& fw, const Bytes& blob, std::uint32_t t0, Tall
 // frames, lengths up to 255), a quarter a protocol ID with any length, a quarter a
 // valid SIL frame with random fields and often one byte overwritten, a quarter a
 // DLC-8 frame in the acceptance window with random data.
-struct can_frame garbage_record(world::Rng& rng) {
+struct can_frame garbage_record(tools::Rng& rng) {
   struct can_frame r;
   auto* bytes = reinterpret_cast<std::uint8_t*>(&r);
   for (std::size_t i = 0; i < sizeof r; ++i) bytes[i] = static_cast<std::uint8_t>(rng.next_u64());
@@ -862,7 +862,7 @@ struct can_frame garbage_record(world::Rng& rng) {
 // to be valid, equals the mirror's prediction. Then two fresh ticks
 // flown as by a controller that never saw garbage, and a Diag equal to the mirror's.
 void run_garbage(FirmwareUnderTest& fw, const Bytes& blob, const Tally& x, std::uint64_t seed) {
-  world::Rng rng(seed);
+  tools::Rng rng(seed);
   constexpr int kBatches = 100;
   constexpr int kPerBatch = 100;
   std::size_t garbage_syncs = 0;

@@ -29,7 +29,7 @@ TEST(OdeDynamics, RaysMatchAnalyticCastsOnShippedLayouts) {
   for (const char* name : {"env3", "env6", "env7", "env8"}) {
     const world::Layout layout = load(name);
     OdeDynamics ode(layout, params);
-    world::Rng rng(7);
+    tools::Rng rng(7);
     int hits = 0;
     for (int k = 0; k < 400; ++k) {
       const world::UavState s = world::sample_start(layout, rng);

@@ -1,6 +1,5 @@
 # Target tests (label `target`): the Cortex-M4F image, cross-built by this host
 # build as an ExternalProject, run under qemu-system-arm against host golden vectors.
-include(${PROJECT_SOURCE_DIR}/toolchain/budget/budget.cmake)
 include(ExternalProject)
 
 # The checker's input handling, no QEMU needed.
@@ -10,10 +9,8 @@ target_compile_definitions(target_budget_tests PRIVATE
   ARCPILOT_BUDGETS_FILE="${PROJECT_SOURCE_DIR}/toolchain/budgets.json")
 gtest_discover_tests(target_budget_tests TEST_PREFIX target. PROPERTIES LABELS unit)
 
-find_program(ARCPILOT_ARM_GXX arm-none-eabi-g++)
 if(NOT ARCPILOT_ARM_GXX OR NOT ARCPILOT_QEMU_ARM)
-  message(WARNING "arm-none-eabi-g++ or qemu-system-arm missing: no target tests (run toolchain/bootstrap)")
-  return()
+  message(FATAL_ERROR "arm-none-eabi-g++ or qemu-system-arm missing: run toolchain/bootstrap")
 endif()
 
 ExternalProject_Add(arcpilot_target_image

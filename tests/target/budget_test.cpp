@@ -7,7 +7,7 @@
 #include <string>
 
 #include "arcpilot/target/budget.hpp"
-#include "arcpilot/target/elf_image.hpp"
+#include "arcpilot/tools/elf_image.hpp"
 #include "arcpilot/target/qemu_run.hpp"
 #include "arcpilot/target/selftest_log.hpp"
 #include "support/temp_dir.hpp"
@@ -16,6 +16,7 @@ namespace arcpilot::target {
 namespace {
 
 namespace fs = std::filesystem;
+using tools::ElfImage;
 
 // One scratch folder for the file's tests, removed when the test program ends.
 const test::TempDir& scratch() {
@@ -165,10 +166,6 @@ TEST(ElfImageTest, RejectsWhatIsNotAnArmElf) {
   fs::remove(text);
 }
 
-TEST(ElfImageTest, Crc32MatchesTheStandardCheckValue) {
-  const std::string s = "123456789";
-  EXPECT_EQ(crc32_ieee({reinterpret_cast<const std::uint8_t*>(s.data()), s.size()}), 0xCBF43926u);
-}
 
 }  // namespace
 }  // namespace arcpilot::target

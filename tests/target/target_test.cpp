@@ -19,12 +19,12 @@
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/target/budget.hpp"
-#include "arcpilot/target/elf_image.hpp"
+#include "arcpilot/tools/elf_image.hpp"
 #include "arcpilot/target/golden_writer.hpp"
 #include "arcpilot/target/qemu_run.hpp"
 #include "arcpilot/target/selftest_log.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
-#include "image_flash.hpp"
+#include "arcpilot/tools/image_flash.hpp"
 #include "support/temp_dir.hpp"
 
 namespace arcpilot::target {
@@ -32,6 +32,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using fw::NumberType;
+using tools::ElfImage;
 
 constexpr std::size_t kTicks = 300;
 

@@ -15,7 +15,7 @@
 
 namespace at = arcpilot::trainer;
 namespace fw = arcpilot::fw;
-using arcpilot::world::Rng;
+using arcpilot::tools::Rng;
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include "arcpilot/trainer/agent.hpp"
 
 namespace at = arcpilot::trainer;
-using arcpilot::world::Rng;
+using arcpilot::tools::Rng;
 using MatD = at::Mat<double>;
 using VecD = at::Vec<double>;
 

@@ -26,15 +26,13 @@ gtest_discover_tests(vcan_socket_tests TEST_PREFIX "vcan."
   PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
 
 # Guest side: the HAL's SocketCAN backend on vcan0.
-if(TARGET arcpilot_hal_linux)
-  add_executable(vcan_hal_tests hal_socketcan_test.cpp)
-  target_link_libraries(vcan_hal_tests PRIVATE arcpilot_hal_linux GTest::gtest_main arcpilot_warnings)
-  set_target_properties(vcan_hal_tests PROPERTIES CROSSCOMPILING_EMULATOR "${ARCPILOT_VCAN_EMULATOR}")
-  gtest_discover_tests(vcan_hal_tests TEST_PREFIX "vcan."
-    PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
-endif()
+add_executable(vcan_hal_tests hal_socketcan_test.cpp)
+target_link_libraries(vcan_hal_tests PRIVATE arcpilot_hal_linux GTest::gtest_main arcpilot_warnings)
+set_target_properties(vcan_hal_tests PROPERTIES CROSSCOMPILING_EMULATOR "${ARCPILOT_VCAN_EMULATOR}")
+gtest_discover_tests(vcan_hal_tests TEST_PREFIX "vcan."
+  PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
 
-# Issue 5: the SIL on real vcan0 with arcpilot-fw as its own process, candump recording.
+# The SIL on real vcan0 with arcpilot-fw as its own process, candump recording.
 add_test(NAME vcan.SilOverSocketCanEqualsLoopback
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sil_vcan.sh ${ARCPILOT_PYTHON} ${ARCPILOT_VCAN_RUNNER}
     $<TARGET_FILE:arcpilot> $<TARGET_FILE:arcpilot-fw> ${PROJECT_SOURCE_DIR}/sil/scenarios

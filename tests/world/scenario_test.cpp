@@ -8,7 +8,7 @@
 
 #include "arcpilot/world/generator.hpp"
 #include "arcpilot/world/geometry.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "arcpilot/world/scenario.hpp"
 
 namespace arcpilot::world {

@@ -8,7 +8,7 @@
 namespace at = arcpilot::trainer;
 
 static void update(benchmark::State& state, at::Algo algo) {
-  arcpilot::world::Rng rng(1);
+  arcpilot::tools::Rng rng(1);
   const auto hp = *at::make_preset("paper", algo);
   at::Agent<float> ag(algo, hp, rng);
   at::Replay replay(static_cast<std::size_t>(hp.replay));

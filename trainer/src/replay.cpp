@@ -21,7 +21,7 @@ void Replay::add(const fw::ObsWindow& x, float a, float r, const fw::ObsWindow& 
   size_ = std::min(size_ + 1, cap_);
 }
 
-void Replay::sample(world::Rng& rng, Eigen::Index steps, Batch<float>& b) const {
+void Replay::sample(tools::Rng& rng, Eigen::Index steps, Batch<float>& b) const {
   const Eigen::Index B = b.a.cols();
   const auto first = static_cast<Eigen::Index>(kSteps) - steps;
   for (Eigen::Index j = 0; j < B; ++j) {

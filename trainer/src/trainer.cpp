@@ -36,7 +36,7 @@ std::uint32_t EpisodeLog::count(world::Outcome o) const {
 namespace {
 
 // Independent streams per purpose, all from the one training seed.
-world::Rng stream(std::uint64_t seed, std::uint64_t purpose) { return world::Rng(world::mix_seed(seed, purpose)); }
+tools::Rng stream(std::uint64_t seed, std::uint64_t purpose) { return tools::Rng(world::mix_seed(seed, purpose)); }
 
 struct Uav {
   world::UavState s;
@@ -85,7 +85,7 @@ EpisodeLog Trainer::run_episode(const std::atomic<bool>* stop) {
   EpisodeLog log;
   log.episode = episodes_;
   const fw::FlightParams fp{};
-  world::Rng ep_rng = layout_rng_.fork();
+  tools::Rng ep_rng = layout_rng_.fork();
   const world::Layout layout = world::random_training_layout(ep_rng);
   log.family = layout.name;
   world::TargetState target = world::episode_target(layout, ep_rng.next_u64(), 0);

@@ -9,7 +9,7 @@
 #include "arcpilot/tools/cli_int.hpp"
 #include "arcpilot/tools/files.hpp"
 #include "arcpilot/tools/stop.hpp"
-#include "image_flash.hpp"
+#include "arcpilot/tools/image_flash.hpp"
 
 namespace arcpilot::cli {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "arcpilot/fw/fixed_point.hpp"
 #include "arcpilot/tools/files.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 
 namespace arcpilot::tools {
 
@@ -40,7 +40,7 @@ Bytes make_f32_blob(arch::Algorithm algorithm, const F32Tensors& tensors, const 
 }
 
 F32Tensors random_tensors(arch::Algorithm algorithm, std::uint64_t seed) {
-  world::Rng rng(seed);
+  tools::Rng rng(seed);
   F32Tensors t;
   const auto shapes = arch::tensor_shapes(algorithm);
   for (std::size_t i = 0; i < arch::kTensorCount; ++i) {
@@ -67,7 +67,7 @@ Bytes make_random_blob(std::uint64_t seed, fw::NumberType type, arch::Algorithm 
 }
 
 std::vector<fw::ObsWindow> random_windows(std::uint64_t seed, std::size_t count) {
-  world::Rng rng(seed);
+  tools::Rng rng(seed);
   std::vector<fw::ObsWindow> w(count);
   for (auto& win : w) {
     for (auto& o : win) {

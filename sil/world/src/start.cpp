@@ -59,13 +59,9 @@ UavState sample_start(const Layout& l, Rng& rng) {
 }
 
 std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b) {
-  const auto splitmix = [](std::uint64_t z) {
-    z += 0x9e3779b97f4a7c15ULL;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  };
-  return splitmix(splitmix(a) ^ (b + 0x632be59bd9b4e019ULL));
+  std::uint64_t s = a;
+  std::uint64_t t = tools::splitmix64(s) ^ (b + 0x632be59bd9b4e019ULL);
+  return tools::splitmix64(t);
 }
 
 UavState episode_start(const Layout& l, std::uint64_t seed, std::uint64_t episode, std::uint32_t uav) {

@@ -9,6 +9,9 @@
 #include "arcpilot/tools/files.hpp"
 
 namespace arcpilot::target {
+
+using tools::kShfAlloc;
+using tools::kShtNobits;
 namespace {
 
 // Product flash and data RAM windows of toolchain/mps2-an386.ld, read from the
@@ -86,7 +89,7 @@ const std::vector<std::string>& heap_symbol_names() {
   return names;
 }
 
-bool measure_image(const ElfImage& image, ImageFigures& out, std::string& error) {
+bool measure_image(const tools::ElfImage& image, ImageFigures& out, std::string& error) {
   const auto flash_start = image.symbol_value("__flash_start");
   const auto flash_size = image.symbol_value("__flash_size");
   const auto stack_size = image.symbol_value("__stack_size");

@@ -23,7 +23,7 @@
 #include "arcpilot/tools/cli_int.hpp"
 #include "arcpilot/tools/files.hpp"
 #include "arcpilot/tools/stop.hpp"
-#include "image_flash.hpp"
+#include "arcpilot/tools/image_flash.hpp"
 
 namespace arcpilot::cli {
 namespace {
@@ -116,7 +116,7 @@ void run(const Options& o) {
   nlohmann::json details = nlohmann::json::object();
 
   if (!o.image.empty()) {
-    target::ElfImage image;
+    tools::ElfImage image;
     if (!image.load(o.image, error)) fail(error);
     // Scratch images for the self-test runs: one private folder, removed however the run ends.
     std::optional<std::filesystem::path> scratch;

@@ -6,7 +6,7 @@
 #include <span>
 
 #include "arcpilot/fw/crc32.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 
 namespace arcpilot::target {
 namespace {
@@ -30,7 +30,7 @@ void put_u16(std::vector<std::uint8_t>& b, std::size_t off, std::uint16_t v) {
 }  // namespace
 
 std::vector<GoldenRecord> make_flight_sequence(std::uint64_t seed, std::size_t ticks) {
-  world::Rng rng(seed);
+  tools::Rng rng(seed);
   std::vector<GoldenRecord> out;
   out.reserve(ticks);
   double psi = rng.uniform(-kPi, kPi), chi = rng.uniform(-kPi, kPi);

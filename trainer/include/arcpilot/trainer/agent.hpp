@@ -10,7 +10,7 @@
 #include "arcpilot/trainer/dense.hpp"
 #include "arcpilot/trainer/hparams.hpp"
 #include "arcpilot/trainer/lstm.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 
 namespace arcpilot::trainer {
 
@@ -44,7 +44,7 @@ class Agent {
  public:
   using Index = Eigen::Index;
 
-  Agent(Algo algo, const Hyperparams& hp, world::Rng& rng) : algo_(algo), hp_(hp) {
+  Agent(Algo algo, const Hyperparams& hp, tools::Rng& rng) : algo_(algo), hp_(hp) {
     const Index obs = static_cast<Index>(arch::kObsDim);
     const Index H = static_cast<Index>(arch::kHidden);
     Index off = 0;
@@ -215,7 +215,7 @@ class Agent {
 
   // Keras defaults: glorot-uniform kernels, zero biases; LSTM recurrent kernel
   // orthogonal, forget-gate bias 1.
-  void init(world::Rng& rng) {
+  void init(tools::Rng& rng) {
     S* p = params_.data();
     auto glorot = [&](auto m, Index fan_in, Index fan_out) {
       const double lim = std::sqrt(6.0 / static_cast<double>(fan_in + fan_out));

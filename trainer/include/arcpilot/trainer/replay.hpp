@@ -7,7 +7,7 @@
 
 #include "arcpilot/fw/history.hpp"
 #include "arcpilot/trainer/agent.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 
 namespace arcpilot::trainer {
 
@@ -25,7 +25,7 @@ class Replay {
 
   // Draws b.a.cols() transitions uniformly (with replacement). steps == 1 takes
   // the newest observation of each window only (DDPG).
-  void sample(world::Rng& rng, Eigen::Index steps, Batch<float>& b) const;
+  void sample(tools::Rng& rng, Eigen::Index steps, Batch<float>& b) const;
 
  private:
   std::size_t cap_;

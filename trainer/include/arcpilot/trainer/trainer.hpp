@@ -60,10 +60,10 @@ class Trainer {
 
   Hyperparams hp_;
   std::uint64_t seed_;
-  world::Rng init_rng_;
+  tools::Rng init_rng_;
   Agent<float> agent_;
   Replay replay_;
-  world::Rng sample_rng_, noise_rng_, layout_rng_, calib_rng_;
+  tools::Rng sample_rng_, noise_rng_, layout_rng_, calib_rng_;
   Batch<float> batch_;
   Workspace<float> w_, tw_, act_w_;
   Mat<float> act_x_;

@@ -6,9 +6,11 @@
 #include <vector>
 
 #include "arcpilot/world/layout.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 
 namespace arcpilot::world {
+
+using tools::Rng;
 
 enum class Family { kNone, kSimple, kComplex, kSparse, kDense };
 inline constexpr Family kAllFamilies[] = {Family::kNone, Family::kSimple, Family::kComplex,

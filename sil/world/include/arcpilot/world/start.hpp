@@ -4,10 +4,12 @@
 #include <cstdint>
 
 #include "arcpilot/world/kinematics.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "arcpilot/world/target.hpp"
 
 namespace arcpilot::world {
+
+using tools::Rng;
 
 // The start rule: inside the rule's region, clearance >= min_clearance,
 // distance to the target start >= min_target_distance, and one of the two

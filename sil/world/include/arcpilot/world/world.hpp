@@ -6,7 +6,7 @@
 #include "arcpilot/world/geometry.hpp"
 #include "arcpilot/world/kinematics.hpp"
 #include "arcpilot/world/layout.hpp"
-#include "arcpilot/world/rng.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "arcpilot/world/scenario.hpp"
 #include "arcpilot/world/sensors.hpp"
 #include "arcpilot/world/start.hpp"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "arcpilot/target/elf_image.hpp"
+#include "arcpilot/tools/elf_image.hpp"
 #include "arcpilot/target/selftest_log.hpp"
 
 namespace arcpilot::target {
@@ -40,7 +40,7 @@ struct ImageFigures {
   std::vector<std::string> heap_symbols;  // allocator functions found in the symbol table
 };
 
-bool measure_image(const ElfImage& image, ImageFigures& out, std::string& error);
+bool measure_image(const tools::ElfImage& image, ImageFigures& out, std::string& error);
 
 // Symbols whose presence means a heap is linked.
 const std::vector<std::string>& heap_symbol_names();

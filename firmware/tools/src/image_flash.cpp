@@ -1,4 +1,4 @@
-#include "image_flash.hpp"
+#include "arcpilot/tools/image_flash.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -14,7 +14,8 @@
 #include <vector>
 
 #include "arcpilot/fw/blob.hpp"
-#include "arcpilot/target/elf_image.hpp"
+#include "arcpilot/fw/crc32.hpp"
+#include "arcpilot/tools/elf_image.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
 
 extern char** environ;
@@ -84,7 +85,7 @@ bool patch_image_section(const std::filesystem::path& in_elf, std::string_view s
                          std::string_view window_symbol, std::span<const std::uint8_t> bytes,
                          const std::filesystem::path& out_elf, std::string& error) {
   const std::string sec{section};
-  target::ElfImage image;
+  tools::ElfImage image;
   if (!image.load(in_elf, error)) return false;
   if (image.section(sec) == nullptr) {
     error = in_elf.string() + ": no " + sec + " section (not an arcpilot image?)";
@@ -127,7 +128,7 @@ bool patch_image_section(const std::filesystem::path& in_elf, std::string_view s
   }
 
   // Read back what was written: the exact bytes, and the same CRC.
-  target::ElfImage written;
+  tools::ElfImage written;
   if (!written.load(scratch.elf, error)) return false;
   const auto* ws = written.section(sec);
   const auto back = written.section_bytes(sec);
@@ -136,7 +137,7 @@ bool patch_image_section(const std::filesystem::path& in_elf, std::string_view s
     error = "read-back: " + sec + " moved or vanished in the patched image";
     return false;
   }
-  const std::uint32_t want = target::crc32_ieee(bytes), got = target::crc32_ieee(back);
+  const std::uint32_t want = fw::crc32(bytes), got = fw::crc32(back);
   if (back.size() != bytes.size() || !std::equal(back.begin(), back.end(), bytes.begin()) || want != got) {
     error = "read-back of " + sec + " differs: CRC " + hex32(got) + ", expected " + hex32(want);
     return false;
@@ -161,7 +162,7 @@ bool flash_blob_into_image(const std::filesystem::path& in_elf, std::span<const 
   // The blob's own CRC-32 must survive the round trip through the image too; the
   // patch already compared the section byte for byte before publishing it.
   if (!patch_image_section(in_elf, ".weights", "__weights_window_size", blob, out_elf, error)) return false;
-  target::ElfImage written;
+  tools::ElfImage written;
   fw::BlobInfo back;
   if (!written.load(out_elf, error)) return false;
   if (const auto e = check_blob(written.section_bytes(".weights"), back); e != fw::BlobError::kOk || back.crc32 != info.crc32) {

@@ -1,11 +1,11 @@
-#include "arcpilot/target/elf_image.hpp"
+#include "arcpilot/tools/elf_image.hpp"
 
 #include <array>
 #include <stdexcept>
 
 #include "arcpilot/tools/files.hpp"
 
-namespace arcpilot::target {
+namespace arcpilot::tools {
 namespace {
 
 constexpr std::uint32_t kShtSymtab = 2;
@@ -139,19 +139,4 @@ std::span<const std::uint8_t> ElfImage::section_bytes(std::string_view name) con
   return std::span<const std::uint8_t>(bytes_).subspan(s->offset, s->size);
 }
 
-std::uint32_t crc32_ieee(std::span<const std::uint8_t> bytes) {
-  static const auto table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) != 0 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (const auto b : bytes) crc = table[(crc ^ b) & 0xFFu] ^ (crc >> 8);
-  return crc ^ 0xFFFFFFFFu;
-}
-
-}  // namespace arcpilot::target
+}  // namespace arcpilot::tools

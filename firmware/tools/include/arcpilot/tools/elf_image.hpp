@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-namespace arcpilot::target {
+namespace arcpilot::tools {
 
 inline constexpr std::uint32_t kShtProgbits = 1;
 inline constexpr std::uint32_t kShtNobits = 8;
@@ -56,7 +56,4 @@ class ElfImage {
   std::vector<ElfSymbol> symbols_;
 };
 
-// Standard CRC-32 (IEEE 802.3, reflected, as zlib): the blob's checksum.
-std::uint32_t crc32_ieee(std::span<const std::uint8_t> bytes);
-
-}  // namespace arcpilot::target
+}  // namespace arcpilot::tools

@@ -1,12 +1,21 @@
-// The one random generator of the host side. xoshiro256** seeded by splitmix64,
-// with its own uniform and normal draws: std::*_distribution is implementation-
-// defined, and a seed must give the same run on every machine.
+// The one random generator of the host side (the world, the trainer, random
+// blobs, tests and benchmarks). xoshiro256** seeded by splitmix64, with its own
+// uniform and normal draws: std::*_distribution is implementation-defined, and
+// a seed must give the same run on every machine.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 
-namespace arcpilot::world {
+namespace arcpilot::tools {
+
+// One splitmix64 step: advances `state` and returns the next output.
+inline std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
 
 class Rng {
  public:
@@ -48,13 +57,7 @@ class Rng {
 
  private:
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  static std::uint64_t splitmix64(std::uint64_t& x) {
-    std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
   std::uint64_t s_[4];
 };
 
-}  // namespace arcpilot::world
+}  // namespace arcpilot::tools

@@ -3,13 +3,13 @@ set(ARCPILOT_LINKER_SCRIPT ${PROJECT_SOURCE_DIR}/toolchain/mps2-an386.ld)
 set(ARCPILOT_IMAGE arcpilot-fw-mps2-an386)
 
 add_executable(${ARCPILOT_IMAGE}
-  ${CMAKE_CURRENT_LIST_DIR}/target/startup.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/target/sections.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/target/main.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/target/selftest.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/target/text_out.cpp)
+  startup.cpp
+  sections.cpp
+  main.cpp
+  selftest.cpp
+  text_out.cpp)
 set_target_properties(${ARCPILOT_IMAGE} PROPERTIES SUFFIX .elf LINK_DEPENDS ${ARCPILOT_LINKER_SCRIPT})
-target_include_directories(${ARCPILOT_IMAGE} PRIVATE ${CMAKE_CURRENT_LIST_DIR}/target/include)
+target_include_directories(${ARCPILOT_IMAGE} PRIVATE include)
 target_link_libraries(${ARCPILOT_IMAGE} PRIVATE arcpilot_firmware arcpilot_hal_mps2 arcpilot_firmware_flags)
 target_compile_options(${ARCPILOT_IMAGE} PRIVATE -fstack-usage)
 # No crt0 (startup.cpp is the runtime), newlib-nano, no syscall stubs: anything
