@@ -10,6 +10,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 include(toolchain/warnings.cmake)
 
+option(ARCPILOT_BENCHMARKS "build the benchmarks (Google Benchmark; measure-budgets needs them)" ON)
 option(ARCPILOT_FUZZ "link the tests/fuzz targets with libFuzzer (clang; the fuzz preset)" OFF)
 
 # A cross build (Cortex-M4F) has no host libraries: it builds hal/ and firmware/ only.

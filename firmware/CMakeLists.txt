@@ -29,7 +29,9 @@ target_include_directories(arcpilot_target_format INTERFACE target/include)
 if(ARCPILOT_HOST)
   add_subdirectory(tools)  # blob tools, ELF reader and flasher, host I/O, `arcpilot blob`
   add_subdirectory(host)   # arcpilot-fw, arcpilot-protocol
-  add_subdirectory(bench)  # arcpilot-bench
+  if(ARCPILOT_BENCHMARKS)
+    add_subdirectory(bench)  # arcpilot-bench
+  endif()
 else()
   add_subdirectory(target) # the Cortex-M4F image
 endif()

@@ -35,5 +35,7 @@ target_compile_definitions(arcpilot_cli_train PRIVATE
   ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
   ARCPILOT_TRAINER_PLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plot")
 
-add_executable(trainer-bench bench/bench_update.cpp)
-target_link_libraries(trainer-bench PRIVATE arcpilot_trainer benchmark::benchmark arcpilot_warnings arcpilot_trainer_opt)
+if(ARCPILOT_BENCHMARKS)
+  add_executable(trainer-bench bench/bench_update.cpp)
+  target_link_libraries(trainer-bench PRIVATE arcpilot_trainer benchmark::benchmark arcpilot_warnings arcpilot_trainer_opt)
+endif()

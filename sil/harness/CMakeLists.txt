@@ -21,7 +21,9 @@ target_compile_definitions(arcpilot_sil PRIVATE
   ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
   ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(sil-bench ${PROJECT_SOURCE_DIR}/sil/bench/sil_bench.cpp)
-target_link_libraries(sil-bench PRIVATE arcpilot_sil arcpilot_blob_tools benchmark::benchmark arcpilot_warnings)
-target_compile_definitions(sil-bench PRIVATE ARCPILOT_FW_BINARY="$<TARGET_FILE:arcpilot-fw>")
-add_dependencies(sil-bench arcpilot-fw)
+if(ARCPILOT_BENCHMARKS)
+  add_executable(sil-bench ${PROJECT_SOURCE_DIR}/sil/bench/sil_bench.cpp)
+  target_link_libraries(sil-bench PRIVATE arcpilot_sil arcpilot_blob_tools benchmark::benchmark arcpilot_warnings)
+  target_compile_definitions(sil-bench PRIVATE ARCPILOT_FW_BINARY="$<TARGET_FILE:arcpilot-fw>")
+  add_dependencies(sil-bench arcpilot-fw)
+endif()
