@@ -229,3 +229,32 @@ TEST(HalUnixBus, ForkedPeerAnswers) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
 }
+
+// A fork copies the hub but not its ownership of the path: the copy going away
+// must leave the socket file to the parent, or the next participant would start
+// a second, disconnected bus. (The race that made ForkedPeerAnswers flaky.)
+TEST(HalUnixBus, AForkedCopyOfTheHubLeavesThePathToItsOwner) {
+  TempDir dir;
+  const std::string path = dir.file("bus.sock");
+  std::string error;
+  auto hub = host::open_bus("unix:" + path, error);
+  ASSERT_NE(hub, nullptr) << error;
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    hub.reset();
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  struct stat st{};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0) << "the child removed the hub's socket file";
+  auto late = host::open_bus("unix:" + path, error);
+  ASSERT_NE(late, nullptr) << error;
+  ASSERT_TRUE(late->send(frame(0x123, 9)));
+  std::vector<hal::CanFrame> got;
+  pump(*hub, &got);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].id, 0x123u);
+}

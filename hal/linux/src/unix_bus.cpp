@@ -6,6 +6,9 @@
 // send() or receive() (no threads). When the hub goes away its clients see the
 // hang-up and elect a new hub among themselves; a socket file whose owner died
 // (connect: ECONNREFUSED) is removed. Election runs under flock(PATH.lock).
+// Only the process that bound the path removes it: a forked copy of a hub
+// shares the listening socket but not the path, and a freed inode number can
+// come back for the next hub's file, so the inode alone proves nothing.
 #include "unix_bus.hpp"
 
 #include <fcntl.h>
@@ -238,6 +241,8 @@ class UnixBus final : public LinuxCanBus {
   std::string spec_;
   int listen_fd_ = -1;  // hub only
   ino_t hub_inode_ = 0;
+  dev_t hub_dev_ = 0;
+  pid_t hub_pid_ = 0;
   std::vector<Conn> peers_;  // hub only
   Conn conn_;                // client only: the link to the hub
   std::deque<CanFrame> local_;
@@ -254,7 +259,9 @@ void UnixBus::detach() {
   if (listen_fd_ >= 0) {
     // Remove the socket file only if it is still ours (a new hub may own the path).
     struct stat st{};
-    if (::stat(path_.c_str(), &st) == 0 && st.st_ino == hub_inode_) ::unlink(path_.c_str());
+    if (::getpid() == hub_pid_ && ::stat(path_.c_str(), &st) == 0 && st.st_ino == hub_inode_ && st.st_dev == hub_dev_) {
+      ::unlink(path_.c_str());
+    }
     ::close(listen_fd_);
     listen_fd_ = -1;
   }
@@ -302,7 +309,11 @@ bool UnixBus::attach(std::string& error) {
     if (::bind(fd, sa, sizeof addr) == 0 && ::listen(fd, 64) == 0) {
       ::fcntl(fd, F_SETFL, O_NONBLOCK);
       struct stat st{};
-      if (::stat(path_.c_str(), &st) == 0) hub_inode_ = st.st_ino;
+      if (::stat(path_.c_str(), &st) == 0) {
+        hub_inode_ = st.st_ino;
+        hub_dev_ = st.st_dev;
+      }
+      hub_pid_ = ::getpid();
       listen_fd_ = fd;
       ok = true;
       break;
