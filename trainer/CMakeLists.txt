@@ -7,8 +7,9 @@ add_library(arcpilot_trainer_opt INTERFACE)
 # lets GCC contract a*b+c into FMA (GCC's C++ default): the shipped blobs were
 # trained so at x86-64-v3 and reproduce byte for byte there.
 # GCC 12 reports false maybe-uninitialized warnings inside vector intrinsics
-# when they are inlined into Eigen's kernels.
-target_compile_options(arcpilot_trainer_opt INTERFACE -O3 -march=${ARCPILOT_HOST_ARCH} -ffp-contract=fast
+# when they are inlined into Eigen's kernels. The sanitized Debug build keeps
+# -O1: at -O3, ASan and coverage make the Eigen files a third of CI's build.
+target_compile_options(arcpilot_trainer_opt INTERFACE $<IF:$<CONFIG:Debug>,-O1,-O3> -march=${ARCPILOT_HOST_ARCH} -ffp-contract=fast
   $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 add_library(arcpilot_trainer STATIC
