@@ -10,6 +10,7 @@
 #include <array>
 #include <cstring>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "arcpilot/fw/bus_decoder.hpp"
@@ -28,7 +29,7 @@ namespace proto = fw::proto;
 
 constexpr std::uint64_t kBlobSeed = 1;
 constexpr std::size_t kSets = 256;  // distinct sensor sets, cycled
-constexpr std::size_t kFramesPerTick = 6;
+constexpr std::size_t kFramesPerTick = proto::kSensorFrames + 1;  // and SYNC
 
 using TickFrames = std::array<hal::CanFrame, kFramesPerTick>;
 
@@ -36,15 +37,13 @@ std::vector<TickFrames> make_frames() {
   tools::Rng rng(77);
   std::vector<TickFrames> all(kSets);
   for (auto& f : all) {
-    (void)proto::encode(proto::NavMsg{0, static_cast<float>(rng.uniform(-3.1, 3.1)), 3.0f}, f[0]);
-    (void)proto::encode(
-        proto::TargetMsg{0, static_cast<float>(rng.uniform(-3.1, 3.1)), static_cast<float>(rng.uniform(0, 700))},
-        f[1]);
-    for (std::uint8_t g = 0; g < 3; ++g) {
-      proto::RangesMsg r{g, 0, {}};
-      for (auto& d : r.d_m) d = static_cast<float>(rng.uniform(0.5, 50.0));
-      (void)proto::encode(r, f[2 + g]);
-    }
+    fw::SensorSet set;
+    set.speed_mps = 3.0f;
+    set.psi_rad = static_cast<float>(rng.uniform(-3.1, 3.1));
+    set.chi_rad = static_cast<float>(rng.uniform(-3.1, 3.1));
+    set.d0_m = static_cast<float>(rng.uniform(0, 700));
+    for (auto& d : set.ranges_m) d = static_cast<float>(rng.uniform(0.5, 50.0));
+    (void)proto::encode_sensor_frames(set, 0, std::span<hal::CanFrame, proto::kSensorFrames>(f.data(), proto::kSensorFrames));
     (void)proto::encode(proto::SyncMsg{0, 0, 0}, f[5]);
   }
   return all;
@@ -52,7 +51,7 @@ std::vector<TickFrames> make_frames() {
 
 void stamp(TickFrames& f, std::uint32_t tick) {
   const auto t16 = proto::tick16(tick);
-  for (std::size_t i = 0; i < 5; ++i) {
+  for (std::size_t i = 0; i < proto::kSensorFrames; ++i) {
     f[i].data[0] = static_cast<std::uint8_t>(t16 & 0xFFu);
     f[i].data[1] = static_cast<std::uint8_t>(t16 >> 8);
   }
@@ -140,8 +139,8 @@ const std::vector<fw::ObsWindow>& windows() {
   return w;
 }
 
-void policy_act(benchmark::State& state) {
-  const tools::AlignedBlob blob(tools::make_random_blob(kBlobSeed, fw::NumberType::kF32, arch::Algorithm::kArc));
+void policy_act(benchmark::State& state, fw::NumberType type, arch::Algorithm algo) {
+  const tools::AlignedBlob blob(tools::make_random_blob(kBlobSeed, type, algo));
   auto p = std::make_unique<fw::Policy>();
   if (p->load(blob.bytes()) != fw::BlobError::kOk) {
     state.SkipWithError("blob rejected");
@@ -175,6 +174,9 @@ void eigen_reference(benchmark::State& state) {
 BENCHMARK_CAPTURE(control_step, f32, fw::NumberType::kF32)->Name("ControlStep/f32");
 BENCHMARK_CAPTURE(control_step, fixed, fw::NumberType::kFixed)->Name("ControlStep/fixed");
 BENCHMARK(controller_only)->Name("ControllerOnly/f32");
-BENCHMARK(policy_act)->Name("PolicyAct/f32");
+BENCHMARK_CAPTURE(policy_act, f32, fw::NumberType::kF32, arch::Algorithm::kArc)->Name("PolicyAct/f32");
+BENCHMARK_CAPTURE(policy_act, fixed, fw::NumberType::kFixed, arch::Algorithm::kArc)->Name("PolicyAct/fixed");
+BENCHMARK_CAPTURE(policy_act, ddpg_f32, fw::NumberType::kF32, arch::Algorithm::kDdpg)->Name("PolicyAct/ddpg-f32");
+BENCHMARK_CAPTURE(policy_act, ddpg_fixed, fw::NumberType::kFixed, arch::Algorithm::kDdpg)->Name("PolicyAct/ddpg-fixed");
 BENCHMARK(eigen_reference)->Name("EigenReference/f32");
 BENCHMARK_MAIN();

@@ -86,23 +86,21 @@ BlobError check_q_formats(NumberType t, arch::Algorithm a, const QFormats& q) {
     if (used ? !fits_fixed(q.act[i]) : q.act[i] != 0) return BlobError::kBadQFormat;
   }
   if (arc) {
-    // The gate sum aligns Wx*x, Wh*h and b to the largest fraction in int64;
-    // a shift of at most 27 keeps |sum| < 2^63 (see docs/BLOB_FORMAT.md).
     const int fx = q.weight[static_cast<std::size_t>(arch::Tensor::kLstmWx)] + q.act[static_cast<std::size_t>(ActPoint::kInput)];
     const int fh = q.weight[static_cast<std::size_t>(arch::Tensor::kLstmWh)] + q.act[static_cast<std::size_t>(ActPoint::kHidden)];
     const int fb = q.weight[static_cast<std::size_t>(arch::Tensor::kLstmB)];
     const int hi = fx > fh ? (fx > fb ? fx : fb) : (fh > fb ? fh : fb);
     const int lo = fx < fh ? fx : fh;
-    if (hi - lo > 27) return BlobError::kBadQFormat;
+    if (hi - lo > kMaxLstmAlignShift) return BlobError::kBadQFormat;
   }
   return BlobError::kOk;
 }
 
 BlobError check_params(const FlightParams& p) {
   const auto ok = [](float v, float max) { return std::isfinite(v) && v > 0.0f && v <= max; };
-  const bool good = ok(p.speed_mps, 1000.0f) && ok(p.dt_s, 60.0f) && ok(p.action_max_rad, 3.14159265f) &&
-                    ok(p.d0_norm_m, 1.0e6f) && ok(p.ray_range_m, 1.0e5f) && ok(p.lat_acc_limit_mps2, 1000.0f) &&
-                    ok(p.lat_jerk_limit_mps2, 1000.0f);
+  const bool good = ok(p.speed_mps, kMaxSpeedMps) && ok(p.dt_s, kMaxDtS) && ok(p.action_max_rad, kMaxActionRad) &&
+                    ok(p.d0_norm_m, kMaxD0NormM) && ok(p.ray_range_m, kMaxRayRangeM) &&
+                    ok(p.lat_acc_limit_mps2, kMaxLatAccMps2) && ok(p.lat_jerk_limit_mps2, kMaxLatJerkMps2);
   return good ? BlobError::kOk : BlobError::kBadParams;
 }
 

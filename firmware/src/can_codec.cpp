@@ -294,4 +294,19 @@ DecodeStatus decode(const hal::CanFrame& f, DiagMsg& m) {
   return st;
 }
 
+EncodeStatus encode_sensor_frames(const SensorSet& s, std::uint32_t tick, std::span<hal::CanFrame, kSensorFrames> out) {
+  const std::uint16_t t16 = tick16(tick);
+  EncodeStatus worst = encode(NavMsg{t16, s.psi_rad, s.speed_mps}, out[0]);
+  const auto keep = [&worst](EncodeStatus e) { worst = e > worst ? e : worst; };
+  keep(encode(TargetMsg{t16, s.chi_rad, s.d0_m}, out[1]));
+  for (std::uint8_t g = 0; g < kRangeFrames; ++g) {
+    RangesMsg r;
+    r.group = g;
+    r.tick16 = t16;
+    for (std::size_t i = 0; i < kRangesPerFrame; ++i) r.d_m[i] = s.ranges_m[g * kRangesPerFrame + i];
+    keep(encode(r, out[2 + g]));
+  }
+  return worst;
+}
+
 }  // namespace arcpilot::fw::proto

@@ -1,43 +1,10 @@
 #include "arcpilot/fw/flight_app.hpp"
 
 #include "arcpilot/fw/state_machine.hpp"
+#include "arcpilot/fw/text_line.hpp"
 
 namespace arcpilot::fw {
 namespace {
-
-// A fixed-size log line (no printf: it would cost the board image flash).
-class Line {
- public:
-  Line& operator<<(const char* s) {
-    while (s != nullptr && *s != '\0' && n_ + 1 < sizeof buf_) buf_[n_++] = *s++;
-    buf_[n_] = '\0';
-    return *this;
-  }
-  Line& dec(std::uint32_t v) {
-    char tmp[11];
-    std::size_t k = 0;
-    do {
-      tmp[k++] = static_cast<char>('0' + v % 10);
-      v /= 10;
-    } while (v != 0 && k < sizeof tmp);
-    while (k > 0 && n_ + 1 < sizeof buf_) buf_[n_++] = tmp[--k];
-    buf_[n_] = '\0';
-    return *this;
-  }
-  Line& hex(std::uint32_t v) {
-    *this << "0x";
-    for (int shift = 28; shift >= 0 && n_ + 1 < sizeof buf_; shift -= 4) {
-      buf_[n_++] = "0123456789abcdef"[(v >> shift) & 0xFu];
-    }
-    buf_[n_] = '\0';
-    return *this;
-  }
-  const char* c_str() const { return buf_; }
-
- private:
-  char buf_[160] = {};
-  std::size_t n_ = 0;
-};
 
 std::uint16_t low16(std::uint32_t v) { return static_cast<std::uint16_t>(v & 0xFFFFu); }
 std::uint16_t sat16(std::uint32_t v) { return v > 0xFFFFu ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(v); }
@@ -55,13 +22,12 @@ BlobError FlightApp::init(std::span<const std::uint8_t> flash) {
   const BlobError e = controller_.init(flash);
   const Status& st = controller_.status();
   if (e == BlobError::kOk) {
-    Line ok;
-    ok << "weight blob valid, crc32 ";
-    ok.hex(st.blob_crc) << "; state " << state_name(st.state);
+    TextLine ok;
+    ok.str("weight blob valid, crc32 0x").hex(st.blob_crc).str("; state ").str(state_name(st.state));
     log_.write(hal::LogLevel::kInfo, ok.c_str());
   } else {
-    Line l;
-    l << "refusing to arm: weight blob rejected (" << blob_error_name(e) << "): " << blob_error_message(e);
+    TextLine l;
+    l.str("refusing to arm: weight blob rejected (").str(blob_error_name(e)).str("): ").str(blob_error_message(e));
     log_.write(hal::LogLevel::kError, l.c_str());
   }
   last_heartbeat_us_ = clock_.now_us();
@@ -156,11 +122,9 @@ void FlightApp::send(const hal::CanFrame& frame, proto::EncodeStatus st) {
 void FlightApp::log_state_change(FwState before) {
   const FwState now = controller_.status().state;
   if (now == before) return;
-  Line l;
-  l << "state " << state_name(before) << " -> " << state_name(now) << " at tick ";
-  l.dec(last_sync_tick_);
-  l << ", faults ";
-  l.hex(controller_.status().faults);
+  TextLine l;
+  l.str("state ").str(state_name(before)).str(" -> ").str(state_name(now)).str(" at tick ").dec(last_sync_tick_);
+  l.str(", faults 0x").hex(controller_.status().faults);
   log_.write(now == FwState::kFailsafe ? hal::LogLevel::kWarn : hal::LogLevel::kInfo, l.c_str());
 }
 

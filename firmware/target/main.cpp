@@ -17,22 +17,20 @@ namespace {
 hal::mps2::SysTickClock g_clock;
 hal::mps2::SectionWeightStorage g_storage;
 hal::mps2::SemihostLog g_log;
-hal::mps2::AbsentCanBus g_can;
 fw::Controller g_controller{&g_clock};
 }  // namespace
 
 int image_main() {
-  Line{}.str("ARCPILOT ").str(fw::version()).str(" mps2-an386").emit();
+  emit(fw::TextLine{}.str("ARCPILOT ").str(fw::version()).str(" mps2-an386"));
   const fw::BlobError err = g_controller.init(g_storage.weights());
   const auto& st = g_controller.status();
-  Line{}
+  emit(fw::TextLine{}
       .str("BOOT blob=")
       .str(fw::blob_error_name(err))
       .str(" crc=")
       .hex(st.blob_crc)
       .str(" state=")
-      .str(fw::state_name(st.state))
-      .emit();
+      .str(fw::state_name(st.state)));
   if (err != fw::BlobError::kOk) g_log.write(hal::LogLevel::kError, fw::blob_error_message(err));
 
   const int code = run_selftest(g_controller, hal::mps2::golden_window());

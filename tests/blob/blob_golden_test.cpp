@@ -15,6 +15,8 @@ namespace {
 
 using namespace arcpilot;
 using namespace arcpilot::fw::blob;
+using arcpilot::fw::get_u16, arcpilot::fw::get_u32, arcpilot::fw::get_u64;
+using arcpilot::fw::put_u16, arcpilot::fw::put_u32, arcpilot::fw::put_u64;
 
 void check_golden(const std::string& name, fw::NumberType type) {
   const auto b = tools::read_blob_file(std::string(ARCPILOT_TEST_DATA) + "/" + name);

@@ -8,6 +8,7 @@
 // answered ACTIVE: no input locks the firmware out.
 #include <linux/can.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -92,22 +93,18 @@ struct Rig {
 };
 
 void send_good_tick(host::LinuxCanBus& bus, std::uint32_t tick) {
-  const std::uint16_t t16 = proto::tick16(tick);
-  hal::CanFrame f;
-  (void)proto::encode(proto::NavMsg{t16, 0.5f, 3.0f}, f);
-  bus.send(f);
-  (void)proto::encode(proto::TargetMsg{t16, -0.25f, 220.0f}, f);
-  bus.send(f);
-  for (std::uint8_t g = 0; g < proto::kRangeFrames; ++g) {
-    proto::RangesMsg r;
-    r.group = g;
-    r.tick16 = t16;
-    for (float& d : r.d_m) d = 40.0f - 3.0f * static_cast<float>(g);
-    (void)proto::encode(r, f);
-    bus.send(f);
-  }
-  (void)proto::encode(proto::SyncMsg{tick, 0, 0}, f);
-  bus.send(f);
+  fw::SensorSet s;
+  s.psi_rad = 0.5f;
+  s.speed_mps = 3.0f;
+  s.chi_rad = -0.25f;
+  s.d0_m = 220.0f;
+  for (std::size_t i = 0; i < s.ranges_m.size(); ++i) s.ranges_m[i] = 40.0f - 3.0f * static_cast<float>(i / 3);
+  std::array<hal::CanFrame, proto::kSensorFrames> frames;
+  (void)proto::encode_sensor_frames(s, tick, frames);
+  for (const auto& f : frames) bus.send(f);
+  hal::CanFrame sync;
+  (void)proto::encode(proto::SyncMsg{tick, 0, 0}, sync);
+  bus.send(sync);
 }
 
 }  // namespace

@@ -3,12 +3,6 @@ target_link_libraries(policy_tests PRIVATE arcpilot_blob_tools arcpilot_firmware
 gtest_discover_tests(policy_tests PROPERTIES LABELS unit)
 
 if(ARCPILOT_BENCHMARKS)
-  # Speed of Policy::act against a plain fixed-size Eigen network (not a test).
-  add_executable(policy_bench policy_bench.cpp)
-  target_link_libraries(policy_bench PRIVATE arcpilot_blob_tools arcpilot_firmware Eigen3::Eigen benchmark::benchmark arcpilot_warnings)
-  # Eigen's gemv trips a false GCC 12 loop warning (clang has no such warning).
-  target_compile_options(policy_bench PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-aggressive-loop-optimizations>)
-
   # Instruction counts under callgrind (not a test; see the file's header).
   add_executable(policy_count policy_count.cpp ${PROJECT_SOURCE_DIR}/firmware/bench/eigen_reference.cpp)
   target_include_directories(policy_count PRIVATE ${PROJECT_SOURCE_DIR}/firmware/bench)

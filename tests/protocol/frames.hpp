@@ -1,6 +1,7 @@
 // Test helper: the frames a SIL sends for one tick.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "arcpilot/fw/can_codec.hpp"
@@ -20,16 +21,9 @@ inline fw::SensorSet make_set(std::uint32_t tick) {
 
 // nav, target, ranges A/B/C (in that order), without SYNC.
 inline std::vector<hal::CanFrame> sensor_frames(const fw::SensorSet& s) {
-  namespace p = fw::proto;
-  std::vector<hal::CanFrame> out(5);
-  const auto t16 = p::tick16(s.tick);
-  (void)p::encode(p::NavMsg{t16, s.psi_rad, s.speed_mps}, out[0]);
-  (void)p::encode(p::TargetMsg{t16, s.chi_rad, s.d0_m}, out[1]);
-  for (std::size_t g = 0; g < 3; ++g) {
-    p::RangesMsg r{static_cast<std::uint8_t>(g), t16, {s.ranges_m[3 * g], s.ranges_m[3 * g + 1], s.ranges_m[3 * g + 2]}};
-    (void)p::encode(r, out[2 + g]);
-  }
-  return out;
+  std::array<hal::CanFrame, fw::proto::kSensorFrames> out;
+  (void)fw::proto::encode_sensor_frames(s, s.tick, out);
+  return {out.begin(), out.end()};
 }
 
 inline hal::CanFrame sync_frame(std::uint32_t tick, std::uint8_t flags = 0) {

@@ -28,7 +28,7 @@ fw::ObsWindow random_window(Rng& rng) {
 
 }  // namespace
 
-class TrainerExport : public ::testing::TestWithParam<at::Algo> {};
+class TrainerExport : public ::testing::TestWithParam<arcpilot::arch::Algorithm> {};
 
 TEST_P(TrainerExport, FirmwarePolicyMatchesTrainerForward) {
   Rng rng(21);
@@ -51,11 +51,11 @@ TEST_P(TrainerExport, FirmwarePolicyMatchesTrainerForward) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Algos, TrainerExport, ::testing::Values(at::Algo::kArc, at::Algo::kDdpg),
-                         [](const ::testing::TestParamInfo<at::Algo>& pi) { return std::string(at::algo_name(pi.param)); });
+INSTANTIATE_TEST_SUITE_P(Algos, TrainerExport, ::testing::Values(arcpilot::arch::Algorithm::kArc, arcpilot::arch::Algorithm::kDdpg),
+                         [](const ::testing::TestParamInfo<arcpilot::arch::Algorithm>& pi) { return std::string(arcpilot::arch::algorithm_name(pi.param)); });
 
 TEST(TrainerDeterminism, SameSeedGivesByteIdenticalBlob) {
-  auto hp = *at::make_preset("paper", at::Algo::kArc);
+  auto hp = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
   hp.max_ticks = 60;
   auto run = [&](std::uint64_t seed) {
     at::Trainer t(hp, seed);
@@ -112,8 +112,8 @@ TEST(TrainerStats, WilsonIntervalKnownValues) {
 
 TEST(TrainerEval, CountsAddUpAndRepeat) {
   Rng rng(4);
-  const auto hp = *at::make_preset("paper", at::Algo::kArc);
-  at::Agent<float> ag(at::Algo::kArc, hp, rng);
+  const auto hp = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
+  at::Agent<float> ag(arcpilot::arch::Algorithm::kArc, hp, rng);
   const std::vector<std::uint8_t> blob = at::export_f32_blob(ag, {1, 0, "eval"});
   const auto layout = arcpilot::world::resolve_scenario("env2");
   ASSERT_TRUE(layout.ok()) << layout.error;

@@ -123,17 +123,17 @@ TEST(TrainerLstm, ZeroWeightsGiveKerasGateSemantics) {
 
 TEST(TrainerAgent, ParameterCountsEqualThePaper) {
   Rng rng(1);
-  const auto hp = *at::make_preset("paper", at::Algo::kArc);
-  at::Agent<float> arc(at::Algo::kArc, hp, rng);
+  const auto hp = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
+  at::Agent<float> arc(arcpilot::arch::Algorithm::kArc, hp, rng);
   EXPECT_EQ(arc.policy_params(), 47241);
   EXPECT_EQ(arc.value_params(), 47441);
   EXPECT_EQ(arc.policy_params(), static_cast<Eigen::Index>(arcpilot::arch::kArcPolicyParams));
-  at::Agent<float> ddpg(at::Algo::kDdpg, hp, rng);
+  at::Agent<float> ddpg(arcpilot::arch::Algorithm::kDdpg, hp, rng);
   EXPECT_EQ(ddpg.policy_params(), static_cast<Eigen::Index>(arcpilot::arch::kDdpgPolicyParams));
   EXPECT_EQ(ddpg.value_params(), static_cast<Eigen::Index>(arcpilot::arch::kDdpgValueParams));
 }
 
-class TrainerLoss : public ::testing::TestWithParam<at::Algo> {};
+class TrainerLoss : public ::testing::TestWithParam<arcpilot::arch::Algorithm> {};
 
 TEST_P(TrainerLoss, CriticAndActorGradientsMatchFiniteDifferences) {
   Rng rng(3);
@@ -207,5 +207,5 @@ TEST_P(TrainerLoss, UpdateLowersTheCriticLossOnAFixedBatch) {
   EXPECT_LT(ag.critic_loss(b, y, w), 0.5f * before);
 }
 
-INSTANTIATE_TEST_SUITE_P(Algos, TrainerLoss, ::testing::Values(at::Algo::kArc, at::Algo::kDdpg),
-                         [](const ::testing::TestParamInfo<at::Algo>& pi) { return std::string(at::algo_name(pi.param)); });
+INSTANTIATE_TEST_SUITE_P(Algos, TrainerLoss, ::testing::Values(arcpilot::arch::Algorithm::kArc, arcpilot::arch::Algorithm::kDdpg),
+                         [](const ::testing::TestParamInfo<arcpilot::arch::Algorithm>& pi) { return std::string(arcpilot::arch::algorithm_name(pi.param)); });

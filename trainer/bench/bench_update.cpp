@@ -7,7 +7,7 @@
 
 namespace at = arcpilot::trainer;
 
-static void update(benchmark::State& state, at::Algo algo) {
+static void update(benchmark::State& state, arcpilot::arch::Algorithm algo) {
   arcpilot::tools::Rng rng(1);
   const auto hp = *at::make_preset("paper", algo);
   at::Agent<float> ag(algo, hp, rng);
@@ -30,7 +30,7 @@ static void update(benchmark::State& state, at::Algo algo) {
   state.counters["updates_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK_CAPTURE(update, arc, at::Algo::kArc)->Name("Update/arc")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(update, ddpg, at::Algo::kDdpg)->Name("Update/ddpg")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(update, arc, arcpilot::arch::Algorithm::kArc)->Name("Update/arc")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(update, ddpg, arcpilot::arch::Algorithm::kDdpg)->Name("Update/ddpg")->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

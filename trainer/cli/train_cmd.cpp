@@ -103,9 +103,9 @@ std::string calibration_text(const std::vector<arcpilot::fw::ObsWindow>& w) {
 }
 
 void run_train(const TrainArgs& a) {
-  const auto algo = tr::parse_algo(a.algo);
-  if (!algo) fail("train", "unknown --algo '" + a.algo + "' (arc, ddpg)");
-  auto hp = tr::make_preset(a.preset, *algo);
+  arcpilot::arch::Algorithm algo{};
+  if (!arcpilot::arch::parse_algorithm(a.algo, algo)) fail("train", "unknown --algo '" + a.algo + "' (arc, ddpg)");
+  auto hp = tr::make_preset(a.preset, algo);
   if (!hp) fail("train", "unknown --preset '" + a.preset + "' (paper)");
   // The integer flags' ranges are checked by their validators (-1: the preset's).
   if (a.episodes != -1) hp->episodes = a.episodes;
@@ -253,7 +253,7 @@ void run_eval(const EvalArgs& a) {
   arcpilot::fw::BlobInfo info;
   const auto e = arcpilot::fw::parse_blob(arcpilot::tools::AlignedBlob(blob).bytes(), info);
   if (e != arcpilot::fw::BlobError::kOk) fail("eval", a.blob + ": " + arcpilot::fw::blob_error_message(e));
-  const char* blob_algo = info.algorithm == arcpilot::arch::Algorithm::kArc ? "arc" : "ddpg";
+  const char* blob_algo = arcpilot::arch::algorithm_name(info.algorithm);
   if (!a.algo.empty() && a.algo != blob_algo)
     fail("eval", a.blob + " holds a " + blob_algo + " policy, --algo says " + a.algo);
 

@@ -2,19 +2,11 @@
 
 namespace arcpilot::trainer {
 
-const char* algo_name(Algo a) { return a == Algo::kArc ? "arc" : "ddpg"; }
-
-std::optional<Algo> parse_algo(std::string_view s) {
-  if (s == "arc") return Algo::kArc;
-  if (s == "ddpg") return Algo::kDdpg;
-  return std::nullopt;
-}
-
-std::optional<Hyperparams> make_preset(std::string_view name, Algo algo) {
+std::optional<Hyperparams> make_preset(std::string_view name, arch::Algorithm algo) {
   Hyperparams hp;
   hp.algo = algo;
   // The baseline explores with one UAV (SPEC §3).
-  if (algo == Algo::kDdpg) hp.uavs = 1;
+  if (algo == arch::Algorithm::kDdpg) hp.uavs = 1;
   if (name == "paper") {
     hp.preset = "paper";
     return hp;

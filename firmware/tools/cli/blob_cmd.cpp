@@ -43,7 +43,6 @@ constexpr const char* kTensorNames[arch::kTensorCount] = {"lstm_wx", "lstm_wh", 
 constexpr const char* kActNames[fw::kActPointCount] = {"input",  "gate_pre", "cell",   "hidden",
                                                        "dense1", "dense2",   "out_pre"};
 
-const char* algo_name(arch::Algorithm a) { return a == arch::Algorithm::kArc ? "arc" : "ddpg"; }
 const char* type_name(fw::NumberType t) { return t == fw::NumberType::kF32 ? "f32" : "fixed"; }
 
 std::string hex32(std::uint32_t v) {
@@ -67,7 +66,7 @@ nlohmann::ordered_json info_json(const fw::BlobInfo& i) {
   nlohmann::ordered_json j;
   j["format_version"] = i.format_version;
   j["number_type"] = type_name(i.number_type);
-  j["algorithm"] = algo_name(i.algorithm);
+  j["algorithm"] = arch::algorithm_name(i.algorithm);
   j["policy_params"] = i.policy_params;
   j["total_size"] = i.total_size;
   j["crc32"] = hex32(i.crc32);
@@ -149,7 +148,7 @@ void add_blob_commands(CLI::App& app) {
   cver->callback([vopt] {
     const auto b = load(vopt->in);
     const auto info = parse_or_fail(vopt->in, b);
-    std::printf("%s: valid (%s %s, crc32 %s)\n", vopt->in.c_str(), algo_name(info.algorithm),
+    std::printf("%s: valid (%s %s, crc32 %s)\n", vopt->in.c_str(), arch::algorithm_name(info.algorithm),
                 type_name(info.number_type), hex32(info.crc32).c_str());
   });
 
@@ -208,7 +207,7 @@ void add_blob_commands(CLI::App& app) {
     std::string err;
     if (!tools::flash_blob_into_image(fopt->image, b, fopt->out, err)) fail(err, 1);
     std::printf("%s: %s %s blob, crc32 %s, flashed and read back\n", fopt->out.c_str(), type_name(info.number_type),
-                algo_name(info.algorithm), hex32(info.crc32).c_str());
+                arch::algorithm_name(info.algorithm), hex32(info.crc32).c_str());
   });
 }
 

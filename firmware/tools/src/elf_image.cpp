@@ -3,6 +3,7 @@
 #include <array>
 #include <stdexcept>
 
+#include "arcpilot/fw/byte_order.hpp"
 #include "arcpilot/tools/files.hpp"
 
 namespace arcpilot::tools {
@@ -15,13 +16,8 @@ constexpr std::uint16_t kEmArm = 40;
 struct Reader {
   std::span<const std::uint8_t> b;
   bool ok(std::uint64_t off, std::uint64_t n) const { return off <= b.size() && n <= b.size() - off; }
-  std::uint32_t u32(std::uint64_t off) const {
-    return std::uint32_t{b[off]} | std::uint32_t{b[off + 1]} << 8 | std::uint32_t{b[off + 2]} << 16 |
-           std::uint32_t{b[off + 3]} << 24;
-  }
-  std::uint16_t u16(std::uint64_t off) const {
-    return static_cast<std::uint16_t>(std::uint32_t{b[off]} | std::uint32_t{b[off + 1]} << 8);
-  }
+  std::uint32_t u32(std::uint64_t off) const { return fw::get_u32(b, static_cast<std::size_t>(off)); }
+  std::uint16_t u16(std::uint64_t off) const { return fw::get_u16(b, static_cast<std::size_t>(off)); }
   // NUL-terminated string inside [table, table + size); empty if malformed.
   std::string str(std::uint32_t table, std::uint32_t size, std::uint32_t idx) const {
     std::string s;

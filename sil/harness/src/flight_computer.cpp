@@ -1,5 +1,6 @@
 #include "arcpilot/sil/flight_computer.hpp"
 
+#include <array>
 
 #include "arcpilot/fw/can_codec.hpp"
 
@@ -9,7 +10,9 @@ namespace proto = fw::proto;
 
 fw::SensorSet through_codec(const fw::SensorSet& s) {
   fw::SensorSet out = s;
-  for (const hal::CanFrame& f : sensor_frames(s, s.tick)) {
+  std::array<hal::CanFrame, proto::kSensorFrames> frames;
+  (void)proto::encode_sensor_frames(s, s.tick, frames);
+  for (const hal::CanFrame& f : frames) {
     proto::NavMsg nav;
     proto::TargetMsg tgt;
     proto::RangesMsg r;

@@ -8,21 +8,6 @@ namespace arcpilot::sil {
 namespace proto = fw::proto;
 using Clock = std::chrono::steady_clock;
 
-std::array<hal::CanFrame, kSensorFrames> sensor_frames(const fw::SensorSet& s, std::uint32_t bus_tick) {
-  std::array<hal::CanFrame, kSensorFrames> out{};
-  const std::uint16_t t16 = proto::tick16(bus_tick);
-  proto::encode(proto::NavMsg{t16, s.psi_rad, s.speed_mps}, out[0]);
-  proto::encode(proto::TargetMsg{t16, s.chi_rad, s.d0_m}, out[1]);
-  for (std::uint8_t g = 0; g < proto::kRangeFrames; ++g) {
-    proto::RangesMsg r;
-    r.group = g;
-    r.tick16 = t16;
-    for (std::size_t i = 0; i < proto::kRangesPerFrame; ++i) r.d_m[i] = s.ranges_m[g * proto::kRangesPerFrame + i];
-    proto::encode(r, out[2 + g]);
-  }
-  return out;
-}
-
 Lockstep::Lockstep(hal::CanBus& bus, LockstepOptions opt, std::function<void()> pump, CandumpLog* log)
     : bus_(bus), opt_(opt), pump_(std::move(pump)), log_(log) {}
 
@@ -82,7 +67,9 @@ fw::Command Lockstep::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms
   // The bus tick runs on across episodes: a tick that went backwards would be
   // stale data to the firmware's decoder. The episode's own tick stays in `s`.
   const std::uint32_t bus_tick = bus_tick_++;
-  for (const hal::CanFrame& f : sensor_frames(s, bus_tick)) send(f);
+  std::array<hal::CanFrame, proto::kSensorFrames> frames;
+  (void)proto::encode_sensor_frames(s, bus_tick, frames);
+  for (const hal::CanFrame& f : frames) send(f);
   hal::CanFrame f;
   proto::encode(proto::SyncMsg{bus_tick, sim_time_ms, new_episode ? proto::kSyncNewEpisode : std::uint8_t{0}}, f);
   send(f);

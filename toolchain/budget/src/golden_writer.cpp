@@ -5,13 +5,14 @@
 #include <cmath>
 #include <span>
 
+#include "arcpilot/fw/byte_order.hpp"
 #include "arcpilot/fw/crc32.hpp"
 #include "arcpilot/tools/rng.hpp"
 
 namespace arcpilot::target {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = cfg::kPi;
 
 double wrap(double a) {
   while (a > kPi) a -= 2 * kPi;
@@ -19,13 +20,8 @@ double wrap(double a) {
   return a;
 }
 
-void put_u32(std::vector<std::uint8_t>& b, std::size_t off, std::uint32_t v) {
-  for (std::size_t i = 0; i < 4; ++i) b[off + i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFFu);
-}
-void put_u16(std::vector<std::uint8_t>& b, std::size_t off, std::uint16_t v) {
-  b[off] = static_cast<std::uint8_t>(v & 0xFFu);
-  b[off + 1] = static_cast<std::uint8_t>(v >> 8);
-}
+using fw::put_u16;
+using fw::put_u32;
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string_view>
 
 namespace arcpilot::arch {
 
@@ -34,6 +35,14 @@ static_assert(kArcValueParams == 47441, "paper Fig. 5: value parameters");
 // Which policy network a blob holds. ARC: LSTM over the window then the actor
 // head; DDPG: the actor head on the newest observation only.
 enum class Algorithm : std::uint8_t { kArc = 1, kDdpg = 2 };
+// Its name on command lines, in JSON and logs: "arc" or "ddpg".
+constexpr const char* algorithm_name(Algorithm a) { return a == Algorithm::kDdpg ? "ddpg" : "arc"; }
+constexpr bool parse_algorithm(std::string_view name, Algorithm& out) {
+  if (name == "arc") out = Algorithm::kArc;
+  else if (name == "ddpg") out = Algorithm::kDdpg;
+  else return false;
+  return true;
+}
 
 // Policy tensors, in blob order. Matrices are row-major [rows = outputs][cols = inputs];
 // LSTM matrices stack the gates i, f, c, o along rows (gate g owns rows g*20 .. g*20+19).
@@ -84,8 +93,8 @@ inline constexpr std::size_t policy_params(Algorithm a) {
 static_assert(policy_params(Algorithm::kArc) == kArcPolicyParams);
 static_assert(policy_params(Algorithm::kDdpg) == kDdpgPolicyParams);
 
-// Largest tensor, for statically sized scratch.
-inline constexpr std::size_t kMaxTensorElems = kHidden * kHidden;
+// Log and console lines (fw::TextLine), characters without the terminator.
+inline constexpr std::size_t kTextLineChars = 158;
 
 }  // namespace arcpilot::arch
 

@@ -9,6 +9,7 @@
 #include <span>
 
 #include "arcpilot/fw/arch.hpp"
+#include "arcpilot/fw/byte_order.hpp"
 
 namespace arcpilot::fw {
 
@@ -42,6 +43,18 @@ inline constexpr std::array<std::uint8_t, 4> kMagic = {'A', 'P', 'W', 'B'};
 inline constexpr std::uint16_t kFormatVersion = 1;
 inline constexpr std::size_t kAlign = 16;  // tensors, and the blob's base address
 inline constexpr std::size_t kTagSize = 32;
+
+// Flight parameters a blob may carry: each finite and in (0, max].
+inline constexpr float kMaxSpeedMps = 1000.0f;
+inline constexpr float kMaxDtS = 60.0f;
+inline constexpr float kMaxActionRad = static_cast<float>(cfg::kPi);
+inline constexpr float kMaxD0NormM = 1.0e6f;
+inline constexpr float kMaxRayRangeM = 1.0e5f;
+inline constexpr float kMaxLatAccMps2 = 1000.0f;
+inline constexpr float kMaxLatJerkMps2 = 1000.0f;
+// The LSTM gate sum aligns Wx*x, Wh*h and b to the largest of their fractions
+// in int64: a shift of at most this keeps |sum| < 2^63 (docs/BLOB_FORMAT.md).
+inline constexpr int kMaxLstmAlignShift = 27;
 
 // Header field offsets (bytes from the blob start). All little-endian.
 inline constexpr std::size_t kOffMagic = 0;         // u8[4]
@@ -123,29 +136,6 @@ constexpr std::uint32_t layout_hash(NumberType t, arch::Algorithm a) {
     h = fnv1a_u16(h, s.cols);
   }
   return h;
-}
-
-// Little-endian field access, bytewise: valid at any alignment on any host.
-inline std::uint16_t get_u16(std::span<const std::uint8_t> b, std::size_t off) {
-  return static_cast<std::uint16_t>(b[off] | (b[off + 1] << 8));
-}
-inline std::uint32_t get_u32(std::span<const std::uint8_t> b, std::size_t off) {
-  return std::uint32_t{b[off]} | (std::uint32_t{b[off + 1]} << 8) | (std::uint32_t{b[off + 2]} << 16) |
-         (std::uint32_t{b[off + 3]} << 24);
-}
-inline std::uint64_t get_u64(std::span<const std::uint8_t> b, std::size_t off) {
-  return std::uint64_t{get_u32(b, off)} | (std::uint64_t{get_u32(b, off + 4)} << 32);
-}
-inline void put_u16(std::span<std::uint8_t> b, std::size_t off, std::uint16_t v) {
-  b[off] = static_cast<std::uint8_t>(v & 0xFFu);
-  b[off + 1] = static_cast<std::uint8_t>(v >> 8);
-}
-inline void put_u32(std::span<std::uint8_t> b, std::size_t off, std::uint32_t v) {
-  for (std::size_t i = 0; i < 4; ++i) b[off + i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFFu);
-}
-inline void put_u64(std::span<std::uint8_t> b, std::size_t off, std::uint64_t v) {
-  put_u32(b, off, static_cast<std::uint32_t>(v & 0xFFFFFFFFu));
-  put_u32(b, off + 4, static_cast<std::uint32_t>(v >> 32));
 }
 
 }  // namespace blob

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 
 #include "arcpilot/fw/protocol.hpp"
 #include "arcpilot/fw/types.hpp"
@@ -93,6 +94,12 @@ EncodeStatus encode(const CommandMsg& m, hal::CanFrame& f);
 EncodeStatus encode(const StatusMsg& m, hal::CanFrame& f);
 EncodeStatus encode(const HealthMsg& m, hal::CanFrame& f);
 EncodeStatus encode(const DiagMsg& m, hal::CanFrame& f);
+
+// A tick's sensor frames as a SIL sends them: NavState, TargetRel, RangesA/B/C,
+// each stamped with the low 16 bits of `tick` (the set's own tick is ignored).
+// Returns the worst status of the five.
+inline constexpr std::size_t kSensorFrames = 2 + kRangeFrames;
+EncodeStatus encode_sensor_frames(const SensorSet& s, std::uint32_t tick, std::span<hal::CanFrame, kSensorFrames> out);
 
 // Decoders accept only their own message; the output is untouched unless kOk.
 DecodeStatus decode(const hal::CanFrame& f, NavMsg& m);

@@ -6,11 +6,9 @@
 
 #include "arcpilot/fw/arch.hpp"
 #include "arcpilot/fw/observation.hpp"
+#include "arcpilot/fw/types.hpp"
 
 namespace arcpilot::fw {
-
-// Same alias as policy.hpp's; a repeated alias of the same type is legal C++.
-using ObsWindow = std::array<std::array<float, arch::kObsDim>, arch::kWindow>;
 
 class History {
  public:

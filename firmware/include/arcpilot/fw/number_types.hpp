@@ -13,11 +13,9 @@
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/fixed_point.hpp"
 #include "arcpilot/fw/kernels/backend.hpp"
+#include "arcpilot/fw/types.hpp"
 
 namespace arcpilot::fw {
-
-using Observation = std::array<float, arch::kObsDim>;
-using ObsWindow = std::array<Observation, arch::kWindow>;  // [0] oldest .. [kWindow-1] newest
 
 namespace nn {
 

@@ -11,10 +11,8 @@
 
 namespace arcpilot::fw {
 
+// Index of each field in an Observation (types.hpp):
 // o = [(psi+pi)/2pi, (chi+pi)/2pi, min(d0,D0)/D0, d1/d_max .. d9/d_max], each in [0, 1].
-using Observation = std::array<float, arch::kObsDim>;
-
-// Index of each field in an Observation.
 inline constexpr std::size_t kObsPsi = 0;
 inline constexpr std::size_t kObsChi = 1;
 inline constexpr std::size_t kObsD0 = 2;

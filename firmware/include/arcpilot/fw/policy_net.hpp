@@ -128,7 +128,6 @@ class PolicyNet {
 
   // a_n in [-1, 1]; `rec` (float path only) records activation ranges.
   float forward(const ObsWindow& window, Scratch<NT>& s, ActRange* rec = nullptr) const {
-    const typename NT::value* head_in = s.h;
     if (algorithm_ == arch::Algorithm::kArc) {
       for (std::size_t t = 0; t < arch::kWindow; ++t) {
         NT::input(window[t], s.x, lstm_.q);
@@ -137,8 +136,7 @@ class PolicyNet {
       d1_arc_.forward(s.h, s.y1);
     } else {
       NT::input(window[arch::kWindow - 1], s.x, d1_ddpg_.q);
-      head_in = s.x;
-      d1_ddpg_.forward(head_in, s.y1);
+      d1_ddpg_.forward(s.x, s.y1);
       if constexpr (NT::kType == NumberType::kF32) {
         if (rec != nullptr) rec->note(ActPoint::kInput, s.x, arch::kObsDim);
       }

@@ -9,6 +9,11 @@
 
 namespace arcpilot::fw {
 
+// One normalised observation (SPEC §2), and the policy's input window h_t of
+// kWindow of them: [0] oldest .. [kWindow - 1] newest.
+using Observation = std::array<float, arch::kObsDim>;
+using ObsWindow = std::array<Observation, arch::kWindow>;
+
 // One complete sensor set for one tick, as assembled from the bus.
 struct SensorSet {
   std::uint32_t tick = 0;

@@ -44,15 +44,15 @@ class Agent {
  public:
   using Index = Eigen::Index;
 
-  Agent(Algo algo, const Hyperparams& hp, tools::Rng& rng) : algo_(algo), hp_(hp) {
+  Agent(arch::Algorithm algo, const Hyperparams& hp, tools::Rng& rng) : algo_(algo), hp_(hp) {
     const Index obs = static_cast<Index>(arch::kObsDim);
     const Index H = static_cast<Index>(arch::kHidden);
     Index off = 0;
-    if (algo == Algo::kArc) {
+    if (algo == arch::Algorithm::kArc) {
       lstm_ = {obs, static_cast<Index>(arch::kLstmUnits), static_cast<Index>(arch::kWindow), off};
       off += lstm_.size();
     }
-    feat_ = algo == Algo::kArc ? lstm_.units : obs;
+    feat_ = algo == arch::Algorithm::kArc ? lstm_.units : obs;
     a1_ = {feat_, H, Act::kRelu, off};
     off += a1_.size();
     a2_ = {H, H, Act::kRelu, off};
@@ -72,8 +72,8 @@ class Agent {
     ms_ = Vec<S>::Zero(off);
   }
 
-  Algo algo() const { return algo_; }
-  bool recurrent() const { return algo_ == Algo::kArc; }
+  arch::Algorithm algo() const { return algo_; }
+  bool recurrent() const { return algo_ == arch::Algorithm::kArc; }
   // Observations per sample the nets read: the window (ARC) or the newest one.
   Index steps() const { return recurrent() ? lstm_.steps : 1; }
   const Hyperparams& hparams() const { return hp_; }
@@ -243,7 +243,7 @@ class Agent {
     }
   }
 
-  Algo algo_;
+  arch::Algorithm algo_;
   Hyperparams hp_;
   Lstm<S> lstm_{};
   Index feat_ = 0;

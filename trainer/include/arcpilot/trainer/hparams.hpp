@@ -7,15 +7,14 @@
 #include <string>
 #include <string_view>
 
-namespace arcpilot::trainer {
+#include "arcpilot/fw/arch.hpp"
+#include "arcpilot/world/world_config.hpp"
 
-enum class Algo : std::uint8_t { kArc, kDdpg };
-const char* algo_name(Algo a);
-std::optional<Algo> parse_algo(std::string_view s);
+namespace arcpilot::trainer {
 
 struct Hyperparams {
   std::string preset = "paper";
-  Algo algo = Algo::kArc;
+  arch::Algorithm algo = arch::Algorithm::kArc;
   double gamma = 0.9;
   double tau = 0.01;         // soft target update
   double lr = 1e-3;          // RMSprop
@@ -25,7 +24,7 @@ struct Hyperparams {
   int replay = 4000;
   double noise_sigma = 0.2;  // Gaussian on a_n, then clipped to [-1, 1]
   int episodes = 300;
-  int max_ticks = 500;
+  int max_ticks = static_cast<int>(world::kMaxTicks);
   int uavs = 4;              // multi-UAV exploration (DDPG: 1)
   int updates_per_tick = 1;
   int checkpoint_every = 10; // episodes between checkpoint blobs
@@ -33,6 +32,6 @@ struct Hyperparams {
 };
 
 // nullopt for an unknown preset name.
-std::optional<Hyperparams> make_preset(std::string_view name, Algo algo);
+std::optional<Hyperparams> make_preset(std::string_view name, arch::Algorithm algo);
 
 }  // namespace arcpilot::trainer

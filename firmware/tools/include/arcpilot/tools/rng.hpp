@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "arcpilot/fw/arch.hpp"
+
 namespace arcpilot::tools {
 
 // One splitmix64 step: advances `state` and returns the next output.
@@ -49,7 +51,7 @@ class Rng {
   double normal() {
     const double u1 = 1.0 - uniform();  // (0, 1]
     const double u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2 * cfg::kPi * u2);
   }
   // An independent generator for a sub-task (an episode, a UAV), derived from
   // this one's stream so that sub-streams do not overlap in practice.

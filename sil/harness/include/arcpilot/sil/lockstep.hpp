@@ -15,10 +15,6 @@
 
 namespace arcpilot::sil {
 
-// A tick's sensor frames (NavState, TargetRel, RangesA/B/C) stamped with `bus_tick`.
-inline constexpr std::size_t kSensorFrames = 2 + fw::proto::kRangeFrames;
-std::array<hal::CanFrame, kSensorFrames> sensor_frames(const fw::SensorSet& s, std::uint32_t bus_tick);
-
 struct LockstepOptions {
   std::uint32_t timeout_us = 500'000;  // per tick, for the command
   bool realtime = false;               // pace ticks by the wall clock (a real board)
