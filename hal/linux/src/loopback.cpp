@@ -1,6 +1,9 @@
 #include "loopback.hpp"
 
 #include <algorithm>
+#include <vector>
+
+#include "frame_ring.hpp"
 
 namespace arcpilot::hal::host {
 namespace {
@@ -15,6 +18,7 @@ struct LoopbackMedium {
   std::vector<LoopbackEndpoint*> endpoints;
 };
 
+// Only opening and closing an endpoint allocate; send and receive never do.
 class LoopbackEndpoint final : public LinuxCanBus {
  public:
   LoopbackEndpoint(std::shared_ptr<LoopbackMedium> medium, const BusOptions& options)
@@ -41,9 +45,7 @@ class LoopbackEndpoint final : public LinuxCanBus {
   // Nothing can arrive while this thread waits, so the timeout is not slept:
   // the in-process SIL stays deterministic and runs as fast as it can.
   RxStatus receive(CanFrame& out, std::uint32_t /*timeout_us*/) override {
-    if (queue_.empty()) return RxStatus::kTimeout;
-    out = queue_.front();
-    queue_.pop_front();
+    if (!queue_.pop(out)) return RxStatus::kTimeout;
     ++counters_.rx;
     return RxStatus::kFrame;
   }
@@ -58,16 +60,12 @@ class LoopbackEndpoint final : public LinuxCanBus {
  private:
   void deliver(const CanFrame& frame) {
     if (!filter_accepts(options_, frame)) return;
-    if (queue_.size() >= kQueueDepth) {
-      ++counters_.dropped;
-      return;
-    }
-    queue_.push_back(frame);
+    if (!queue_.push(frame)) ++counters_.dropped;
   }
 
   std::shared_ptr<LoopbackMedium> medium_;
   BusOptions options_;
-  std::deque<CanFrame> queue_;
+  detail::FrameRing<kQueueDepth> queue_;
   CanCounters counters_{};
   std::string spec_ = "loopback";
 };

@@ -1,9 +1,7 @@
 // In-process bus: every endpoint receives what the others send, in order.
 #pragma once
 
-#include <deque>
 #include <memory>
-#include <vector>
 
 #include "arcpilot/hal/linux/bus.hpp"
 

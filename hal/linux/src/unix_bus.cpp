@@ -17,10 +17,10 @@
 
 #include <cerrno>
 #include <cstring>
-#include <deque>
 #include <vector>
 
 #include "arcpilot/hal/linux/can_frame_linux.hpp"
+#include "frame_ring.hpp"
 #include "poll_util.hpp"
 
 namespace arcpilot::hal::host {
@@ -105,21 +105,20 @@ class UnixBus final : public LinuxCanBus {
     const std::uint64_t deadline = detail::mono_us() + timeout_us;
     for (;;) {
       if (is_hub()) pump();
-      if (!local_.empty()) {
-        out = local_.front();
-        local_.pop_front();
+      if (local_.pop(out)) {
         ++counters_.rx;
         return RxStatus::kFrame;
       }
       if (!is_hub() && conn_.fd < 0 && !reattach()) return RxStatus::kError;
-      std::vector<pollfd> fds;
+      // Reused: it grows only when a client joins, never per call.
+      pollfds_.clear();
       if (is_hub()) {
-        fds.push_back({listen_fd_, POLLIN, 0});
-        for (const Conn& c : peers_) fds.push_back({c.fd, POLLIN, 0});
+        pollfds_.push_back({listen_fd_, POLLIN, 0});
+        for (const Conn& c : peers_) pollfds_.push_back({c.fd, POLLIN, 0});
       } else {
-        fds.push_back({conn_.fd, POLLIN, 0});
+        pollfds_.push_back({conn_.fd, POLLIN, 0});
       }
-      const int r = detail::poll_until(fds.data(), fds.size(), deadline);
+      const int r = detail::poll_until(pollfds_.data(), pollfds_.size(), deadline);
       if (r == 0 || (r < 0 && errno == EINTR)) return RxStatus::kTimeout;
       if (r < 0) {
         ++counters_.errors;
@@ -202,11 +201,7 @@ class UnixBus final : public LinuxCanBus {
       return;
     }
     if (!filter_accepts(options_, frame)) return;
-    if (local_.size() >= kLocalQueueDepth) {
-      ++counters_.dropped;
-      return;
-    }
-    local_.push_back(frame);
+    if (!local_.push(frame)) ++counters_.dropped;
   }
 
   // Hub: to every client except `except`, never waiting for a slow one.
@@ -226,11 +221,7 @@ class UnixBus final : public LinuxCanBus {
     peers_[i].fd = -1;
   }
   void compact() {
-    std::vector<Conn> live;
-    for (const Conn& c : peers_) {
-      if (c.fd >= 0) live.push_back(c);
-    }
-    peers_.swap(live);
+    std::erase_if(peers_, [](const Conn& c) { return c.fd < 0; });
   }
 
   std::string path_;
@@ -240,7 +231,8 @@ class UnixBus final : public LinuxCanBus {
   ino_t hub_inode_ = 0;
   std::vector<Conn> peers_;  // hub only
   Conn conn_;                // client only: the link to the hub
-  std::deque<CanFrame> local_;
+  std::vector<pollfd> pollfds_;
+  detail::FrameRing<kLocalQueueDepth> local_;
   CanCounters counters_{};
 };
 
