@@ -13,7 +13,6 @@
 
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/fw/flight_app.hpp"
-#include "arcpilot/fw/protocol.hpp"
 #include "arcpilot/fw/version.hpp"
 #include "arcpilot/hal/linux/bus.hpp"
 #include "arcpilot/hal/linux/platform.hpp"
@@ -81,7 +80,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "arcpilot-fw: %s\n", error.c_str());
     return kExitFlash;
   }
-  auto bus = host::open_bus(bus_spec, error, host::BusOptions{fw::proto::kIdBase, fw::proto::kIdMask});
+  auto bus = host::open_bus(bus_spec, error);  // FlightApp::init sets its filter
   if (!bus) {
     std::fprintf(stderr, "arcpilot-fw: %s\n", error.c_str());
     return kExitBus;

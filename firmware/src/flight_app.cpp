@@ -52,6 +52,10 @@ FlightApp::FlightApp(hal::CanBus& bus, const hal::Clock& clock, hal::Log& log, C
     : bus_(bus), clock_(clock), log_(log), controller_(controller), config_(config) {}
 
 BlobError FlightApp::init(std::span<const std::uint8_t> flash) {
+  // The decoder still rejects whatever passes: the filter only spares it other traffic.
+  if (!bus_.set_filter(proto::kIdBase, proto::kIdMask)) {
+    log_.write(hal::LogLevel::kWarn, "CAN acceptance filter not applied: every frame reaches the decoder");
+  }
   const BlobError e = controller_.init(flash);
   const Status& st = controller_.status();
   if (e == BlobError::kOk) {

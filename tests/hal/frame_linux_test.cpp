@@ -110,15 +110,3 @@ TEST(HalSocketCan, MissingSupportOrInterfaceIsExplained) {
     EXPECT_NE(error.find("unix:"), std::string::npos) << error;
   }
 }
-
-TEST(HalBusFactory, FilterAcceptsMatchingStandardIdsOnly) {
-  host::BusOptions opt{0x100, 0x700};
-  hal::CanFrame f;
-  f.id = 0x1FF;
-  EXPECT_TRUE(host::filter_accepts(opt, f));
-  f.id = 0x200;
-  EXPECT_FALSE(host::filter_accepts(opt, f));
-  f.id = 0x110 | hal::kCanIdExtendedFlag;
-  EXPECT_FALSE(host::filter_accepts(opt, f));
-  EXPECT_TRUE(host::filter_accepts(host::BusOptions{}, f));
-}

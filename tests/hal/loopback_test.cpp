@@ -58,7 +58,8 @@ TEST(HalLoopback, SeparateBusesDoNotMix) {
 TEST(HalLoopback, FilterAndOverflowCounted) {
   std::string error;
   auto a = host::open_bus("loopback", error);
-  auto b = a->open_peer(error, host::BusOptions{0x100, 0x700});
+  auto b = a->open_peer(error);
+  ASSERT_TRUE(b->set_filter(0x100, 0x700));
   ASSERT_TRUE(a->send(frame(0x300, 0)));  // filtered away at b
   for (int i = 0; i < 5000; ++i) ASSERT_TRUE(a->send(frame(0x101, 0)));
   EXPECT_EQ(b->counters().dropped, 5000u - 4096u);

@@ -164,8 +164,9 @@ TEST(HalUnixBus, FilterAppliesPerParticipant) {
   const std::string spec = "unix:" + dir.file("bus.sock");
   std::string error;
   auto a = host::open_bus(spec, error);
-  auto b = host::open_bus(spec, error, host::BusOptions{0x100, 0x700});
+  auto b = host::open_bus(spec, error);
   ASSERT_TRUE(a && b) << error;
+  ASSERT_TRUE(b->set_filter(0x100, 0x700));
   pump(*a);
   ASSERT_TRUE(a->send(frame(0x300, 1)));
   ASSERT_TRUE(a->send(frame(0x1FF, 2)));

@@ -120,8 +120,10 @@ TEST(ProtocolFlightApp, RejectedFrameRaisesTheReportOnlyFault) {
   ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
   rig.drain();
   hal::CanFrame bad;
-  bad.id = 0x7AB;
+  bad.id = 0x7AB;  // outside the protocol's acceptance filter, which init() set: never seen
   bad.dlc = 8;
+  rig.sil->send(bad);
+  bad.id = 0x1AB;  // inside it, but no message: rejected
   rig.sil->send(bad);
   rig.tick(1, proto::kSyncNewEpisode);
   const auto out = rig.drain();
@@ -131,6 +133,7 @@ TEST(ProtocolFlightApp, RejectedFrameRaisesTheReportOnlyFault) {
   EXPECT_NE(st.faults & fw::kFaultBusDecode, 0);
   EXPECT_EQ(st.state, fw::FwState::kActive);
   EXPECT_EQ(rig.app->decoder().counters().unknown_id, 1u);
+  EXPECT_EQ(rig.app->decoder().counters().frames, 7u);  // 0x1AB, five sensor frames, SYNC
 }
 
 TEST(ProtocolFlightApp, EmptyFlashStaysInBootAndAnswers) {

@@ -170,7 +170,7 @@ struct Predicted {
 // delivers. It predicts each command, status and Diag counter of the process.
 class Mirror {
  public:
-  Mirror(const Bytes& blob, host::BusOptions filter) : filter_(filter), ctrl_(std::make_unique<fw::Controller>()) {
+  Mirror(const Bytes& blob, hal::CanFilter filter) : filter_(filter), ctrl_(std::make_unique<fw::Controller>()) {
     EXPECT_EQ(ctrl_->init(blob), fw::BlobError::kOk);
   }
 
@@ -181,7 +181,7 @@ class Mirror {
       ++bus_errors_;
       return;
     }
-    if (!host::filter_accepts(filter_, f)) return;
+    if (!filter_.accepts(f)) return;
     const std::uint32_t before = suspicious();
     const fw::FeedResult r = dec_.feed(f);
     if (suspicious() != before) bus_fault_pending_ = true;
@@ -207,7 +207,7 @@ class Mirror {
  private:
   std::uint32_t suspicious() const { return dec_.counters().rejected() - dec_.counters().foreign; }
 
-  host::BusOptions filter_;
+  hal::CanFilter filter_;
   fw::BusDecoder dec_;
   std::unique_ptr<fw::Controller> ctrl_;
   std::vector<Predicted> answers_;
@@ -233,7 +233,7 @@ class FirmwareUnderTest {
   virtual std::optional<proto::DiagMsg> diag(std::uint16_t tick16) = 0;
   virtual std::optional<proto::StatusMsg> first_status() = 0;
   // Whether an acceptance filter stands between the bus and the decoder (arcpilot-fw
-  // opens its bus with proto::kIdBase/kIdMask): extended, remote and foreign-range
+  // sets proto::kIdBase/kIdMask in FlightApp::init): extended, remote and foreign-range
   // frames then never reach the decoder.
   virtual bool filtered() const = 0;
   virtual std::string log_text() = 0;
@@ -278,7 +278,7 @@ struct TempDir : arcpilot::test::TempDir {
 class ProcessFirmware final : public FirmwareUnderTest {
  public:
   ProcessFirmware(const Bytes& blob, const fs::path& dir)
-      : dir_(dir), blob_(blob), mirror_(blob, host::BusOptions{proto::kIdBase, proto::kIdMask}) {}
+      : dir_(dir), blob_(blob), mirror_(blob, hal::CanFilter{proto::kIdBase, proto::kIdMask}) {}
   ~ProcessFirmware() override {
     if (raw_fd_ >= 0) ::close(raw_fd_);
   }
@@ -428,7 +428,7 @@ class TextLog final : public hal::Log {
 class InProcessFlightApp final : public FirmwareUnderTest {
  public:
   explicit InProcessFlightApp(const Bytes& blob)
-      : blob_(blob), ctrl_(std::make_unique<fw::Controller>(&clock_)), mirror_(blob_, host::BusOptions{}) {
+      : blob_(blob), ctrl_(std::make_unique<fw::Controller>(&clock_)), mirror_(blob_, hal::CanFilter{}) {
     std::string error;
     fw_bus_ = host::open_bus("loopback", error);
     sil_ = fw_bus_->open_peer(error);
@@ -436,6 +436,8 @@ class InProcessFlightApp final : public FirmwareUnderTest {
     cfg.status_period_us = kStatusPeriodUs;
     app_ = std::make_unique<fw::FlightApp>(*fw_bus_, clock_, log_, *ctrl_, cfg);
     init_error_ = app_->init(blob_);
+    // init() set the protocol's filter; opened again, the decoder sees every frame.
+    EXPECT_TRUE(fw_bus_->set_filter(0, 0));
   }
 
   void send(const hal::CanFrame& f) override {

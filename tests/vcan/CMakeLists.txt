@@ -32,6 +32,15 @@ set_target_properties(vcan_hal_tests PROPERTIES CROSSCOMPILING_EMULATOR "${ARCPI
 gtest_discover_tests(vcan_hal_tests TEST_PREFIX "vcan."
   PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
 
+# Guest side: the acceptance-filter contract on SocketCAN, the body tests/hal runs
+# on the loopback and the unix bus. One ctest entry, so one VM boot for all of it
+# (gtest names the failing case).
+add_executable(vcan_hal_filter_tests hal_socketcan_filter_test.cpp)
+target_link_libraries(vcan_hal_filter_tests PRIVATE arcpilot_hal_linux GTest::gtest_main arcpilot_warnings)
+set_target_properties(vcan_hal_filter_tests PROPERTIES CROSSCOMPILING_EMULATOR "${ARCPILOT_VCAN_EMULATOR}")
+add_test(NAME vcan.HalCanFilter.SocketCanContract COMMAND vcan_hal_filter_tests)
+set_tests_properties(vcan.HalCanFilter.SocketCanContract PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
+
 # The SIL on real vcan0 with arcpilot-fw as its own process, candump recording.
 add_test(NAME vcan.SilOverSocketCanEqualsLoopback
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sil_vcan.sh ${ARCPILOT_PYTHON} ${ARCPILOT_VCAN_RUNNER}

@@ -13,7 +13,6 @@ namespace {
 
 using arcpilot::hal::CanFrame;
 using arcpilot::hal::RxStatus;
-using arcpilot::hal::host::BusOptions;
 using arcpilot::hal::host::LinuxCanBus;
 using arcpilot::hal::host::open_bus;
 
@@ -33,11 +32,9 @@ TEST(HalSocketCan, FilteredPeerReceivesAndAnswersOnVcan0) {
   std::unique_ptr<LinuxCanBus> sil = open_bus("socketcan:vcan0", error);
   ASSERT_NE(sil, nullptr) << error;
   EXPECT_EQ(sil->spec(), "socketcan:vcan0");
-  BusOptions only_0x123;
-  only_0x123.filter_id = 0x123;
-  only_0x123.filter_mask = 0x7FF;
-  std::unique_ptr<LinuxCanBus> fw = sil->open_peer(error, only_0x123);
+  std::unique_ptr<LinuxCanBus> fw = sil->open_peer(error);
   ASSERT_NE(fw, nullptr) << error;
+  ASSERT_TRUE(fw->set_filter(0x123, 0x7FF));
 
   ASSERT_TRUE(sil->send(frame(0x456, 2, 0x10)));
   const CanFrame sent = frame(0x123, 8, 0xA0);

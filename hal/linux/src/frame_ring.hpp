@@ -29,6 +29,15 @@ class FrameRing {
     --size_;
     return true;
   }
+  // Keeps the frames the filter accepts, in order.
+  void retain(const CanFilter& filter) {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < size_; ++i) {
+      const CanFrame& f = buf_[(head_ + i) % N];
+      if (filter.accepts(f)) buf_[(head_ + kept++) % N] = f;
+    }
+    size_ = kept;
+  }
 
  private:
   std::array<CanFrame, N> buf_{};

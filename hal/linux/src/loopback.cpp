@@ -21,8 +21,7 @@ struct LoopbackMedium {
 // Only opening and closing an endpoint allocate; send and receive never do.
 class LoopbackEndpoint final : public LinuxCanBus {
  public:
-  LoopbackEndpoint(std::shared_ptr<LoopbackMedium> medium, const BusOptions& options)
-      : medium_(std::move(medium)), options_(options) {
+  explicit LoopbackEndpoint(std::shared_ptr<LoopbackMedium> medium) : medium_(std::move(medium)) {
     medium_->endpoints.push_back(this);
   }
   ~LoopbackEndpoint() override {
@@ -52,19 +51,29 @@ class LoopbackEndpoint final : public LinuxCanBus {
 
   CanCounters counters() const override { return counters_; }
 
-  std::unique_ptr<LinuxCanBus> open_peer(std::string& /*error*/, const BusOptions& options) override {
-    return std::make_unique<LoopbackEndpoint>(medium_, options);
+  bool set_filter(std::uint32_t id, std::uint32_t mask) override {
+    const CanFilter f{id, mask};
+    if (!f.valid()) return false;
+    filter_ = f;
+    queue_.retain(filter_);
+    return true;
+  }
+
+  std::unique_ptr<LinuxCanBus> open_peer(std::string& /*error*/) override {
+    return std::make_unique<LoopbackEndpoint>(medium_);
   }
   const std::string& spec() const override { return spec_; }
 
  private:
+  // Filtered on arrival, like a controller's filter bank: other nodes' traffic
+  // never fills this endpoint's queue.
   void deliver(const CanFrame& frame) {
-    if (!filter_accepts(options_, frame)) return;
+    if (!filter_.accepts(frame)) return;
     if (!queue_.push(frame)) ++counters_.dropped;
   }
 
   std::shared_ptr<LoopbackMedium> medium_;
-  BusOptions options_;
+  CanFilter filter_{};
   detail::FrameRing<kQueueDepth> queue_;
   CanCounters counters_{};
   std::string spec_ = "loopback";
@@ -72,8 +81,8 @@ class LoopbackEndpoint final : public LinuxCanBus {
 
 }  // namespace
 
-std::unique_ptr<LinuxCanBus> open_loopback(const BusOptions& options) {
-  return std::make_unique<LoopbackEndpoint>(std::make_shared<LoopbackMedium>(), options);
+std::unique_ptr<LinuxCanBus> open_loopback() {
+  return std::make_unique<LoopbackEndpoint>(std::make_shared<LoopbackMedium>());
 }
 
 }  // namespace arcpilot::hal::host

@@ -7,6 +7,6 @@
 
 namespace arcpilot::hal::host {
 
-std::unique_ptr<LinuxCanBus> open_loopback(const BusOptions& options);
+std::unique_ptr<LinuxCanBus> open_loopback();
 
 }  // namespace arcpilot::hal::host

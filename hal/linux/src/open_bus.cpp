@@ -6,21 +6,15 @@
 
 namespace arcpilot::hal::host {
 
-bool filter_accepts(const BusOptions& options, const CanFrame& frame) {
-  if (options.filter_mask == 0) return true;
-  if ((frame.id & (kCanIdExtendedFlag | kCanIdRemoteFlag)) != 0) return false;
-  return (frame.id & options.filter_mask) == (options.filter_id & options.filter_mask);
-}
-
-std::unique_ptr<LinuxCanBus> open_bus(std::string_view spec, std::string& error, const BusOptions& options) {
+std::unique_ptr<LinuxCanBus> open_bus(std::string_view spec, std::string& error) {
   constexpr std::string_view kSocketCan = "socketcan:";
   constexpr std::string_view kUnix = "unix:";
-  if (spec == "loopback") return open_loopback(options);
+  if (spec == "loopback") return open_loopback();
   if (spec.substr(0, kSocketCan.size()) == kSocketCan) {
-    return open_socketcan(std::string(spec.substr(kSocketCan.size())), options, error);
+    return open_socketcan(std::string(spec.substr(kSocketCan.size())), error);
   }
   if (spec.substr(0, kUnix.size()) == kUnix) {
-    return open_unix_bus(std::string(spec.substr(kUnix.size())), options, error);
+    return open_unix_bus(std::string(spec.substr(kUnix.size())), error);
   }
   error = "unknown bus '" + std::string(spec) + "': expected socketcan:IFACE, unix:PATH or loopback";
   return nullptr;

@@ -21,8 +21,7 @@ constexpr std::uint64_t kSendWaitUs = 10000;  // wait this long for TX queue spa
 
 class SocketCanBus final : public LinuxCanBus {
  public:
-  SocketCanBus(int fd, std::string iface, const BusOptions& options)
-      : fd_(fd), iface_(std::move(iface)), options_(options), spec_("socketcan:" + iface_) {}
+  SocketCanBus(int fd, std::string iface) : fd_(fd), iface_(std::move(iface)), spec_("socketcan:" + iface_) {}
   ~SocketCanBus() override { ::close(fd_); }
 
   bool send(const CanFrame& frame) override {
@@ -84,6 +83,9 @@ class SocketCanBus final : public LinuxCanBus {
         ++counters_.errors;
         continue;
       }
+      // The kernel filters what arrives from now on; frames it queued under
+      // the previous filter are checked here.
+      if (!filter_.accepts(frame)) continue;
       out = frame;
       ++counters_.rx;
       return RxStatus::kFrame;
@@ -96,9 +98,24 @@ class SocketCanBus final : public LinuxCanBus {
     return c;
   }
 
-  std::unique_ptr<LinuxCanBus> open_peer(std::string& error, const BusOptions& options) override {
-    return open_socketcan(iface_, options, error);
+  // One CAN_RAW_FILTER entry. Extended and remote frames match a non-zero mask
+  // only with their flag bits clear, i.e. never; mask 0 is the kernel's
+  // accept-all default. Error frames come through CAN_RAW_ERR_FILTER instead.
+  bool set_filter(std::uint32_t id, std::uint32_t mask) override {
+    const CanFilter f{id, mask};
+    if (!f.valid()) return false;
+    can_filter k{};
+    k.can_id = f.id;
+    k.can_mask = f.mask == 0 ? 0 : (f.mask | CAN_EFF_FLAG | CAN_RTR_FLAG);
+    if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, &k, sizeof k) != 0) {
+      ++counters_.errors;
+      return false;
+    }
+    filter_ = f;
+    return true;
   }
+
+  std::unique_ptr<LinuxCanBus> open_peer(std::string& error) override { return open_socketcan(iface_, error); }
   const std::string& spec() const override { return spec_; }
 
  private:
@@ -113,15 +130,15 @@ class SocketCanBus final : public LinuxCanBus {
 
   int fd_;
   std::string iface_;
-  BusOptions options_;
   std::string spec_;
+  CanFilter filter_{};
   CanCounters counters_{};
   std::uint32_t kernel_drops_ = 0;
 };
 
 }  // namespace
 
-std::unique_ptr<LinuxCanBus> open_socketcan(const std::string& iface, const BusOptions& options, std::string& error) {
+std::unique_ptr<LinuxCanBus> open_socketcan(const std::string& iface, std::string& error) {
   if (iface.empty() || iface.size() >= IFNAMSIZ) {
     error = "socketcan: bad interface name '" + iface + "' (expected socketcan:vcan0, socketcan:can0, ...)";
     return nullptr;
@@ -144,14 +161,10 @@ std::unique_ptr<LinuxCanBus> open_socketcan(const std::string& iface, const BusO
     ::close(fd);
     return nullptr;
   }
-  // Kernel filter for our IDs; extended and remote frames never match a non-zero mask.
-  can_filter filter{};
-  filter.can_id = options.filter_id & CAN_SFF_MASK;
-  filter.can_mask = options.filter_mask == 0 ? 0 : ((options.filter_mask & CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG);
+  // The kernel's default CAN_RAW_FILTER accepts every frame: the open filter.
   const can_err_mask_t err_mask = CAN_ERR_MASK;
   const int one = 1;
-  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, &filter, sizeof filter) != 0 ||
-      ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) != 0 ||
+  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) != 0 ||
       ::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0) {
     error = "socketcan: setsockopt on '" + iface + "' failed: " + std::strerror(errno);
     ::close(fd);
@@ -166,7 +179,7 @@ std::unique_ptr<LinuxCanBus> open_socketcan(const std::string& iface, const BusO
     ::close(fd);
     return nullptr;
   }
-  return std::make_unique<SocketCanBus>(fd, iface, options);
+  return std::make_unique<SocketCanBus>(fd, iface);
 }
 
 }  // namespace arcpilot::hal::host

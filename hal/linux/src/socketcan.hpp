@@ -8,6 +8,6 @@
 
 namespace arcpilot::hal::host {
 
-std::unique_ptr<LinuxCanBus> open_socketcan(const std::string& iface, const BusOptions& options, std::string& error);
+std::unique_ptr<LinuxCanBus> open_socketcan(const std::string& iface, std::string& error);
 
 }  // namespace arcpilot::hal::host

@@ -69,7 +69,7 @@ bool write_record(int fd, const struct can_frame& rec, std::uint64_t wait_us, bo
 
 class UnixBus final : public LinuxCanBus {
  public:
-  UnixBus(std::string path, const BusOptions& options) : path_(std::move(path)), options_(options), spec_("unix:" + path_) {}
+  explicit UnixBus(std::string path) : path_(std::move(path)), spec_("unix:" + path_) {}
   ~UnixBus() override { detach(); }
 
   bool attach(std::string& error);
@@ -138,9 +138,16 @@ class UnixBus final : public LinuxCanBus {
 
   CanCounters counters() const override { return counters_; }
 
-  std::unique_ptr<LinuxCanBus> open_peer(std::string& error, const BusOptions& options) override {
-    return open_unix_bus(path_, options, error);
+  // Our own participant's filter; the hub relays every record whatever it is.
+  bool set_filter(std::uint32_t id, std::uint32_t mask) override {
+    const CanFilter f{id, mask};
+    if (!f.valid()) return false;
+    filter_ = f;
+    local_.retain(filter_);
+    return true;
   }
+
+  std::unique_ptr<LinuxCanBus> open_peer(std::string& error) override { return open_unix_bus(path_, error); }
   const std::string& spec() const override { return spec_; }
 
  private:
@@ -200,7 +207,7 @@ class UnixBus final : public LinuxCanBus {
       ++counters_.errors;
       return;
     }
-    if (!filter_accepts(options_, frame)) return;
+    if (!filter_.accepts(frame)) return;
     if (!local_.push(frame)) ++counters_.dropped;
   }
 
@@ -225,8 +232,8 @@ class UnixBus final : public LinuxCanBus {
   }
 
   std::string path_;
-  BusOptions options_;
   std::string spec_;
+  CanFilter filter_{};
   int listen_fd_ = -1;  // hub only
   ino_t hub_inode_ = 0;
   std::vector<Conn> peers_;  // hub only
@@ -314,8 +321,8 @@ bool UnixBus::attach(std::string& error) {
 
 }  // namespace
 
-std::unique_ptr<LinuxCanBus> open_unix_bus(const std::string& path, const BusOptions& options, std::string& error) {
-  auto bus = std::make_unique<UnixBus>(path, options);
+std::unique_ptr<LinuxCanBus> open_unix_bus(const std::string& path, std::string& error) {
+  auto bus = std::make_unique<UnixBus>(path);
   if (!bus->attach(error)) return nullptr;
   return bus;
 }

@@ -8,6 +8,6 @@
 
 namespace arcpilot::hal::host {
 
-std::unique_ptr<LinuxCanBus> open_unix_bus(const std::string& path, const BusOptions& options, std::string& error);
+std::unique_ptr<LinuxCanBus> open_unix_bus(const std::string& path, std::string& error);
 
 }  // namespace arcpilot::hal::host

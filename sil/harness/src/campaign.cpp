@@ -182,11 +182,11 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     files->open(layout, opt.bus);
   }
   std::string err;
-  hal::host::BusOptions filter;
-  filter.filter_id = fw::proto::kIdBase;
-  filter.filter_mask = fw::proto::kIdMask;
-  std::unique_ptr<hal::host::LinuxCanBus> bus = hal::host::open_bus(opt.bus, err, filter);
+  std::unique_ptr<hal::host::LinuxCanBus> bus = hal::host::open_bus(opt.bus, err);
   if (!bus) throw CampaignError("bus " + opt.bus + ": " + err);
+  if (!bus->set_filter(fw::proto::kIdBase, fw::proto::kIdMask)) {
+    throw CampaignError("bus " + opt.bus + ": cannot set the acceptance filter");
+  }
 
   InProcessApp local;
   FirmwareProcess child;

@@ -37,8 +37,9 @@ class FlightApp {
   FlightApp(hal::CanBus& bus, const hal::Clock& clock, hal::Log& log, Controller& controller,
             const FlightAppConfig& config = {});
 
-  // Checks and loads the blob (logging the verdict) and sends a first status.
-  // On an error the app stays in BOOT but keeps answering on the bus.
+  // Sets the bus's acceptance filter to the protocol's IDs (proto::kIdBase,
+  // kIdMask), checks and loads the blob (logging the verdict) and sends a first
+  // status. On a blob error the app stays in BOOT but keeps answering on the bus.
   BlobError init(std::span<const std::uint8_t> flash);
 
   // One loop iteration; bounded by poll_timeout_us plus the work on at most

@@ -13,30 +13,20 @@
 
 namespace arcpilot::hal::host {
 
-// Receive filter, applied in the kernel where the transport has one: a frame is
-// delivered when (id & mask) == (filter_id & mask). mask 0 accepts everything.
-// Extended and remote frames never match a non-zero mask.
-struct BusOptions {
-  std::uint32_t filter_id = 0;
-  std::uint32_t filter_mask = 0;
-};
-
 class LinuxCanBus : public CanBus {
  public:
   virtual ~LinuxCanBus() = default;
   // Another participant on the same bus: a second endpoint of an in-process
-  // loopback, or a new socket on the same interface or path, with its own filter.
-  // nullptr + error on failure.
-  virtual std::unique_ptr<LinuxCanBus> open_peer(std::string& error, const BusOptions& options = {}) = 0;
+  // loopback, or a new socket on the same interface or path, with its own
+  // acceptance filter (open). nullptr + error on failure.
+  virtual std::unique_ptr<LinuxCanBus> open_peer(std::string& error) = 0;
   // The spec string this bus was opened with.
   virtual const std::string& spec() const = 0;
 };
 
+// The bus with an open acceptance filter (CanBus::set_filter narrows it);
 // nullptr with a one-line reason in `error` when the spec is malformed or the
 // transport cannot be opened.
-std::unique_ptr<LinuxCanBus> open_bus(std::string_view spec, std::string& error, const BusOptions& options = {});
-
-// True when the options' filter accepts this frame (used by backends without a kernel filter).
-bool filter_accepts(const BusOptions& options, const CanFrame& frame);
+std::unique_ptr<LinuxCanBus> open_bus(std::string_view spec, std::string& error);
 
 }  // namespace arcpilot::hal::host

@@ -32,6 +32,8 @@ class AbsentCanBus final : public CanBus {
   bool send(const CanFrame& frame) override;                            // always false, counted dropped
   RxStatus receive(CanFrame& out, std::uint32_t timeout_us) override;  // always kError, counted
   CanCounters counters() const override { return counters_; }
+  // Nothing is ever delivered, so every valid filter holds; no controller to set.
+  bool set_filter(std::uint32_t id, std::uint32_t mask) override { return CanFilter{id, mask}.valid(); }
 
  private:
   CanCounters counters_{};
