@@ -1,6 +1,9 @@
 #include "loopback.hpp"
 
 #include <algorithm>
+#include <vector>
+
+#include "frame_ring.hpp"
 
 namespace arcpilot::hal::host {
 namespace {
@@ -15,10 +18,10 @@ struct LoopbackMedium {
   std::vector<LoopbackEndpoint*> endpoints;
 };
 
+// Only opening and closing an endpoint allocate; send and receive never do.
 class LoopbackEndpoint final : public LinuxCanBus {
  public:
-  LoopbackEndpoint(std::shared_ptr<LoopbackMedium> medium, const BusOptions& options)
-      : medium_(std::move(medium)), options_(options) {
+  explicit LoopbackEndpoint(std::shared_ptr<LoopbackMedium> medium) : medium_(std::move(medium)) {
     medium_->endpoints.push_back(this);
   }
   ~LoopbackEndpoint() override {
@@ -41,41 +44,45 @@ class LoopbackEndpoint final : public LinuxCanBus {
   // Nothing can arrive while this thread waits, so the timeout is not slept:
   // the in-process SIL stays deterministic and runs as fast as it can.
   RxStatus receive(CanFrame& out, std::uint32_t /*timeout_us*/) override {
-    if (queue_.empty()) return RxStatus::kTimeout;
-    out = queue_.front();
-    queue_.pop_front();
+    if (!queue_.pop(out)) return RxStatus::kTimeout;
     ++counters_.rx;
     return RxStatus::kFrame;
   }
 
   CanCounters counters() const override { return counters_; }
 
-  std::unique_ptr<LinuxCanBus> open_peer(std::string& /*error*/, const BusOptions& options) override {
-    return std::make_unique<LoopbackEndpoint>(medium_, options);
+  bool set_filter(std::uint32_t id, std::uint32_t mask) override {
+    const CanFilter f{id, mask};
+    if (!f.valid()) return false;
+    filter_ = f;
+    queue_.retain(filter_);
+    return true;
+  }
+
+  std::unique_ptr<LinuxCanBus> open_peer(std::string& /*error*/) override {
+    return std::make_unique<LoopbackEndpoint>(medium_);
   }
   const std::string& spec() const override { return spec_; }
 
  private:
+  // Filtered on arrival, like a controller's filter bank: other nodes' traffic
+  // never fills this endpoint's queue.
   void deliver(const CanFrame& frame) {
-    if (!filter_accepts(options_, frame)) return;
-    if (queue_.size() >= kQueueDepth) {
-      ++counters_.dropped;
-      return;
-    }
-    queue_.push_back(frame);
+    if (!filter_.accepts(frame)) return;
+    if (!queue_.push(frame)) ++counters_.dropped;
   }
 
   std::shared_ptr<LoopbackMedium> medium_;
-  BusOptions options_;
-  std::deque<CanFrame> queue_;
+  CanFilter filter_{};
+  detail::FrameRing<kQueueDepth> queue_;
   CanCounters counters_{};
   std::string spec_ = "loopback";
 };
 
 }  // namespace
 
-std::unique_ptr<LinuxCanBus> open_loopback(const BusOptions& options) {
-  return std::make_unique<LoopbackEndpoint>(std::make_shared<LoopbackMedium>(), options);
+std::unique_ptr<LinuxCanBus> open_loopback() {
+  return std::make_unique<LoopbackEndpoint>(std::make_shared<LoopbackMedium>());
 }
 
 }  // namespace arcpilot::hal::host

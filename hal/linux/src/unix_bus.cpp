@@ -20,10 +20,10 @@
 
 #include <cerrno>
 #include <cstring>
-#include <deque>
 #include <vector>
 
 #include "arcpilot/hal/linux/can_frame_linux.hpp"
+#include "frame_ring.hpp"
 #include "poll_util.hpp"
 
 namespace arcpilot::hal::host {
@@ -72,7 +72,7 @@ bool write_record(int fd, const struct can_frame& rec, std::uint64_t wait_us, bo
 
 class UnixBus final : public LinuxCanBus {
  public:
-  UnixBus(std::string path, const BusOptions& options) : path_(std::move(path)), options_(options), spec_("unix:" + path_) {}
+  explicit UnixBus(std::string path) : path_(std::move(path)), spec_("unix:" + path_) {}
   ~UnixBus() override { detach(); }
 
   bool attach(std::string& error);
@@ -108,21 +108,20 @@ class UnixBus final : public LinuxCanBus {
     const std::uint64_t deadline = detail::mono_us() + timeout_us;
     for (;;) {
       if (is_hub()) pump();
-      if (!local_.empty()) {
-        out = local_.front();
-        local_.pop_front();
+      if (local_.pop(out)) {
         ++counters_.rx;
         return RxStatus::kFrame;
       }
       if (!is_hub() && conn_.fd < 0 && !reattach()) return RxStatus::kError;
-      std::vector<pollfd> fds;
+      // Reused: it grows only when a client joins, never per call.
+      pollfds_.clear();
       if (is_hub()) {
-        fds.push_back({listen_fd_, POLLIN, 0});
-        for (const Conn& c : peers_) fds.push_back({c.fd, POLLIN, 0});
+        pollfds_.push_back({listen_fd_, POLLIN, 0});
+        for (const Conn& c : peers_) pollfds_.push_back({c.fd, POLLIN, 0});
       } else {
-        fds.push_back({conn_.fd, POLLIN, 0});
+        pollfds_.push_back({conn_.fd, POLLIN, 0});
       }
-      const int r = detail::poll_until(fds.data(), fds.size(), deadline);
+      const int r = detail::poll_until(pollfds_.data(), pollfds_.size(), deadline);
       if (r == 0 || (r < 0 && errno == EINTR)) return RxStatus::kTimeout;
       if (r < 0) {
         ++counters_.errors;
@@ -142,9 +141,16 @@ class UnixBus final : public LinuxCanBus {
 
   CanCounters counters() const override { return counters_; }
 
-  std::unique_ptr<LinuxCanBus> open_peer(std::string& error, const BusOptions& options) override {
-    return open_unix_bus(path_, options, error);
+  // Our own participant's filter; the hub relays every record whatever it is.
+  bool set_filter(std::uint32_t id, std::uint32_t mask) override {
+    const CanFilter f{id, mask};
+    if (!f.valid()) return false;
+    filter_ = f;
+    local_.retain(filter_);
+    return true;
   }
+
+  std::unique_ptr<LinuxCanBus> open_peer(std::string& error) override { return open_unix_bus(path_, error); }
   const std::string& spec() const override { return spec_; }
 
  private:
@@ -204,12 +210,8 @@ class UnixBus final : public LinuxCanBus {
       ++counters_.errors;
       return;
     }
-    if (!filter_accepts(options_, frame)) return;
-    if (local_.size() >= kLocalQueueDepth) {
-      ++counters_.dropped;
-      return;
-    }
-    local_.push_back(frame);
+    if (!filter_.accepts(frame)) return;
+    if (!local_.push(frame)) ++counters_.dropped;
   }
 
   // Hub: to every client except `except`, never waiting for a slow one.
@@ -229,23 +231,20 @@ class UnixBus final : public LinuxCanBus {
     peers_[i].fd = -1;
   }
   void compact() {
-    std::vector<Conn> live;
-    for (const Conn& c : peers_) {
-      if (c.fd >= 0) live.push_back(c);
-    }
-    peers_.swap(live);
+    std::erase_if(peers_, [](const Conn& c) { return c.fd < 0; });
   }
 
   std::string path_;
-  BusOptions options_;
   std::string spec_;
+  CanFilter filter_{};
   int listen_fd_ = -1;  // hub only
   ino_t hub_inode_ = 0;
   dev_t hub_dev_ = 0;
   pid_t hub_pid_ = 0;
   std::vector<Conn> peers_;  // hub only
   Conn conn_;                // client only: the link to the hub
-  std::deque<CanFrame> local_;
+  std::vector<pollfd> pollfds_;
+  detail::FrameRing<kLocalQueueDepth> local_;
   CanCounters counters_{};
 };
 
@@ -333,8 +332,8 @@ bool UnixBus::attach(std::string& error) {
 
 }  // namespace
 
-std::unique_ptr<LinuxCanBus> open_unix_bus(const std::string& path, const BusOptions& options, std::string& error) {
-  auto bus = std::make_unique<UnixBus>(path, options);
+std::unique_ptr<LinuxCanBus> open_unix_bus(const std::string& path, std::string& error) {
+  auto bus = std::make_unique<UnixBus>(path);
   if (!bus->attach(error)) return nullptr;
   return bus;
 }
