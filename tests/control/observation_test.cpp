@@ -150,6 +150,12 @@ TEST(ControlObservation, NonFiniteBeatsOutOfRange) {
   EXPECT_STREQ(fw::obs_status_message(fw::ObsStatus::kNonFinite), "sensor value is NaN or infinite");
 }
 
+TEST(ControlObservation, EveryStatusHasItsOwnMessage) {
+  EXPECT_STREQ(fw::obs_status_message(fw::ObsStatus::kOk), "ok");
+  EXPECT_STREQ(fw::obs_status_message(fw::ObsStatus::kOutOfRange), "sensor distance or speed is negative");
+  EXPECT_STREQ(fw::obs_status_message(static_cast<fw::ObsStatus>(9)), "unknown observation status");
+}
+
 TEST(ControlObservation, ObservedValuesInvertTheNormalisation) {
   auto s = nominal();
   s.psi_rad = -2.0f;

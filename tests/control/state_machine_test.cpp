@@ -109,6 +109,8 @@ TEST(ControlStateMachine, StateNames) {
   EXPECT_STREQ(fw::state_name(FwState::kStandby), "STANDBY");
   EXPECT_STREQ(fw::state_name(FwState::kActive), "ACTIVE");
   EXPECT_STREQ(fw::state_name(FwState::kFailsafe), "FAILSAFE");
+  // A state byte off a bus or out of a corrupt log still gets a printable name.
+  EXPECT_STREQ(fw::state_name(static_cast<FwState>(4)), "UNKNOWN");
 }
 
 TEST(ControlStateMachine, SyncTimeoutActsOnActiveOnly) {

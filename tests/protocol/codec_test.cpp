@@ -225,3 +225,21 @@ TEST(ProtocolCodec, RandomValuesRoundTripWithinHalfAnLsb) {
     EXPECT_LE(std::fabs(static_cast<double>(r.d_m[0]) - d), 0.5e-3 + 4e-6);
   }
 }
+
+// Every status reads as its own text in logs; a value outside the enum as "?".
+TEST(ProtocolCodec, StatusTextsAreDistinct) {
+  using proto::DecodeStatus;
+  using proto::EncodeStatus;
+  const std::string ok = proto::to_string(EncodeStatus::kOk);
+  const std::string clamped = proto::to_string(EncodeStatus::kClamped);
+  const std::string non_finite = proto::to_string(EncodeStatus::kNotFinite);
+  EXPECT_EQ(ok, "ok");
+  EXPECT_NE(clamped, ok);
+  EXPECT_NE(non_finite, clamped);
+  EXPECT_STREQ(proto::to_string(static_cast<EncodeStatus>(7)), "?");
+  EXPECT_STREQ(proto::to_string(DecodeStatus::kOk), "ok");
+  EXPECT_STREQ(proto::to_string(DecodeStatus::kUnknownId), "unknown or unexpected CAN ID");
+  EXPECT_STREQ(proto::to_string(DecodeStatus::kWrongDlc), "wrong DLC");
+  EXPECT_STREQ(proto::to_string(DecodeStatus::kOutOfRange), "field out of range");
+  EXPECT_STREQ(proto::to_string(static_cast<DecodeStatus>(7)), "?");
+}

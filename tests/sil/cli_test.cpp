@@ -493,4 +493,59 @@ TEST(CliScenario, TheLayoutARunWritesBackLoadsAndPlots) {
   EXPECT_FALSE(fs::exists(dir / "traj2"));
 }
 
+
+// ---------------------------------------------------------------- blob subcommands
+
+TEST(CliBlob, InfoPrintsTheHeaderTheVerifierChecked) {
+  const Ran v = run({kCli, "blob", "verify", kBlob});
+  ASSERT_EQ(v.code, 0) << v.err;
+  const Ran j = run({kCli, "blob", "info", kBlob, "--json"});
+  ASSERT_EQ(j.code, 0) << j.err;
+  const auto info = nlohmann::json::parse(j.out);
+  EXPECT_EQ(info["number_type"], "f32");
+  EXPECT_EQ(info["algorithm"], "arc");
+  EXPECT_EQ(info["total_size"].get<std::uint64_t>(), fs::file_size(kBlob));
+  const std::string crc = info["crc32"];
+  EXPECT_NE(v.out.find("crc32 " + crc), std::string::npos) << v.out;
+  EXPECT_GT(info["params"]["speed_mps"].get<double>(), 0.0);
+  EXPECT_TRUE(info["q_formats"]["weights"].is_object());
+  // The text form lists the same keys, one per line.
+  const Ran t = run({kCli, "blob", "info", kBlob});
+  ASSERT_EQ(t.code, 0) << t.err;
+  for (const auto& [k, value] : info.items()) EXPECT_NE(t.out.find(k), std::string::npos) << k;
+}
+
+TEST(CliBlob, QuantizeReadsCalibrationWindowsAndNamesTheLineOfABadOne) {
+  const TempDir dir("arcpilot-cli-calib");
+  const fs::path calib = dir / "calib.txt", out = dir / "fixed.bin";
+  std::string window;
+  for (int k = 0; k < 60; ++k) window += (k ? (k % 2 ? ", " : " ") : "") + std::to_string(0.01 * k);
+  std::ofstream(calib) << "# two windows\n\n" << window << "\n" << window << "\n";
+  const Ran ok = run({kCli, "blob", "quantize", kBlob, "--calib", calib.string(), "--out", out.string()});
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("2 calibration windows"), std::string::npos) << ok.out;
+  const Ran v = run({kCli, "blob", "verify", out.string()});
+  EXPECT_EQ(v.code, 0) << v.err;
+  EXPECT_NE(v.out.find("fixed"), std::string::npos) << v.out;
+  // A fixed blob is not quantized again.
+  const Ran again = run({kCli, "blob", "quantize", out.string(), "--out", (dir / "again.bin").string()});
+  EXPECT_EQ(again.code, 2);
+  EXPECT_NE(again.err.find("not an f32 blob"), std::string::npos) << again.err;
+
+  struct Bad {
+    std::string line3, message;
+  };
+  for (const Bad& b : {Bad{"1 2 3", ":3: expected 60 values, got 3"},
+                       Bad{window + " x", ":3: not a finite number: 'x'"},
+                       Bad{"nan" + window.substr(window.find(',')), ":3: not a finite number: 'nan'"},
+                       Bad{"1e999" + window.substr(window.find(',')), ":3: not a finite number: '1e999'"}}) {
+    const fs::path bad = dir / "bad.txt", none = dir / "none.bin";
+    std::ofstream(bad) << "# header\n" << window << "\n" << b.line3 << "\n";
+    const Ran r = run({kCli, "blob", "quantize", kBlob, "--calib", bad.string(), "--out", none.string()});
+    EXPECT_EQ(r.code, 2) << b.line3;
+    EXPECT_NE(r.err.find(bad.string() + b.message), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(none));
+  }
+}
+
 }  // namespace
