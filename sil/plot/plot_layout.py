@@ -10,19 +10,17 @@ import json
 import math
 import sys
 
+import plotkit
+
 
 def main(argv):
     if len(argv) != 3:
         print("usage: plot_layout.py LAYOUT.json|- OUT.png", file=sys.stderr)
         return 2
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        from matplotlib.patches import Circle, Polygon, Rectangle
-    except ImportError as e:
-        print(f"plot_layout.py: matplotlib not importable ({e})", file=sys.stderr)
-        return 3
+    plt = plotkit.pyplot("plot_layout.py")
+    if plt is None:
+        return plotkit.EXIT_NO_MATPLOTLIB
+    from matplotlib.patches import Circle, Polygon, Rectangle
     try:
         if argv[1] == "-":
             lay = json.load(sys.stdin)

@@ -11,6 +11,8 @@ import math
 import sys
 import tomllib
 
+import plotkit
+
 D0_NORM = 500 * math.sqrt(2)
 MAX_EPISODES = 12
 
@@ -19,14 +21,10 @@ def main(argv):
     if len(argv) != 4:
         print(__doc__.strip().splitlines()[2], file=sys.stderr)
         return 2
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        from matplotlib.patches import Circle, Polygon, Rectangle
-    except ImportError as e:
-        print(f"plot_run.py: matplotlib not importable ({e})", file=sys.stderr)
-        return 3
+    plt = plotkit.pyplot("plot_run.py")
+    if plt is None:
+        return plotkit.EXIT_NO_MATPLOTLIB
+    from matplotlib.patches import Circle, Polygon, Rectangle
     scenario, csv_path, out = argv[1:]
     try:
         with open(scenario, "rb") as f:

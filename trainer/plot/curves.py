@@ -6,7 +6,12 @@ usage: curves.py training.csv OUT.png [LABEL]
 Exit codes: 0 done, 2 bad arguments or input, 3 matplotlib missing.
 """
 import csv
+import os
 import sys
+
+# The plot helpers live with the SIL plots (trainer sits above sil).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "sil", "plot"))
+import plotkit  # noqa: E402
 
 
 def moving(v, k=10):
@@ -23,13 +28,9 @@ def main(argv):
     if len(argv) not in (3, 4):
         print(__doc__.strip().splitlines()[-2], file=sys.stderr)
         return 2
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError as e:
-        print(f"curves.py: matplotlib not importable ({e})", file=sys.stderr)
-        return 3
+    plt = plotkit.pyplot("curves.py")
+    if plt is None:
+        return plotkit.EXIT_NO_MATPLOTLIB
     try:
         with open(argv[1], newline="", encoding="utf-8") as f:
             rows = list(csv.DictReader(f))
