@@ -92,6 +92,18 @@ bool place(Layout& l, std::vector<Placed>& placed, const Shape& s, double gap, R
   return false;
 }
 
+// Count, radius and gap from the family's table; where each shape goes, from `draw`.
+bool place_family(Layout& l, const PlacedFamily& f, Rng& rng, const std::function<Vec2()>& draw) {
+  const auto n = static_cast<int>(rng.uniform_int(f.count_min, f.count_max));
+  std::vector<Placed> placed;
+  for (int i = 0; i < n; ++i) {
+    const double r = rng.uniform(f.radius_min, f.radius_max);
+    const Shape s = make_shape(rng, cfg::kPi * r * r, rng.uniform() < kCircleShare);
+    if (!place(l, placed, s, f.gap, rng, draw)) return false;
+  }
+  return true;
+}
+
 Vec2 random_target(Rng& rng, double size) {
   return {round_cm(rng.uniform(kTargetWallMargin, size - kTargetWallMargin)),
           round_cm(rng.uniform(kTargetWallMargin, size - kTargetWallMargin))};
@@ -137,27 +149,13 @@ bool build(Layout& l, Family f, Rng& rng) {
                                  std::min(l.size, round_cm(b.y + kSimpleStartHalf))};
       const Vec2 along = t - b;
       const Vec2 across = (1.0 / norm(along)) * Vec2{-along.y, along.x};
-      const auto n = static_cast<int>(rng.uniform_int(kSimpleMin, kSimpleMax));
-      std::vector<Placed> placed;
       const auto between = [&] { return b + rng.uniform(0.35, 0.65) * along + rng.uniform(-25, 25) * across; };
-      for (int i = 0; i < n; ++i) {
-        const double r = rng.uniform(kSimpleRadiusMin, kSimpleRadiusMax);
-        const Shape s = make_shape(rng, cfg::kPi * r * r, rng.uniform() < kCircleShare);
-        if (!place(l, placed, s, kComplexGap, rng, between)) return false;
-      }
-      return true;
+      return place_family(l, kSimpleFamily, rng, between);
     }
     case Family::kComplex: {
       l.target.start = random_target(rng, l.size);
-      const auto n = static_cast<int>(rng.uniform_int(kComplexMin, kComplexMax));
-      std::vector<Placed> placed;
       const auto anywhere = [&] { return Vec2{rng.uniform(0, l.size), rng.uniform(0, l.size)}; };
-      for (int i = 0; i < n; ++i) {
-        const double r = rng.uniform(kComplexRadiusMin, kComplexRadiusMax);
-        const Shape s = make_shape(rng, cfg::kPi * r * r, rng.uniform() < kCircleShare);
-        if (!place(l, placed, s, kComplexGap, rng, anywhere)) return false;
-      }
-      return true;
+      return place_family(l, kComplexFamily, rng, anywhere);
     }
     case Family::kSparse: {
       l.target.start = centre;

@@ -64,13 +64,19 @@ inline constexpr std::int64_t kScenarioSeedMax = std::numeric_limits<std::int64_
 inline constexpr double kTargetKeepOut = 25.0;     // m free around the target
 inline constexpr double kTargetWallMargin = 60.0;  // random targets stay this far from walls
 inline constexpr double kCircleShare = 0.4;        // share of circles among mixed obstacles
-inline constexpr int kSimpleMin = 1, kSimpleMax = 2;
+// The simple and complex families place a count of shapes, each of a radius
+// drawn from a range, at least `gap` apart.
+struct PlacedFamily {
+  int count_min, count_max;
+  double radius_min, radius_max;  // m, of the disc whose area the shape gets
+  double gap;                     // m between bounding circles
+};
+// The simple family's gap is the complex family's value: the first generator
+// shared one constant, and every shipped simple layout was drawn with it.
+inline constexpr PlacedFamily kSimpleFamily{1, 2, 25.0, 45.0, 10.0};
+inline constexpr PlacedFamily kComplexFamily{10, 15, 10.0, 30.0, 10.0};
 inline constexpr double kSimpleTargetOffCentre = 130.0;  // m, target to arena centre
 inline constexpr double kSimpleStartHalf = 80.0;         // m, half side of the start box
-inline constexpr double kSimpleRadiusMin = 25.0, kSimpleRadiusMax = 45.0;
-inline constexpr int kComplexMin = 10, kComplexMax = 15;
-inline constexpr double kComplexRadiusMin = 10.0, kComplexRadiusMax = 30.0;
-inline constexpr double kComplexGap = 10.0;
 inline constexpr int kSparseMin = 8, kSparseMax = 12;
 inline constexpr double kSparseCoverageMin = 0.06, kSparseCoverageMax = 0.10;
 inline constexpr double kSparseGap = 25.0;
