@@ -164,49 +164,51 @@ Layout parse(const toml::table& root) {
     }
   };
 
-  if (const toml::node* n = root.get("circle")) {
+  // Each table of the [[key]] array, counted against the obstacle limit; the key
+  // may be absent, but not anything other than an array of tables.
+  const auto each_obstacle = [&](const std::string& key, std::initializer_list<std::string_view> keys,
+                                 const auto& body) {
+    const toml::node* n = root.get(key);
+    if (!n) return;
+    const std::string brackets = "[[" + key + "]]";
     const toml::array* arr = n->as_array();
-    if (!arr || !arr->is_array_of_tables()) fail(*n, "'circle' must be an array of tables ([[circle]])");
+    if (!arr || !arr->is_array_of_tables()) fail(*n, "'" + key + "' must be an array of tables (" + brackets + ")");
     for (const toml::node& e : *arr) {
       const toml::table& t = *e.as_table();
       count_obstacle(t);
-      check_keys(t, {"center", "radius"}, "[[circle]]");
-      Circle c;
-      c.c = point(require(t, "center", "[[circle]]"), "circle center");
-      const toml::node& r = require(t, "radius", "[[circle]]");
-      c.r = positive(r, "circle radius");
-      if (c.c.x - c.r < 0 || c.c.x + c.r > l.size || c.c.y - c.r < 0 || c.c.y + c.r > l.size) {
-        fail(t, "circle at " + fmt_point(c.c) + " with radius " + fmt_g(c.r) +
-                    " extends outside the arena [0, " + fmt_g(l.size) + "]");
-      }
-      l.circles.push_back(c);
+      check_keys(t, keys, brackets);
+      body(t, brackets);
     }
-  }
-  if (const toml::node* n = root.get("polygon")) {
-    const toml::array* arr = n->as_array();
-    if (!arr || !arr->is_array_of_tables()) fail(*n, "'polygon' must be an array of tables ([[polygon]])");
-    for (const toml::node& e : *arr) {
-      const toml::table& t = *e.as_table();
-      count_obstacle(t);
-      check_keys(t, {"vertices"}, "[[polygon]]");
-      const toml::node& vn = require(t, "vertices", "[[polygon]]");
-      const toml::array* va = vn.as_array();
-      if (!va) fail(vn, "polygon vertices must be an array of [x, y] pairs");
-      if (va->size() < static_cast<std::size_t>(kPolygonMinVertices) ||
-          va->size() > static_cast<std::size_t>(kPolygonMaxVertices)) {
-        fail(vn, "polygon has " + std::to_string(va->size()) + " vertices (" + std::to_string(kPolygonMinVertices) +
-                     " to " + std::to_string(kPolygonMaxVertices) + " allowed)");
-      }
-      Polygon p;
-      for (const toml::node& v : *va) {
-        const Vec2 q = point(v, "polygon vertex");
-        if (!in_arena(q)) fail(v, "polygon vertex " + fmt_point(q) + " is outside the arena");
-        p.v.push_back(q);
-      }
-      if (std::string err = normalise_polygon(p); !err.empty()) fail(vn, err);
-      l.polygons.push_back(std::move(p));
+  };
+  each_obstacle("circle", {"center", "radius"}, [&](const toml::table& t, const std::string& where) {
+    Circle c;
+    c.c = point(require(t, "center", where), "circle center");
+    const toml::node& r = require(t, "radius", where);
+    c.r = positive(r, "circle radius");
+    if (c.c.x - c.r < 0 || c.c.x + c.r > l.size || c.c.y - c.r < 0 || c.c.y + c.r > l.size) {
+      fail(t, "circle at " + fmt_point(c.c) + " with radius " + fmt_g(c.r) + " extends outside the arena [0, " +
+                  fmt_g(l.size) + "]");
     }
-  }
+    l.circles.push_back(c);
+  });
+  each_obstacle("polygon", {"vertices"}, [&](const toml::table& t, const std::string& where) {
+    const toml::node& vn = require(t, "vertices", where);
+    const toml::array* va = vn.as_array();
+    if (!va) fail(vn, "polygon vertices must be an array of [x, y] pairs");
+    if (va->size() < static_cast<std::size_t>(kPolygonMinVertices) ||
+        va->size() > static_cast<std::size_t>(kPolygonMaxVertices)) {
+      fail(vn, "polygon has " + std::to_string(va->size()) + " vertices (" + std::to_string(kPolygonMinVertices) +
+                   " to " + std::to_string(kPolygonMaxVertices) + " allowed)");
+    }
+    Polygon p;
+    for (const toml::node& v : *va) {
+      const Vec2 q = point(v, "polygon vertex");
+      if (!in_arena(q)) fail(v, "polygon vertex " + fmt_point(q) + " is outside the arena");
+      p.v.push_back(q);
+    }
+    if (std::string err = normalise_polygon(p); !err.empty()) fail(vn, err);
+    l.polygons.push_back(std::move(p));
+  });
 
   const toml::table& target = require_table(root, "target");
   check_keys(target, {"position", "speed", "heading"}, "[target]");

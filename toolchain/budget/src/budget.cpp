@@ -119,56 +119,32 @@ bool measure_image(const tools::ElfImage& image, ImageFigures& out, std::string&
   return true;
 }
 
-bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us,
-                         std::string& error) {
-  std::string in;
-  if (!read_json_text(path, "benchmark JSON file", in, error)) return false;
-  try {
-    const auto j = nlohmann::json::parse(in);
-    std::map<std::string, double> plain, median;
-    for (const auto& b : j.at("benchmarks")) {
-      const std::string unit = b.value("time_unit", "ns");
-      const double scale = unit == "ns" ? 1e-3 : unit == "us" ? 1.0 : unit == "ms" ? 1e3 : unit == "s" ? 1e6 : -1;
-      if (scale < 0) {
-        error = path.string() + ": unknown time_unit " + unit;
-        return false;
-      }
-      const double us = b.at("cpu_time").get<double>() * scale;
-      const std::string run = b.value("run_name", b.at("name").get<std::string>());
-      if (b.value("run_type", "iteration") == "aggregate") {
-        if (b.value("aggregate_name", "") == "median") median[run] = us;
-      } else if (!plain.contains(run)) {
-        plain[run] = us;
-      }
-    }
-    out_us = plain;
-    for (const auto& [k, v] : median) out_us[k] = v;
-  } catch (const nlohmann::json::exception& e) {
-    error = path.string() + ": " + e.what();
-    return false;
-  }
-  return true;
-}
+namespace {
 
-bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out,
-                             std::string& error) {
+// The rows of a Google Benchmark JSON file: `values(row, run, add)` calls
+// add(key, value) for what a row gives, or returns false with `error` set. The
+// median of repetitions wins over the first plain run; other aggregates (mean,
+// stddev, cv) are read but kept out.
+template <typename Values>
+bool read_benchmark_rows(const std::filesystem::path& path, std::map<std::string, double>& out, std::string& error,
+                         Values values) {
   std::string in;
   if (!read_json_text(path, "benchmark JSON file", in, error)) return false;
-  static const std::set<std::string> kNotCounters{
-      "name", "run_name", "run_type", "repetitions", "repetition_index", "threads", "iterations", "real_time",
-      "cpu_time", "time_unit", "family_index", "per_family_instance_index", "aggregate_name", "aggregate_unit"};
   try {
     const auto j = nlohmann::json::parse(in);
     std::map<std::string, double> plain, median;
     for (const auto& b : j.at("benchmarks")) {
       const std::string run = b.value("run_name", b.at("name").get<std::string>());
-      const bool is_median = b.value("run_type", "iteration") == "aggregate" && b.value("aggregate_name", "") == "median";
-      if (b.value("run_type", "iteration") == "aggregate" && !is_median) continue;
-      for (const auto& [key, value] : b.items()) {
-        if (kNotCounters.contains(key) || !value.is_number()) continue;
-        auto& dst = is_median ? median : plain;
-        if (is_median || !dst.contains(run + "/" + key)) dst[run + "/" + key] = value.get<double>();
-      }
+      const bool aggregate = b.value("run_type", "iteration") == "aggregate";
+      const bool is_median = aggregate && b.value("aggregate_name", "") == "median";
+      const auto add = [&](const std::string& key, double v) {
+        if (is_median) {
+          median[key] = v;
+        } else if (!aggregate && !plain.contains(key)) {
+          plain[key] = v;
+        }
+      };
+      if (!values(b, run, add)) return false;
     }
     out = plain;
     for (const auto& [k, v] : median) out[k] = v;
@@ -177,6 +153,35 @@ bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::st
     return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us,
+                         std::string& error) {
+  return read_benchmark_rows(path, out_us, error, [&](const nlohmann::json& b, const std::string& run, const auto& add) {
+    const std::string unit = b.value("time_unit", "ns");
+    const double scale = unit == "ns" ? 1e-3 : unit == "us" ? 1.0 : unit == "ms" ? 1e3 : unit == "s" ? 1e6 : -1;
+    if (scale < 0) {
+      error = path.string() + ": unknown time_unit " + unit;
+      return false;
+    }
+    add(run, b.at("cpu_time").get<double>() * scale);
+    return true;
+  });
+}
+
+bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out,
+                             std::string& error) {
+  static const std::set<std::string> kNotCounters{
+      "name", "run_name", "run_type", "repetitions", "repetition_index", "threads", "iterations", "real_time",
+      "cpu_time", "time_unit", "family_index", "per_family_instance_index", "aggregate_name", "aggregate_unit"};
+  return read_benchmark_rows(path, out, error, [](const nlohmann::json& b, const std::string& run, const auto& add) {
+    for (const auto& [key, value] : b.items()) {
+      if (!kNotCounters.contains(key) && value.is_number()) add(run + "/" + key, value.template get<double>());
+    }
+    return true;
+  });
 }
 
 bool selftest_figures(const SelftestLog& log, SelftestFigures& out, std::string& error) {
