@@ -129,9 +129,18 @@ bool scatter(Layout& l, Rng& rng, int n, double total_area, double area_jitter, 
   return true;
 }
 
+// Aims at a coverage inside the family's range, 1 point from either end, and
+// accepts the layout only when the coverage reached lies in the range.
+bool scatter_family(Layout& l, const ScatteredFamily& f, Rng& rng) {
+  const auto n = static_cast<int>(rng.uniform_int(f.count_min, f.count_max));
+  const double goal = rng.uniform(f.coverage_min + 0.01, f.coverage_max - 0.01);
+  if (!scatter(l, rng, n, goal * (l.size * l.size), kScatterAreaJitter, f.gap)) return false;
+  const double cov = coverage(l);
+  return cov >= f.coverage_min && cov <= f.coverage_max;
+}
+
 bool build(Layout& l, Family f, Rng& rng) {
   const Vec2 centre{l.size / 2, l.size / 2};
-  const double arena_area = l.size * l.size;
   switch (f) {
     case Family::kNone:
       l.target.start = random_target(rng, l.size);
@@ -157,22 +166,12 @@ bool build(Layout& l, Family f, Rng& rng) {
       const auto anywhere = [&] { return Vec2{rng.uniform(0, l.size), rng.uniform(0, l.size)}; };
       return place_family(l, kComplexFamily, rng, anywhere);
     }
-    case Family::kSparse: {
+    case Family::kSparse:
       l.target.start = centre;
-      const auto n = static_cast<int>(rng.uniform_int(kSparseMin, kSparseMax));
-      const double goal = rng.uniform(kSparseCoverageMin + 0.01, kSparseCoverageMax - 0.01);
-      if (!scatter(l, rng, n, goal * arena_area, 0.4, kSparseGap)) return false;
-      const double cov = coverage(l);
-      return cov >= kSparseCoverageMin && cov <= kSparseCoverageMax;
-    }
-    case Family::kDense: {
+      return scatter_family(l, kSparseFamily, rng);
+    case Family::kDense:
       l.target.start = centre;
-      const auto n = static_cast<int>(rng.uniform_int(kDenseMin, kDenseMax));
-      const double goal = rng.uniform(kDenseCoverageMin + 0.01, kDenseCoverageMax - 0.01);
-      if (!scatter(l, rng, n, goal * arena_area, 0.4, kDenseGap)) return false;
-      const double cov = coverage(l);
-      return cov >= kDenseCoverageMin && cov <= kDenseCoverageMax;
-    }
+      return scatter_family(l, kDenseFamily, rng);
   }
   return false;
 }

@@ -77,12 +77,16 @@ inline constexpr PlacedFamily kSimpleFamily{1, 2, 25.0, 45.0, 10.0};
 inline constexpr PlacedFamily kComplexFamily{10, 15, 10.0, 30.0, 10.0};
 inline constexpr double kSimpleTargetOffCentre = 130.0;  // m, target to arena centre
 inline constexpr double kSimpleStartHalf = 80.0;         // m, half side of the start box
-inline constexpr int kSparseMin = 8, kSparseMax = 12;
-inline constexpr double kSparseCoverageMin = 0.06, kSparseCoverageMax = 0.10;
-inline constexpr double kSparseGap = 25.0;
-inline constexpr int kDenseMin = 25, kDenseMax = 35;
-inline constexpr double kDenseCoverageMin = 0.20, kDenseCoverageMax = 0.25;
-inline constexpr double kDenseGap = 6.0;   // narrow passages: 2 m either side of d_min1
+// The sparse and dense families scatter a count of shapes over the arena until
+// the obstacle coverage lies in [coverage_min, coverage_max].
+struct ScatteredFamily {
+  int count_min, count_max;
+  double coverage_min, coverage_max;
+  double gap;  // m between bounding circles
+};
+inline constexpr ScatteredFamily kSparseFamily{8, 12, 0.06, 0.10, 25.0};
+inline constexpr ScatteredFamily kDenseFamily{25, 35, 0.20, 0.25, 6.0};  // gap: 2 m either side of d_min1
+inline constexpr double kScatterAreaJitter = 0.4;  // each shape's area is the mean times 1 +- this
 inline constexpr double kWallGap = 8.0;    // obstacles keep this far from the walls
 inline constexpr int kGeneratorMaxAttempts = 500;
 
