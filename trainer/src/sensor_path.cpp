@@ -12,7 +12,7 @@ namespace {
 
 float on_bus(const proto::SignalDef& sig, double v) {
   std::int64_t raw = 0;
-  proto::to_raw(sig, v, raw);
+  (void)proto::to_raw(sig, v, raw);  // clamped as on the bus: that is what is modelled
   return proto::to_physical(sig, raw);
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "arcpilot/fw/limiter.hpp"
 #include "arcpilot/fw/observation.hpp"
@@ -50,7 +52,8 @@ fw::Observation observe(const world::Layout& layout, const world::UavState& u, w
                         std::uint32_t tick, const fw::FlightParams& p, world::Sensors& sensed) {
   sensed = world::sense(layout, u, target);
   fw::Observation o{};
-  fw::build_observation(sensor_set_on_bus(sensed, u, tick), p, o);
+  const fw::ObsStatus st = fw::build_observation(sensor_set_on_bus(sensed, u, tick), p, o);
+  if (st != fw::ObsStatus::kOk) throw std::logic_error(std::string("world model sensed what the firmware refuses: ") + fw::obs_status_message(st));
   return o;
 }
 

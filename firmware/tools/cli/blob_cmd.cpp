@@ -137,7 +137,7 @@ void add_blob_commands(CLI::App& app) {
     commit_point();
     checked(1, [&] { tools::write_file(nopt->out, b); });
     fw::BlobInfo info;
-    fw::parse_blob(b, info);
+    if (fw::parse_blob(b, info) != BlobError::kOk) fail(nopt->out + ": the blob just written does not parse", 1);
     std::printf("%s: %s %s blob, %zu bytes, crc32 %s\n", nopt->out.c_str(), nopt->algo.c_str(), nopt->type.c_str(),
                 b.size(), hex32(info.crc32).c_str());
   });

@@ -199,7 +199,8 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     cfg.status_period_us = 0;
     local.app = std::make_unique<fw::FlightApp>(*local.bus, local.clock, local.log, *local.ctrl, cfg);
     local.flash = std::make_unique<tools::AlignedBlob>(blob);
-    local.app->init(local.flash->bytes());
+    // A rejected blob shows in the firmware's Status frames, as from a process.
+    (void)local.app->init(local.flash->bytes());
     pump = [&local] { local.app->poll(); };
   } else if (child_fw) {
     const fs::path fw_log = files ? files->firmware_log.temp_path() : fs::path{};

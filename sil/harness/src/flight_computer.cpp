@@ -31,7 +31,7 @@ fw::SensorSet through_codec(const fw::SensorSet& s) {
 
 float through_codec(float a_lat_mps2) {
   hal::CanFrame f;
-  proto::encode(proto::CommandMsg{0, a_lat_mps2, fw::FwState::kActive}, f);
+  (void)proto::encode(proto::CommandMsg{0, a_lat_mps2, fw::FwState::kActive}, f);  // clamping is the bus's, modelled
   proto::CommandMsg back;
   return proto::decode(f, back) == proto::DecodeStatus::kOk ? back.a_lat_mps2 : 0.0f;
 }

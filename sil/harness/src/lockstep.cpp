@@ -71,7 +71,7 @@ fw::Command Lockstep::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms
   (void)proto::encode_sensor_frames(s, bus_tick, frames);
   for (const hal::CanFrame& f : frames) send(f);
   hal::CanFrame f;
-  proto::encode(proto::SyncMsg{bus_tick, sim_time_ms, new_episode ? proto::kSyncNewEpisode : std::uint8_t{0}}, f);
+  (void)proto::encode(proto::SyncMsg{bus_tick, sim_time_ms, new_episode ? proto::kSyncNewEpisode : std::uint8_t{0}}, f);
   send(f);
 
   if (pump_) pump_();

@@ -14,7 +14,7 @@
 namespace arcpilot::fw {
 
 // Checked in this order; the first failing check is reported.
-enum class BlobError : std::uint8_t {
+enum class [[nodiscard]] BlobError : std::uint8_t {
   kOk = 0,
   kTooSmall,            // fewer bytes than a v1 header
   kBadMagic,            // not "APWB"

@@ -37,7 +37,7 @@ struct DecoderCounters {
   }
 };
 
-enum class FeedResult : std::uint8_t {
+enum class [[nodiscard]] FeedResult : std::uint8_t {
   kStored = 0,    // a sensor frame kept for the set being assembled
   kRejected = 1,  // counted and ignored
   kFresh = 2,     // SYNC: sensor_set() is complete and belongs to sync().tick

@@ -47,7 +47,7 @@ struct CanFilter {
   }
 };
 
-enum class RxStatus : std::uint8_t {
+enum class [[nodiscard]] RxStatus : std::uint8_t {
   kFrame = 0,    // a frame was written to the output
   kTimeout = 1,  // nothing arrived within the timeout
   kError = 2,    // the transport failed (counted in errors); try again later
@@ -56,7 +56,7 @@ enum class RxStatus : std::uint8_t {
 class CanBus {
  public:
   // Queue one frame for transmission. False when it could not be queued (counted).
-  virtual bool send(const CanFrame& frame) = 0;
+  [[nodiscard]] virtual bool send(const CanFrame& frame) = 0;
   // Wait at most timeout_us for one frame (0: poll without waiting).
   virtual RxStatus receive(CanFrame& out, std::uint32_t timeout_us) = 0;
   virtual CanCounters counters() const = 0;
