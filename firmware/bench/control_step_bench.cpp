@@ -28,7 +28,7 @@ using namespace arcpilot;
 namespace proto = fw::proto;
 
 constexpr std::uint64_t kBlobSeed = 1;
-constexpr std::size_t kSets = 256;  // distinct sensor sets, cycled
+constexpr std::size_t kSets = 256;                                // distinct sensor sets, cycled
 constexpr std::size_t kFramesPerTick = proto::kSensorFrames + 1;  // and SYNC
 
 using TickFrames = std::array<hal::CanFrame, kFramesPerTick>;
@@ -43,7 +43,8 @@ std::vector<TickFrames> make_frames() {
     set.chi_rad = static_cast<float>(rng.uniform(-3.1, 3.1));
     set.d0_m = static_cast<float>(rng.uniform(0, 700));
     for (auto& d : set.ranges_m) d = static_cast<float>(rng.uniform(0.5, 50.0));
-    (void)proto::encode_sensor_frames(set, 0, std::span<hal::CanFrame, proto::kSensorFrames>(f.data(), proto::kSensorFrames));
+    (void)proto::encode_sensor_frames(set, 0,
+                                      std::span<hal::CanFrame, proto::kSensorFrames>(f.data(), proto::kSensorFrames));
     (void)proto::encode(proto::SyncMsg{0, 0, 0}, f[5]);
   }
   return all;
@@ -85,12 +86,12 @@ struct Rig {
     }
     const fw::Status& st = controller->status();
     (void)proto::encode(proto::CommandMsg{cmd.tick, cmd.a_lat_mps2, cmd.mode}, tx[0]);
+    (void)proto::encode(proto::StatusMsg{st.tick, st.state, static_cast<std::uint8_t>(st.blob_error), st.faults},
+                        tx[1]);
     (void)proto::encode(
-        proto::StatusMsg{st.tick, st.state, static_cast<std::uint8_t>(st.blob_error), st.faults}, tx[1]);
-    (void)proto::encode(proto::HealthMsg{proto::tick16(st.tick),
-                                         static_cast<std::uint16_t>(st.inference_us > 0xFFFF ? 0xFFFF : st.inference_us),
-                                         st.blob_crc},
-                        tx[2]);
+        proto::HealthMsg{proto::tick16(st.tick),
+                         static_cast<std::uint16_t>(st.inference_us > 0xFFFF ? 0xFFFF : st.inference_us), st.blob_crc},
+        tx[2]);
     benchmark::DoNotOptimize(tx);
   }
 };

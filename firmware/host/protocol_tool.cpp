@@ -57,7 +57,8 @@ std::string dbc() {
   put(out, {"NS_ :\n\tNS_DESC_\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\tBA_DEF_DEF_\n\n"});
   put(out, {"BS_:\n\n", "BU_: SIL FW\n\n"});
   for (const auto& m : proto::kMessages) {
-    put(out, {"\nBO_ ", std::to_string(m.id), " ", m.name, ": ", std::to_string(m.dlc), " ", node_name(m.sender), "\n"});
+    put(out,
+        {"\nBO_ ", std::to_string(m.id), " ", m.name, ": ", std::to_string(m.dlc), " ", node_name(m.sender), "\n"});
     for (const auto& s : proto::signals_of(m)) {
       put(out, {" SG_ ", s.name, " : ", std::to_string(8 * s.byte), "|", std::to_string(8 * s.size), "@1",
                 s.is_signed ? "-" : "+", " (", decimal(1, s.den), ",0) [", decimal(s.raw_min, s.den), "|",

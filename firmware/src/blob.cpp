@@ -86,8 +86,10 @@ BlobError check_q_formats(NumberType t, arch::Algorithm a, const QFormats& q) {
     if (used ? !fits_fixed(q.act[i]) : q.act[i] != 0) return BlobError::kBadQFormat;
   }
   if (arc) {
-    const int fx = q.weight[static_cast<std::size_t>(arch::Tensor::kLstmWx)] + q.act[static_cast<std::size_t>(ActPoint::kInput)];
-    const int fh = q.weight[static_cast<std::size_t>(arch::Tensor::kLstmWh)] + q.act[static_cast<std::size_t>(ActPoint::kHidden)];
+    const int fx =
+        q.weight[static_cast<std::size_t>(arch::Tensor::kLstmWx)] + q.act[static_cast<std::size_t>(ActPoint::kInput)];
+    const int fh =
+        q.weight[static_cast<std::size_t>(arch::Tensor::kLstmWh)] + q.act[static_cast<std::size_t>(ActPoint::kHidden)];
     const int fb = q.weight[static_cast<std::size_t>(arch::Tensor::kLstmB)];
     const int hi = fx > fh ? (fx > fb ? fx : fb) : (fh > fb ? fh : fb);
     const int lo = fx < fh ? fx : fh;
@@ -119,7 +121,8 @@ BlobError parse_blob(std::span<const std::uint8_t> bytes, BlobInfo& out) {
   }
   info.number_type = static_cast<NumberType>(nt);
   const std::uint8_t al = bytes[kOffAlgorithm];
-  if (al != static_cast<std::uint8_t>(arch::Algorithm::kArc) && al != static_cast<std::uint8_t>(arch::Algorithm::kDdpg)) {
+  if (al != static_cast<std::uint8_t>(arch::Algorithm::kArc) &&
+      al != static_cast<std::uint8_t>(arch::Algorithm::kDdpg)) {
     return BlobError::kBadAlgorithm;
   }
   info.algorithm = static_cast<arch::Algorithm>(al);
@@ -134,21 +137,23 @@ BlobError parse_blob(std::span<const std::uint8_t> bytes, BlobInfo& out) {
   const auto blob = bytes.first(info.total_size);
 
   // Architecture descriptor against the compiled-in network.
-  const std::array<std::size_t, 7> dims = {arch::kObsDim, arch::kWindow,   arch::kLstmUnits, arch::kLstmGates,
+  const std::array<std::size_t, 7> dims = {arch::kObsDim, arch::kWindow,    arch::kLstmUnits,  arch::kLstmGates,
                                            arch::kHidden, arch::kActionDim, arch::kTensorCount};
   for (std::size_t i = 0; i < dims.size(); ++i) {
     if (get_u16(blob, kOffObsDim + 2 * i) != dims[i]) return BlobError::kArchMismatch;
   }
   const auto shapes = arch::tensor_shapes(info.algorithm);
   for (std::size_t i = 0; i < arch::kTensorCount; ++i) {
-    if (get_u16(blob, kOffShapes + 4 * i) != shapes[i].rows || get_u16(blob, kOffShapes + 4 * i + 2) != shapes[i].cols) {
+    if (get_u16(blob, kOffShapes + 4 * i) != shapes[i].rows ||
+        get_u16(blob, kOffShapes + 4 * i + 2) != shapes[i].cols) {
       return BlobError::kArchMismatch;
     }
   }
   info.layout_hash = get_u32(blob, kOffLayoutHash);
   if (info.layout_hash != layout_hash(info.number_type, info.algorithm)) return BlobError::kLayoutHashMismatch;
 
-  for (std::size_t i = 0; i < arch::kTensorCount; ++i) info.q.weight[i] = static_cast<std::int8_t>(blob[kOffWeightQ + i]);
+  for (std::size_t i = 0; i < arch::kTensorCount; ++i)
+    info.q.weight[i] = static_cast<std::int8_t>(blob[kOffWeightQ + i]);
   for (std::size_t i = 0; i < kActPointCount; ++i) info.q.act[i] = static_cast<std::int8_t>(blob[kOffActQ + i]);
   if (const auto e = check_q_formats(info.number_type, info.algorithm, info.q); e != BlobError::kOk) return e;
 

@@ -11,7 +11,8 @@ namespace arcpilot::fw {
 WriteResult write_blob(const BlobContents& c, std::span<std::uint8_t> out) {
   using namespace blob;
   if (c.number_type != NumberType::kF32 && c.number_type != NumberType::kFixed) return {BlobError::kBadNumberType, 0};
-  if (c.algorithm != arch::Algorithm::kArc && c.algorithm != arch::Algorithm::kDdpg) return {BlobError::kBadAlgorithm, 0};
+  if (c.algorithm != arch::Algorithm::kArc && c.algorithm != arch::Algorithm::kDdpg)
+    return {BlobError::kBadAlgorithm, 0};
   const auto shapes = arch::tensor_shapes(c.algorithm);
   const bool f32 = c.number_type == NumberType::kF32;
   for (std::size_t i = 0; i < arch::kTensorCount; ++i) {
@@ -32,7 +33,7 @@ WriteResult write_blob(const BlobContents& c, std::span<std::uint8_t> out) {
   b[kOffAlgorithm] = static_cast<std::uint8_t>(c.algorithm);
   put_u32(b, kOffTotalSize, static_cast<std::uint32_t>(size));
   put_u32(b, kOffLayoutHash, layout_hash(c.number_type, c.algorithm));
-  const std::array<std::size_t, 7> dims = {arch::kObsDim, arch::kWindow,   arch::kLstmUnits, arch::kLstmGates,
+  const std::array<std::size_t, 7> dims = {arch::kObsDim, arch::kWindow,    arch::kLstmUnits,  arch::kLstmGates,
                                            arch::kHidden, arch::kActionDim, arch::kTensorCount};
   for (std::size_t i = 0; i < dims.size(); ++i) put_u16(b, kOffObsDim + 2 * i, static_cast<std::uint16_t>(dims[i]));
   for (std::size_t i = 0; i < arch::kTensorCount; ++i) {
@@ -41,9 +42,9 @@ WriteResult write_blob(const BlobContents& c, std::span<std::uint8_t> out) {
     b[kOffWeightQ + i] = static_cast<std::uint8_t>(c.q.weight[i]);
   }
   for (std::size_t i = 0; i < kActPointCount; ++i) b[kOffActQ + i] = static_cast<std::uint8_t>(c.q.act[i]);
-  const std::array<float, kParamCount> params = {c.params.speed_mps,      c.params.dt_s,
-                                                 c.params.action_max_rad, c.params.d0_norm_m,
-                                                 c.params.ray_range_m,    c.params.lat_acc_limit_mps2,
+  const std::array<float, kParamCount> params = {c.params.speed_mps,          c.params.dt_s,
+                                                 c.params.action_max_rad,     c.params.d0_norm_m,
+                                                 c.params.ray_range_m,        c.params.lat_acc_limit_mps2,
                                                  c.params.lat_jerk_limit_mps2};
   for (std::size_t i = 0; i < kParamCount; ++i) put_u32(b, kOffParams + 4 * i, std::bit_cast<std::uint32_t>(params[i]));
   put_u64(b, kOffSeed, c.seed);

@@ -54,9 +54,7 @@ std::uint16_t get_u16(const hal::CanFrame& f, Msg m, std::size_t k) {
 std::uint8_t get_u8(const hal::CanFrame& f, Msg m, std::size_t k) {
   return static_cast<std::uint8_t>(read_raw(f, sig(m, k)));
 }
-float get_phys(const hal::CanFrame& f, Msg m, std::size_t k) {
-  return to_physical(sig(m, k), read_raw(f, sig(m, k)));
-}
+float get_phys(const hal::CanFrame& f, Msg m, std::size_t k) { return to_physical(sig(m, k), read_raw(f, sig(m, k))); }
 
 }  // namespace
 
@@ -115,8 +113,8 @@ EncodeStatus to_raw(const SignalDef& s, double physical, std::int64_t& raw) {
   const double x = physical * static_cast<double>(s.den);
   const auto lo = static_cast<double>(s.raw_min);
   const auto hi = static_cast<double>(s.raw_max);
-  const bool infinite = physical == std::numeric_limits<double>::infinity() ||
-                        physical == -std::numeric_limits<double>::infinity();
+  const bool infinite =
+      physical == std::numeric_limits<double>::infinity() || physical == -std::numeric_limits<double>::infinity();
   if (x < lo - 0.5) {
     raw = s.raw_min;
     return infinite ? EncodeStatus::kNotFinite : EncodeStatus::kClamped;

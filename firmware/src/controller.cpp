@@ -9,9 +9,7 @@ namespace {
 
 std::uint16_t bits_or(std::uint16_t a, std::uint16_t b) { return static_cast<std::uint16_t>(a | b); }
 
-std::uint32_t saturating_us(std::uint64_t us) {
-  return us > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(us);
-}
+std::uint32_t saturating_us(std::uint64_t us) { return us > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(us); }
 
 }  // namespace
 

@@ -35,10 +35,8 @@ void Crc32::update(std::span<const std::uint8_t> bytes) {
   std::size_t n = bytes.size();
   // Four bytes per step, assembled bytewise: no alignment or endianness assumption.
   while (n >= 4) {
-    c ^= std::uint32_t{p[0]} | (std::uint32_t{p[1]} << 8) | (std::uint32_t{p[2]} << 16) |
-         (std::uint32_t{p[3]} << 24);
-    c = kTables[3][c & 0xFFu] ^ kTables[2][(c >> 8) & 0xFFu] ^ kTables[1][(c >> 16) & 0xFFu] ^
-        kTables[0][c >> 24];
+    c ^= std::uint32_t{p[0]} | (std::uint32_t{p[1]} << 8) | (std::uint32_t{p[2]} << 16) | (std::uint32_t{p[3]} << 24);
+    c = kTables[3][c & 0xFFu] ^ kTables[2][(c >> 8) & 0xFFu] ^ kTables[1][(c >> 16) & 0xFFu] ^ kTables[0][c >> 24];
     p += 4;
     n -= 4;
   }

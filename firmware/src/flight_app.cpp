@@ -108,7 +108,8 @@ void FlightApp::send_command(const Command& cmd) {
 void FlightApp::send_status(bool with_diag) {
   const Status& st = controller_.status();
   hal::CanFrame f;
-  send(f, proto::encode(proto::StatusMsg{last_sync_tick_, st.state, static_cast<std::uint8_t>(st.blob_error), st.faults}, f));
+  send(f, proto::encode(
+              proto::StatusMsg{last_sync_tick_, st.state, static_cast<std::uint8_t>(st.blob_error), st.faults}, f));
   send(f, proto::encode(proto::HealthMsg{low16(last_sync_tick_), sat16(st.inference_us), st.blob_crc}, f));
   if (!with_diag) return;
   const DecoderCounters& dc = decoder_.counters();

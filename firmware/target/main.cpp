@@ -25,17 +25,18 @@ int image_main() {
   const fw::BlobError err = g_controller.init(g_storage.weights());
   const auto& st = g_controller.status();
   emit(fw::TextLine{}
-      .str("BOOT blob=")
-      .str(fw::blob_error_name(err))
-      .str(" crc=")
-      .hex(st.blob_crc)
-      .str(" state=")
-      .str(fw::state_name(st.state)));
+           .str("BOOT blob=")
+           .str(fw::blob_error_name(err))
+           .str(" crc=")
+           .hex(st.blob_crc)
+           .str(" state=")
+           .str(fw::state_name(st.state)));
   if (err != fw::BlobError::kOk) g_log.write(hal::LogLevel::kError, fw::blob_error_message(err));
 
   const int code = run_selftest(g_controller, hal::mps2::golden_window());
   if (code != golden::kExitNoGolden) return code;
-  if (!hal::mps2::AbsentCanBus::present()) g_log.write(hal::LogLevel::kWarn, "CAN absent on this board; no golden vectors flashed");
+  if (!hal::mps2::AbsentCanBus::present())
+    g_log.write(hal::LogLevel::kWarn, "CAN absent on this board; no golden vectors flashed");
   return err == fw::BlobError::kOk ? golden::kExitNoGolden : golden::kExitBlobRejected;
 }
 

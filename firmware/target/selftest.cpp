@@ -62,28 +62,32 @@ int run_selftest(fw::Controller& controller, std::span<const std::uint8_t> golde
       return bad_golden("record kind");
     const fw::SensorSet set = sensor_set(rec);
     const std::uint64_t t0 = hal::mps2::systick_cycles();
-    const fw::Command cmd = kind == static_cast<std::uint32_t>(Kind::kFresh) ? controller.step(set)
-                                                                             : controller.step_stale(tick);
+    const fw::Command cmd =
+        kind == static_cast<std::uint32_t>(Kind::kFresh) ? controller.step(set) : controller.step_stale(tick);
     const std::uint64_t dt = hal::mps2::systick_cycles() - t0;
     total_cycles += dt;
     max_cycles = dt > max_cycles ? dt : max_cycles;
     ++steps;
     const auto& st = controller.status();
     emit(fw::TextLine{}
-        .str("T ")
-        .dec(cmd.tick)
-        .str(" ")
-        .hex(std::bit_cast<std::uint32_t>(st.last_action))
-        .str(" ")
-        .hex(std::bit_cast<std::uint32_t>(cmd.a_lat_mps2))
-        .str(" ")
-        .dec(static_cast<std::uint32_t>(cmd.mode))
-        .str(" ")
-        .hex(st.faults));
+             .str("T ")
+             .dec(cmd.tick)
+             .str(" ")
+             .hex(std::bit_cast<std::uint32_t>(st.last_action))
+             .str(" ")
+             .hex(std::bit_cast<std::uint32_t>(cmd.a_lat_mps2))
+             .str(" ")
+             .dec(static_cast<std::uint32_t>(cmd.mode))
+             .str(" ")
+             .hex(st.faults));
   }
   // Core cycles at hal::mps2::kCoreClockHz; the host converts (docs/TARGET.md).
   emit(fw::TextLine{}.str("CYCLES steps=").dec(steps).str(" total=").dec(total_cycles).str(" max=").dec(max_cycles));
-  emit(fw::TextLine{}.str("STACK used=").dec(hal::mps2::stack_used_bytes()).str(" size=").dec(hal::mps2::stack_size_bytes()));
+  emit(fw::TextLine{}
+           .str("STACK used=")
+           .dec(hal::mps2::stack_used_bytes())
+           .str(" size=")
+           .dec(hal::mps2::stack_size_bytes()));
   return controller.status().blob_error == fw::BlobError::kOk ? kExitOk : kExitBlobRejected;
 }
 

@@ -18,8 +18,8 @@ using arcpilot::sil::DynamicsKind;
 fs::path blob_file() {
   static const fs::path p = [] {
     const fs::path f = fs::temp_directory_path() / ("arcpilot-sil-bench-" + std::to_string(getpid()) + ".bin");
-    arcpilot::tools::write_file(
-        f.string(), arcpilot::tools::make_random_blob(21, arcpilot::fw::NumberType::kFixed, arcpilot::arch::Algorithm::kArc));
+    arcpilot::tools::write_file(f.string(), arcpilot::tools::make_random_blob(21, arcpilot::fw::NumberType::kFixed,
+                                                                              arcpilot::arch::Algorithm::kArc));
     return f;
   }();
   return p;
@@ -33,7 +33,9 @@ void run(benchmark::State& state, DynamicsKind dyn, bool unix_bus) {
   o.dynamics = dyn;
   o.plots = false;
   o.fw_binary = ARCPILOT_FW_BINARY;
-  if (unix_bus) o.bus = "unix:" + (fs::temp_directory_path() / ("arcpilot-sil-bench-" + std::to_string(getpid()) + ".sock")).string();
+  if (unix_bus)
+    o.bus =
+        "unix:" + (fs::temp_directory_path() / ("arcpilot-sil-bench-" + std::to_string(getpid()) + ".sock")).string();
   std::uint64_t ticks = 0;
   for (auto _ : state) {
     const auto r = arcpilot::sil::run_campaign(o, nullptr);

@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "arcpilot/tools/files.hpp"
+#include "arcpilot/tools/stop.hpp"
 #include "arcpilot/world/generator.hpp"
 #include "arcpilot/world/geometry.hpp"
 #include "arcpilot/world/scenario.hpp"
-#include "arcpilot/tools/files.hpp"
-#include "arcpilot/tools/stop.hpp"
 
 namespace arcpilot::cli {
 namespace {
@@ -77,9 +77,8 @@ json layout_json(const w::Layout& l) {
 std::string summary_line(const w::Layout& l) {
   char buf[256];
   const char* motion = l.target.speed > 0 ? "moving" : "stationary";
-  std::snprintf(buf, sizeof buf, "%-6s %2zu obstacles  coverage %5.2f %%  %s target at (%.1f, %.1f)",
-                l.name.c_str(), l.obstacle_count(), 100 * w::coverage(l), motion, l.target.start.x,
-                l.target.start.y);
+  std::snprintf(buf, sizeof buf, "%-6s %2zu obstacles  coverage %5.2f %%  %s target at (%.1f, %.1f)", l.name.c_str(),
+                l.obstacle_count(), 100 * w::coverage(l), motion, l.target.start.x, l.target.start.y);
   return buf;
 }
 
@@ -130,7 +129,8 @@ void render_png(const w::Layout& l, const fs::path& png) {
   }
   close(pipe_fd[0]);
   // A script that dies early must not take this process with SIGPIPE.
-  struct sigaction ignore{}, old_pipe{};
+  struct sigaction ignore {
+  }, old_pipe{};
   ignore.sa_handler = SIG_IGN;
   sigaction(SIGPIPE, &ignore, &old_pipe);
   for (std::size_t done = 0; done < text.size();) {
@@ -146,7 +146,8 @@ void render_png(const w::Layout& l, const fs::path& png) {
   }
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (tools::stop_signal().load() != 0) die(png.string() + " not written");
-  if (code == 3) die("cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)");
+  if (code == 3)
+    die("cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)");
   if (code != 0) die("plot tool failed (exit " + std::to_string(code) + ") writing " + png.string());
   try {
     out.commit();
@@ -191,9 +192,8 @@ void show(const ShowOpts& o) {
         std::printf("  target speed %g m/s, heading %g rad\n", l.target.speed, l.target.heading);
       }
     }
-    std::printf("  start: clearance >= %g m, target distance >= %g m, region [%g, %g]-[%g, %g]\n",
-                r.min_clearance, r.min_target_distance, r.region_min.x, r.region_min.y, r.region_max.x,
-                r.region_max.y);
+    std::printf("  start: clearance >= %g m, target distance >= %g m, region [%g, %g]-[%g, %g]\n", r.min_clearance,
+                r.min_target_distance, r.region_min.x, r.region_min.y, r.region_max.x, r.region_max.y);
     std::printf("  target reachable: %s\n", w::target_reachable(l) ? "yes" : "NO");
   }
   if (!o.png.empty()) {

@@ -50,14 +50,15 @@ void run(SilArgs& a) {
     return;
   }
   const auto [lo, hi] = sil::wilson_interval(r.summary.successes, r.summary.episodes);
-  std::printf("%s  %s  %s  %llu episodes: success %.1f %% [%.1f, %.1f], collision %.1f %%, timeout %.1f %%, "
-              "missed deadlines %llu, %.0f ticks/s\n",
-              r.summary.scenario.c_str(), r.dynamics.c_str(), r.bus.c_str(),
-              static_cast<unsigned long long>(r.summary.episodes), 100 * r.summary.success_rate(), 100 * lo, 100 * hi,
-              100.0 * static_cast<double>(r.summary.collisions) / static_cast<double>(r.summary.episodes),
-              100.0 * static_cast<double>(r.summary.timeouts) / static_cast<double>(r.summary.episodes),
-              static_cast<unsigned long long>(r.missed_deadlines),
-              r.summary.wall_seconds > 0 ? static_cast<double>(r.summary.ticks) / r.summary.wall_seconds : 0.0);
+  std::printf(
+      "%s  %s  %s  %llu episodes: success %.1f %% [%.1f, %.1f], collision %.1f %%, timeout %.1f %%, "
+      "missed deadlines %llu, %.0f ticks/s\n",
+      r.summary.scenario.c_str(), r.dynamics.c_str(), r.bus.c_str(),
+      static_cast<unsigned long long>(r.summary.episodes), 100 * r.summary.success_rate(), 100 * lo, 100 * hi,
+      100.0 * static_cast<double>(r.summary.collisions) / static_cast<double>(r.summary.episodes),
+      100.0 * static_cast<double>(r.summary.timeouts) / static_cast<double>(r.summary.episodes),
+      static_cast<unsigned long long>(r.missed_deadlines),
+      r.summary.wall_seconds > 0 ? static_cast<double>(r.summary.ticks) / r.summary.wall_seconds : 0.0);
 }
 
 }  // namespace

@@ -32,14 +32,16 @@ void check_golden(const std::string& name, fw::NumberType type) {
   EXPECT_EQ(get_u32(b, 20), layout_hash(type, algo));
   const std::uint16_t dims[] = {12, 5, 20, 4, 200, 1, 9, 0};
   for (std::size_t i = 0; i < 8; ++i) EXPECT_EQ(get_u16(b, 24 + 2 * i), dims[i]) << i;
-  const std::uint16_t shapes[9][2] = {{80, 12}, {80, 20}, {80, 1}, {200, 20}, {200, 1}, {200, 200}, {200, 1}, {1, 200}, {1, 1}};
+  const std::uint16_t shapes[9][2] = {{80, 12},   {80, 20}, {80, 1},  {200, 20}, {200, 1},
+                                      {200, 200}, {200, 1}, {1, 200}, {1, 1}};
   for (std::size_t t = 0; t < 9; ++t) {
     EXPECT_EQ(get_u16(b, 40 + 4 * t), shapes[t][0]) << t;
     EXPECT_EQ(get_u16(b, 42 + 4 * t), shapes[t][1]) << t;
   }
   const fw::FlightParams defaults{};
-  const float params[] = {defaults.speed_mps,   defaults.dt_s,       defaults.action_max_rad, defaults.d0_norm_m,
-                          defaults.ray_range_m, defaults.lat_acc_limit_mps2, defaults.lat_jerk_limit_mps2};
+  const float params[] = {defaults.speed_mps,          defaults.dt_s,        defaults.action_max_rad,
+                          defaults.d0_norm_m,          defaults.ray_range_m, defaults.lat_acc_limit_mps2,
+                          defaults.lat_jerk_limit_mps2};
   for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(std::bit_cast<float>(get_u32(b, 92 + 4 * i)), params[i]) << i;
   EXPECT_EQ(get_u64(b, 120), 7u);
   EXPECT_EQ(get_u32(b, 128), 0u);

@@ -34,7 +34,8 @@ class BlobReader : public ::testing::TestWithParam<Case> {
 };
 
 INSTANTIATE_TEST_SUITE_P(AllKinds, BlobReader,
-                         ::testing::Values(Case{NumberType::kF32, Algorithm::kArc}, Case{NumberType::kFixed, Algorithm::kArc},
+                         ::testing::Values(Case{NumberType::kF32, Algorithm::kArc},
+                                           Case{NumberType::kFixed, Algorithm::kArc},
                                            Case{NumberType::kF32, Algorithm::kDdpg},
                                            Case{NumberType::kFixed, Algorithm::kDdpg}),
                          [](const auto& i) {
@@ -95,18 +96,28 @@ TEST_P(BlobReader, EachFieldWrongHasItsOwnCode) {
   expect("reserved1", BlobError::kBadReserved, [](B& b) { b[kOffReserved1 + 1] = 1; });
   expect("reserved2", BlobError::kBadReserved, [](B& b) { b[kOffReserved2 + 2] = 1; });
   expect("reserved3", BlobError::kBadReserved, [](B& b) { b[kHeaderSize - 1] = 1; });
-  expect("total size +16", BlobError::kBadTotalSize, [](B& b) { put_u32(b, kOffTotalSize, get_u32(b, kOffTotalSize) + 16); });
-  expect("total size odd", BlobError::kBadTotalSize, [](B& b) { put_u32(b, kOffTotalSize, get_u32(b, kOffTotalSize) - 1); });
+  expect("total size +16", BlobError::kBadTotalSize,
+         [](B& b) { put_u32(b, kOffTotalSize, get_u32(b, kOffTotalSize) + 16); });
+  expect("total size odd", BlobError::kBadTotalSize,
+         [](B& b) { put_u32(b, kOffTotalSize, get_u32(b, kOffTotalSize) - 1); });
   // The other number type's layout has another size: the size check names it.
-  expect("number type swapped", BlobError::kBadTotalSize, [](B& b) { b[kOffNumberType] = b[kOffNumberType] == 1 ? 2 : 1; });
+  expect("number type swapped", BlobError::kBadTotalSize,
+         [](B& b) { b[kOffNumberType] = b[kOffNumberType] == 1 ? 2 : 1; });
   for (std::size_t d = 0; d < 7; ++d) {
-    expect("descriptor dim", BlobError::kArchMismatch, [d](B& b) { put_u16(b, kOffObsDim + 2 * d, static_cast<std::uint16_t>(get_u16(b, kOffObsDim + 2 * d) + 1)); });
+    expect("descriptor dim", BlobError::kArchMismatch, [d](B& b) {
+      put_u16(b, kOffObsDim + 2 * d, static_cast<std::uint16_t>(get_u16(b, kOffObsDim + 2 * d) + 1));
+    });
   }
   for (std::size_t t = 0; t < arch::kTensorCount; ++t) {
-    expect("shape rows", BlobError::kArchMismatch, [t](B& b) { put_u16(b, kOffShapes + 4 * t, static_cast<std::uint16_t>(get_u16(b, kOffShapes + 4 * t) ^ 1)); });
-    expect("shape cols", BlobError::kArchMismatch, [t](B& b) { put_u16(b, kOffShapes + 4 * t + 2, static_cast<std::uint16_t>(get_u16(b, kOffShapes + 4 * t + 2) ^ 2)); });
+    expect("shape rows", BlobError::kArchMismatch, [t](B& b) {
+      put_u16(b, kOffShapes + 4 * t, static_cast<std::uint16_t>(get_u16(b, kOffShapes + 4 * t) ^ 1));
+    });
+    expect("shape cols", BlobError::kArchMismatch, [t](B& b) {
+      put_u16(b, kOffShapes + 4 * t + 2, static_cast<std::uint16_t>(get_u16(b, kOffShapes + 4 * t + 2) ^ 2));
+    });
   }
-  expect("layout hash", BlobError::kLayoutHashMismatch, [](B& b) { put_u32(b, kOffLayoutHash, get_u32(b, kOffLayoutHash) ^ 0x100u); });
+  expect("layout hash", BlobError::kLayoutHashMismatch,
+         [](B& b) { put_u32(b, kOffLayoutHash, get_u32(b, kOffLayoutHash) ^ 0x100u); });
   const bool fixed = GetParam().type == NumberType::kFixed;
   const bool arc = GetParam().algo == Algorithm::kArc;
   if (fixed) {
@@ -130,21 +141,31 @@ TEST_P(BlobReader, EachFieldWrongHasItsOwnCode) {
     expect("f32 act q set", BlobError::kBadQFormat, [](B& b) { b[kOffActQ] = 1; });
   }
   for (std::size_t p = 0; p < kParamCount; ++p) {
-    expect("param NaN", BlobError::kBadParams, [p](B& b) { put_u32(b, kOffParams + 4 * p, std::bit_cast<std::uint32_t>(std::numeric_limits<float>::quiet_NaN())); });
-    expect("param negative", BlobError::kBadParams, [p](B& b) { put_u32(b, kOffParams + 4 * p, std::bit_cast<std::uint32_t>(-1.0f)); });
-    expect("param inf", BlobError::kBadParams, [p](B& b) { put_u32(b, kOffParams + 4 * p, std::bit_cast<std::uint32_t>(std::numeric_limits<float>::infinity())); });
+    expect("param NaN", BlobError::kBadParams, [p](B& b) {
+      put_u32(b, kOffParams + 4 * p, std::bit_cast<std::uint32_t>(std::numeric_limits<float>::quiet_NaN()));
+    });
+    expect("param negative", BlobError::kBadParams,
+           [p](B& b) { put_u32(b, kOffParams + 4 * p, std::bit_cast<std::uint32_t>(-1.0f)); });
+    expect("param inf", BlobError::kBadParams, [p](B& b) {
+      put_u32(b, kOffParams + 4 * p, std::bit_cast<std::uint32_t>(std::numeric_limits<float>::infinity()));
+    });
   }
   constexpr std::size_t d2 = static_cast<std::size_t>(arch::Tensor::kDense2W);
   constexpr std::size_t d3b = static_cast<std::size_t>(arch::Tensor::kDense3B);
   expect("count", BlobError::kTensorSizeMismatch, [](B& b) { put_u32(b, kOffDirectory + 8 * d2 + 4, 39999); });
-  expect("offset misaligned", BlobError::kTensorMisaligned, [](B& b) { put_u32(b, kOffDirectory + 8 * d2, get_u32(b, kOffDirectory + 8 * d2) + 8); });
-  expect("offset past end", BlobError::kTensorOutOfBounds, [](B& b) { put_u32(b, kOffDirectory + 8 * d3b, get_u32(b, kOffTotalSize)); });
+  expect("offset misaligned", BlobError::kTensorMisaligned,
+         [](B& b) { put_u32(b, kOffDirectory + 8 * d2, get_u32(b, kOffDirectory + 8 * d2) + 8); });
+  expect("offset past end", BlobError::kTensorOutOfBounds,
+         [](B& b) { put_u32(b, kOffDirectory + 8 * d3b, get_u32(b, kOffTotalSize)); });
   expect("offset in header", BlobError::kTensorOutOfBounds, [](B& b) { put_u32(b, kOffDirectory + 8 * d2, 128); });
   expect("offset huge", BlobError::kTensorOutOfBounds, [](B& b) { put_u32(b, kOffDirectory + 8 * d2, 0xFFFFFFF0u); });
-  expect("overlap", BlobError::kTensorOverlap, [](B& b) { put_u32(b, kOffDirectory + 8 * d2, get_u32(b, kOffDirectory + 8 * (d2 - 1))); });
+  expect("overlap", BlobError::kTensorOverlap,
+         [](B& b) { put_u32(b, kOffDirectory + 8 * d2, get_u32(b, kOffDirectory + 8 * (d2 - 1))); });
   expect("padding", BlobError::kBadPadding, [](B& b) { b[get_u32(b, kOffTotalSize) - 1] = 0x5A; });
-  expect("stale crc", BlobError::kBadCrc, [](B& b) { b[get_u32(b, kOffDirectory + 8 * 5) + 7] ^= 0x10; }, false);
-  expect("crc field", BlobError::kBadCrc, [](B& b) { b[kOffCrc] ^= 1; }, false);
+  expect(
+      "stale crc", BlobError::kBadCrc, [](B& b) { b[get_u32(b, kOffDirectory + 8 * 5) + 7] ^= 0x10; }, false);
+  expect(
+      "crc field", BlobError::kBadCrc, [](B& b) { b[kOffCrc] ^= 1; }, false);
 }
 
 // Any single bit flip is rejected: all eight bits of each header byte; in the
@@ -203,7 +224,8 @@ TEST_P(BlobReader, PolicyLoadFailureLeavesStateUnchanged) {
 TEST(BlobErrors, EveryCodeHasDistinctNameAndMessage) {
   for (std::size_t i = 0; i < static_cast<std::size_t>(BlobError::kCount); ++i) {
     for (std::size_t k = 0; k < i; ++k) {
-      EXPECT_STRNE(fw::blob_error_message(static_cast<BlobError>(i)), fw::blob_error_message(static_cast<BlobError>(k)));
+      EXPECT_STRNE(fw::blob_error_message(static_cast<BlobError>(i)),
+                   fw::blob_error_message(static_cast<BlobError>(k)));
       EXPECT_STRNE(fw::blob_error_name(static_cast<BlobError>(i)), fw::blob_error_name(static_cast<BlobError>(k)));
     }
   }

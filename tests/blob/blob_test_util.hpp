@@ -24,8 +24,8 @@ struct Buffer {
 
 inline void fix_crc(std::vector<std::uint8_t>& b) {
   using namespace arcpilot::fw::blob;
-using arcpilot::fw::get_u16, arcpilot::fw::get_u32, arcpilot::fw::get_u64;
-using arcpilot::fw::put_u16, arcpilot::fw::put_u32, arcpilot::fw::put_u64;
+  using arcpilot::fw::get_u16, arcpilot::fw::get_u32, arcpilot::fw::get_u64;
+  using arcpilot::fw::put_u16, arcpilot::fw::put_u32, arcpilot::fw::put_u64;
   arcpilot::fw::Crc32 c;
   const std::size_t total = get_u32(b, kOffTotalSize) <= b.size() ? get_u32(b, kOffTotalSize) : b.size();
   const std::span<const std::uint8_t> s(b.data(), total);

@@ -9,7 +9,9 @@ using arcpilot::fw::Crc32;
 using arcpilot::fw::crc32;
 
 namespace {
-std::span<const std::uint8_t> bytes(std::string_view s) { return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()}; }
+std::span<const std::uint8_t> bytes(std::string_view s) {
+  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
 
 // Bitwise reference, independent of the table code.
 std::uint32_t crc_bitwise(std::span<const std::uint8_t> b) {

@@ -94,9 +94,7 @@ void run_loop(fw::Controller& c, fw::BusDecoder& dec, Visits& v) {
     CanFrame tx{};
     (void)proto::encode(proto::CommandMsg{cmd.tick, cmd.a_lat_mps2, cmd.mode}, tx);
     const fw::Status& st = c.status();
-    (void)proto::encode(proto::StatusMsg{st.tick, st.state, static_cast<std::uint8_t>(st.blob_error),
-                                         st.faults},
-                        tx);
+    (void)proto::encode(proto::StatusMsg{st.tick, st.state, static_cast<std::uint8_t>(st.blob_error), st.faults}, tx);
     ++v.state[static_cast<std::size_t>(st.state)];
   }
 }
@@ -129,7 +127,8 @@ TEST_P(ControlAllocFree, HundredThousandControlStepsAllocateNothing) {
   EXPECT_EQ(v.fresh + v.stale, kSteps);
   // Every path was taken.
   EXPECT_GT(v.state[static_cast<std::size_t>(fw::FwState::kStandby)] +
-                v.state[static_cast<std::size_t>(fw::FwState::kActive)], 0u);
+                v.state[static_cast<std::size_t>(fw::FwState::kActive)],
+            0u);
   EXPECT_GT(v.state[static_cast<std::size_t>(fw::FwState::kActive)], kSteps / 2);
   EXPECT_GT(v.state[static_cast<std::size_t>(fw::FwState::kFailsafe)], 0u);
   EXPECT_GT(v.stale, 0u);

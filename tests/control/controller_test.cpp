@@ -173,7 +173,7 @@ TEST_F(ControlController, SensorFaultGoesFailsafeAndRecovers) {
   EXPECT_EQ(cmd.mode, FwState::kFailsafe);
   EXPECT_TRUE(c_->status().faults & fw::kFaultSensorRange);
   EXPECT_TRUE(std::isfinite(cmd.a_lat_mps2));
-  EXPECT_GT(cmd.a_lat_mps2, 0.0f);  // turning left
+  EXPECT_GT(cmd.a_lat_mps2, 0.0f);       // turning left
   EXPECT_EQ(c_->history().count(), 1u);  // the bad set never entered the history
   bad.tick = 3;
   bad.ranges_m[3] = -4.0f;  // out of range: also a sensor fault
@@ -186,8 +186,8 @@ TEST_F(ControlController, SensorFaultGoesFailsafeAndRecovers) {
 
 TEST_F(ControlController, NonFinitePolicyOutputIsAFault) {
   // A NaN in the output bias makes a_n NaN on every window.
-  const auto nan_blob = arcpilot::test::random_f32_blob(
-      5, fw::FlightParams{}, static_cast<int>(arcpilot::arch::Tensor::kDense3B));
+  const auto nan_blob =
+      arcpilot::test::random_f32_blob(5, fw::FlightParams{}, static_cast<int>(arcpilot::arch::Tensor::kDense3B));
   ASSERT_EQ(c_->init(nan_blob), fw::BlobError::kOk);
   const auto cmd = c_->step(sensors(1));
   EXPECT_TRUE(std::isnan(c_->status().last_action));
@@ -256,8 +256,9 @@ TEST_F(ControlController, InferenceTimeComesFromTheClock) {
 }
 
 TEST_F(ControlController, DdpgAndFixedBlobsFlyTheSameWay) {
-  for (const auto& blob : {arcpilot::test::random_f32_blob(8, fw::FlightParams{}, -1, arcpilot::arch::Algorithm::kDdpg),
-                           arcpilot::tools::make_random_blob(8, fw::NumberType::kFixed, arcpilot::arch::Algorithm::kArc)}) {
+  for (const auto& blob :
+       {arcpilot::test::random_f32_blob(8, fw::FlightParams{}, -1, arcpilot::arch::Algorithm::kDdpg),
+        arcpilot::tools::make_random_blob(8, fw::NumberType::kFixed, arcpilot::arch::Algorithm::kArc)}) {
     auto ref = std::make_unique<fw::Policy>();
     ASSERT_EQ(ref->load(blob), fw::BlobError::kOk);
     ASSERT_EQ(c_->init(blob), fw::BlobError::kOk);

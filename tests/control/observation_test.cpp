@@ -77,10 +77,10 @@ TEST(ControlObservation, WrapAngleRange) {
 TEST(ControlObservation, DistancesClampToOne) {
   fw::Observation o{};
   auto s = nominal();
-  s.d0_m = 5000.0f;           // beyond D0: min(d0, D0) / D0
-  s.ranges_m[0] = 50.0f;      // exactly d_max
-  s.ranges_m[1] = 50.0001f;   // a hair above: clamped, not an error
-  s.ranges_m[2] = 0.0f;       // touching
+  s.d0_m = 5000.0f;          // beyond D0: min(d0, D0) / D0
+  s.ranges_m[0] = 50.0f;     // exactly d_max
+  s.ranges_m[1] = 50.0001f;  // a hair above: clamped, not an error
+  s.ranges_m[2] = 0.0f;      // touching
   ASSERT_EQ(fw::build_observation(s, fw::FlightParams{}, o), fw::ObsStatus::kOk);
   EXPECT_FLOAT_EQ(o[fw::kObsD0], 1.0f);
   EXPECT_FLOAT_EQ(o[fw::kObsRay0 + 0], 1.0f);

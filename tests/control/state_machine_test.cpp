@@ -78,8 +78,8 @@ TEST(ControlStateMachine, FailsafeRecoversOnFreshDataWithNewHistory) {
 }
 
 TEST(ControlStateMachine, EachFailsafeFaultTripsFromActiveAndStandby) {
-  for (std::uint16_t f : {std::uint16_t{fw::kFaultNonFinite}, std::uint16_t{fw::kFaultStale},
-                          std::uint16_t{fw::kFaultSensorRange}}) {
+  for (std::uint16_t f :
+       {std::uint16_t{fw::kFaultNonFinite}, std::uint16_t{fw::kFaultStale}, std::uint16_t{fw::kFaultSensorRange}}) {
     auto sm = armed_active();
     EXPECT_EQ(sm.on_fresh(f), FwState::kFailsafe) << f;
     EXPECT_EQ(sm.on_fresh(f), FwState::kFailsafe) << f;  // a fault keeps it there

@@ -86,7 +86,8 @@ class HalCanFilter : public ::testing::TestWithParam<BusKind> {
   }
   // IDs (with their flag bits) received up to and including `last`; stops early
   // when nothing comes within the wait.
-  std::vector<std::uint32_t> receive_until(hal::CanBus& bus, std::uint32_t last, std::vector<hal::CanFrame>* frames = nullptr) {
+  std::vector<std::uint32_t> receive_until(hal::CanBus& bus, std::uint32_t last,
+                                           std::vector<hal::CanFrame>* frames = nullptr) {
     std::vector<std::uint32_t> ids;
     hal::CanFrame f;
     while (bus.receive(f, wait_us_) == hal::RxStatus::kFrame) {

@@ -1,8 +1,8 @@
 // hal::CanFrame <-> struct can_frame, and the bus factory's error messages.
 #include <gtest/gtest.h>
 
-#include <cerrno>
 #include <sys/socket.h>
+#include <cerrno>
 
 #include "arcpilot/hal/linux/bus.hpp"
 #include "arcpilot/hal/linux/can_frame_linux.hpp"
@@ -41,7 +41,7 @@ TEST(HalFrame, ShortFrameCopiesOnlyItsBytes) {
 }
 
 TEST(HalFrame, ExtendedRemoteAndErrorFramesKeepTheirKind) {
-  struct can_frame lf{};
+  struct can_frame lf {};
   lf.can_id = 0x1ABCDEF | CAN_EFF_FLAG;
   lf.len = 8;
   hal::CanFrame out;
@@ -64,7 +64,7 @@ TEST(HalFrame, UnsendableFramesRefused) {
   hal::CanFrame in;
   in.id = 0x800;  // more than 11 bits without the extended flag
   in.dlc = 8;
-  struct can_frame lf{};
+  struct can_frame lf {};
   lf.can_id = 0x55;
   EXPECT_FALSE(host::to_linux(in, lf));
   in.id = 0x100;
@@ -74,7 +74,7 @@ TEST(HalFrame, UnsendableFramesRefused) {
 }
 
 TEST(HalFrame, OversizeDlcPassedOnForTheDecoderToReject) {
-  struct can_frame lf{};
+  struct can_frame lf {};
   lf.can_id = 0x110;
   lf.len = 15;
   hal::CanFrame out;
@@ -104,7 +104,8 @@ TEST(HalSocketCan, MissingSupportOrInterfaceIsExplained) {
   if (have_af_can) {
     EXPECT_NE(error.find("no interface 'arcnosuch0'"), std::string::npos) << error;
     EXPECT_NE(error.find("sudo modprobe vcan && sudo ip link add dev vcan0 type vcan && sudo ip link set up vcan0"),
-              std::string::npos) << error;
+              std::string::npos)
+        << error;
   } else {
     EXPECT_NE(error.find("this kernel has no CAN support"), std::string::npos) << error;
     EXPECT_NE(error.find("unix:"), std::string::npos) << error;

@@ -136,7 +136,7 @@ TEST(HalUnixBus, StaleSocketFileIsReplaced) {
     ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
     ::close(fd);
   }
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat(path.c_str(), &st), 0);
   std::string error;
   auto a = host::open_bus("unix:" + path, error);
@@ -249,7 +249,7 @@ TEST(HalUnixBus, AForkedCopyOfTheHubLeavesThePathToItsOwner) {
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat(path.c_str(), &st), 0) << "the child removed the hub's socket file";
   auto late = host::open_bus("unix:" + path, error);
   ASSERT_NE(late, nullptr) << error;

@@ -47,11 +47,11 @@ TEST(Kernels, SelectedBackendIsTheBuildsOwn) {
 class Floats {
  public:
   Floats(std::uint64_t seed, std::size_t n, double lo, double hi)
-      : p_(static_cast<float*>(::operator new(n * sizeof(float), std::align_val_t{16}))) {
+      : p_(static_cast<float*>(::operator new (n * sizeof(float), std::align_val_t{16}))) {
     tools::Rng rng(seed);
     for (std::size_t i = 0; i < n; ++i) p_[i] = static_cast<float>(rng.uniform(lo, hi));
   }
-  ~Floats() { ::operator delete(p_, std::align_val_t{16}); }
+  ~Floats() { ::operator delete (p_, std::align_val_t{16}); }
   Floats(const Floats&) = delete;
   Floats& operator=(const Floats&) = delete;
   float* data() { return p_; }
@@ -93,7 +93,8 @@ void dense_f32_case(std::uint64_t seed) {
     want[j] = Relu ? relu_ref(v) : v;
   }
   const auto check = [&](const char* name) {
-    for (std::size_t j = 0; j < Out; ++j) ASSERT_EQ(bits(y[j]), bits(want[j])) << name << " " << In << "x" << Out << " row " << j;
+    for (std::size_t j = 0; j < Out; ++j)
+      ASSERT_EQ(bits(y[j]), bits(want[j])) << name << " " << In << "x" << Out << " row " << j;
   };
 #define DENSE(ns)                                                          \
   k::ns::dense_f32<In, Out, Relu>(w.data(), b.data(), x.data(), y.data()); \
@@ -123,12 +124,12 @@ TEST(Kernels, GatesF32AreTheDocumentedSums) {
         ASSERT_EQ(bits(z[j]), bits(want)) << name << " first " << first << " row " << j;
       }
     };
-#define GATES(ns)                                                                                       \
-  {                                                                                                     \
-    const auto cache = std::make_unique<k::ns::GateCacheF32<D, U, G>>();                              \
-    cache->bind(wx.data(), wh.data());                                                                  \
+#define GATES(ns)                                                                                           \
+  {                                                                                                         \
+    const auto cache = std::make_unique<k::ns::GateCacheF32<D, U, G>>();                                    \
+    cache->bind(wx.data(), wh.data());                                                                      \
     k::ns::gates_f32<D, U, G>(wx.data(), wh.data(), *cache, b.data(), x.data(), h.data(), first, z.data()); \
-    check(#ns);                                                                                         \
+    check(#ns);                                                                                             \
   }
     EACH_BACKEND(GATES)
 #undef GATES
@@ -146,8 +147,9 @@ void tanh_affine_case(const std::vector<float>& in, float a, float s, float o) {
       ASSERT_EQ(bits(out[i]), bits(want)) << name << " x = " << in[i] << ", N = " << N;
     }
   };
-#define TANH(ns)                                                                                                 \
-  for (std::size_t at = 0; at + N <= in.size(); at += N) k::ns::tanh_affine<N>(in.data() + at, out.data() + at, a, s, o); \
+#define TANH(ns)                                                     \
+  for (std::size_t at = 0; at + N <= in.size(); at += N)             \
+    k::ns::tanh_affine<N>(in.data() + at, out.data() + at, a, s, o); \
   check(#ns);
   EACH_BACKEND(TANH)
 #undef TANH
@@ -156,9 +158,9 @@ void tanh_affine_case(const std::vector<float>& in, float a, float s, float o) {
 TEST(Kernels, TanhAffineIsTanhF32LaneByLane) {
   std::vector<float> in;
   for (int i = -3000; i <= 3000; ++i) in.push_back(static_cast<float>(i) * 7.3e-3f);
-  for (const float v : {0.0f, -0.0f, 1e-41f, -1e-41f, 8.99f, 9.0f, 9.01f, 30.0f, -30.0f, 1e30f,
-                        std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                        std::numeric_limits<float>::quiet_NaN()})
+  for (const float v :
+       {0.0f, -0.0f, 1e-41f, -1e-41f, 8.99f, 9.0f, 9.01f, 30.0f, -30.0f, 1e30f, std::numeric_limits<float>::infinity(),
+        -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()})
     in.push_back(v);
   for (const std::array<float, 3> a : {std::array<float, 3>{1, 1, 0}, std::array<float, 3>{0.5f, 0.5f, 0.5f}}) {
     tanh_affine_case<40>(in, a[0], a[1], a[2]);
@@ -191,21 +193,40 @@ void matvec_case(std::uint64_t seed) {
     std::int16_t* x = xbuf.data() + (1 - off);
     for (std::size_t i = 0; i < In * Out; ++i) {
       switch (pass) {
-        case 0: case 1: case 4: case 5: w[i] = -32768; break;
-        case 2: case 3: case 6: case 7: w[i] = 32767; break;
-        case 8: case 9: w[i] = sign_mix(i); break;
-        case 10: case 11: case 12: case 13: w[i] = edge(); break;
+        case 0:
+        case 1:
+        case 4:
+        case 5: w[i] = -32768; break;
+        case 2:
+        case 3:
+        case 6:
+        case 7: w[i] = 32767; break;
+        case 8:
+        case 9: w[i] = sign_mix(i); break;
+        case 10:
+        case 11:
+        case 12:
+        case 13: w[i] = edge(); break;
         default: w[i] = r16(); break;
       }
     }
     for (std::size_t i = 0; i < In; ++i) {
       switch (pass) {
-        case 0: case 2: case 14: x[i] = -32768; break;
-        case 1: case 3: case 15: x[i] = 32767; break;
-        case 4: case 6: x[i] = r16(); break;
-        case 5: case 7: case 8: x[i] = sign_mix(i + 1); break;
+        case 0:
+        case 2:
+        case 14: x[i] = -32768; break;
+        case 1:
+        case 3:
+        case 15: x[i] = 32767; break;
+        case 4:
+        case 6: x[i] = r16(); break;
+        case 5:
+        case 7:
+        case 8: x[i] = sign_mix(i + 1); break;
         case 9: x[i] = sign_mix(i); break;
-        case 10: case 11: case 16: x[i] = edge(); break;
+        case 10:
+        case 11:
+        case 16: x[i] = edge(); break;
         case 17: x[i] = 255; break;   // lo part only
         case 18: x[i] = -256; break;  // hi part only
         default: x[i] = r16(); break;
@@ -216,10 +237,11 @@ void matvec_case(std::uint64_t seed) {
       for (std::size_t i = 0; i < In; ++i) ref[j] += std::int64_t{w[j * In + i]} * x[i];
     }
     const auto check = [&](const char* name) {
-      for (std::size_t j = 0; j < Out; ++j) ASSERT_EQ(y[j], ref[j]) << name << " " << In << "x" << Out << " pass " << pass << " row " << j;
+      for (std::size_t j = 0; j < Out; ++j)
+        ASSERT_EQ(y[j], ref[j]) << name << " " << In << "x" << Out << " pass " << pass << " row " << j;
       std::fill(y.begin(), y.end(), 0x5A5A5A5A);
     };
-#define MATVEC(ns)                                 \
+#define MATVEC(ns)                              \
   k::ns::matvec_exact<In, Out>(w, x, y.data()); \
   check(#ns);
     EACH_BACKEND(MATVEC)
@@ -270,13 +292,14 @@ void requantize_case(std::uint64_t seed) {
     }
     const std::int64_t* second = pass % 2 == 0 ? a2.data() : nullptr;
     for (std::size_t j = 0; j < N; ++j) {
-      const std::int64_t v = a[j] * (std::int64_t{1} << ka) + (second != nullptr ? a2[j] * (std::int64_t{1} << ka2) : 0) +
+      const std::int64_t v = a[j] * (std::int64_t{1} << ka) +
+                             (second != nullptr ? a2[j] * (std::int64_t{1} << ka2) : 0) +
                              b[j] * (std::int64_t{1} << kb);
       const std::int16_t q = fw::fx::requantize(v, from, to);
       want[j] = Relu && q < 0 ? std::int16_t{0} : q;
     }
-#define REQUANT(ns)                                                                                       \
-  k::ns::requantize_sums<N, Relu>(a.data(), ka, second, ka2, b.data(), kb, from, to, got.data());         \
+#define REQUANT(ns)                                                                               \
+  k::ns::requantize_sums<N, Relu>(a.data(), ka, second, ka2, b.data(), kb, from, to, got.data()); \
   ASSERT_EQ(got, want) << #ns << " N " << N << " pass " << pass << " from " << from << " to " << to;
     EACH_BACKEND(REQUANT)
 #undef REQUANT
@@ -306,15 +329,16 @@ void activate_case() {
   };
   for (int frac = 0; frac <= 16; ++frac) {
     for (std::int32_t start = -32768; start < 32768; start += static_cast<std::int32_t>(N)) {
-      for (std::size_t i = 0; i < N; ++i) in[i] = static_cast<std::int16_t>((start + static_cast<std::int32_t>(i) + 32768) % 65536 - 32768);
-#define ACTIVATE(ns)                                                         \
-  v = in;                                                                    \
-  k::ns::activate_q15<N, false>(v.data(), v.data(), frac);                   \
-  check(#ns, false, frac);                                                   \
-  if (frac <= 15) {                                                          \
-    v = in;                                                                  \
-    k::ns::activate_q15<N, true>(v.data(), v.data(), frac);                  \
-    check(#ns, true, frac);                                                  \
+      for (std::size_t i = 0; i < N; ++i)
+        in[i] = static_cast<std::int16_t>((start + static_cast<std::int32_t>(i) + 32768) % 65536 - 32768);
+#define ACTIVATE(ns)                                        \
+  v = in;                                                   \
+  k::ns::activate_q15<N, false>(v.data(), v.data(), frac);  \
+  check(#ns, false, frac);                                  \
+  if (frac <= 15) {                                         \
+    v = in;                                                 \
+    k::ns::activate_q15<N, true>(v.data(), v.data(), frac); \
+    check(#ns, true, frac);                                 \
   }
       EACH_BACKEND(ACTIVATE)
 #undef ACTIVATE
@@ -344,16 +368,17 @@ void lstm_update_case(std::uint64_t seed) {
     const int cell = static_cast<int>(rng.uniform_int(0, 15)), hidden = static_cast<int>(rng.uniform_int(0, 15));
     const bool first = pass % 5 == 0;
     for (std::size_t j = 0; j < 4 * U; ++j) {
-      const std::int16_t x = pass % 7 == 1 ? static_cast<std::int16_t>(rng.uniform_int(0, 1) != 0 ? 32767 : -32768) : r16();
+      const std::int16_t x =
+          pass % 7 == 1 ? static_cast<std::int16_t>(rng.uniform_int(0, 1) != 0 ? 32767 : -32768) : r16();
       z[j] = j / U == 2 ? fw::act::tanh_q15(x, pre) : fw::act::sigmoid_q15(x, pre);
     }
     for (auto& v : c0) v = pass % 7 == 2 ? std::int16_t{-32768} : r16();
     c_want = c0;
     k::scalar::lstm_update_q15<U>(z.data(), c_want.data(), h_want.data(), first, cell, hidden);
-#define UPDATE(ns)                                                                   \
-  c = c0;                                                                            \
-  k::ns::lstm_update_q15<U>(z.data(), c.data(), h.data(), first, cell, hidden);      \
-  ASSERT_EQ(c, c_want) << #ns << " U " << U << " pass " << pass;                     \
+#define UPDATE(ns)                                                              \
+  c = c0;                                                                       \
+  k::ns::lstm_update_q15<U>(z.data(), c.data(), h.data(), first, cell, hidden); \
+  ASSERT_EQ(c, c_want) << #ns << " U " << U << " pass " << pass;                \
   ASSERT_EQ(h, h_want) << #ns << " U " << U << " pass " << pass;
     EACH_BACKEND(UPDATE)
 #undef UPDATE

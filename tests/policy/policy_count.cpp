@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: policy_count f32|fixed|eigen CALLS\n");
     return 2;
   }
-  const auto blob = tools::make_random_blob(1, fixed ? fw::NumberType::kFixed : fw::NumberType::kF32, arch::Algorithm::kArc);
+  const auto blob =
+      tools::make_random_blob(1, fixed ? fw::NumberType::kFixed : fw::NumberType::kF32, arch::Algorithm::kArc);
   const auto windows = tools::random_windows(99, 256);  // as arcpilot-bench
   auto policy = std::make_unique<fw::Policy>();
   const auto reference = bench::EigenReference::from_blob(blob);

@@ -99,7 +99,8 @@ TEST(FixedPoint, LstmCellMatchesTheInt64Formula) {
     q.hidden = static_cast<int>(rng.uniform_int(0, 15));
     const bool first = pass % 5 == 0;
     alignas(16) std::int16_t z[fw::nn::kGateRows], c[kU], h[kU], c_want[kU], h_want[kU];
-    for (auto& v : z) v = pass % 7 == 1 ? static_cast<std::int16_t>(rng.uniform_int(0, 1) != 0 ? 32767 : -32768) : r16();
+    for (auto& v : z)
+      v = pass % 7 == 1 ? static_cast<std::int16_t>(rng.uniform_int(0, 1) != 0 ? 32767 : -32768) : r16();
     for (auto& v : c) v = pass % 7 == 2 ? std::int16_t{-32768} : r16();
     for (std::size_t j = 0; j < kU; ++j) {
       const std::int64_t i = fw::act::sigmoid_q15(z[j], q.pre), f = fw::act::sigmoid_q15(z[kU + j], q.pre);

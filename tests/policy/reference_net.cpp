@@ -10,7 +10,8 @@ using arcpilot::arch::Tensor;
 namespace {
 const std::vector<float>& T(const arcpilot::tools::F32Tensors& t, Tensor k) { return t[static_cast<std::size_t>(k)]; }
 
-std::vector<double> dense(const std::vector<float>& w, const std::vector<float>& b, const std::vector<double>& x, bool relu) {
+std::vector<double> dense(const std::vector<float>& w, const std::vector<float>& b, const std::vector<double>& x,
+                          bool relu) {
   const std::size_t out = b.size(), in = x.size();
   std::vector<double> y(out);
   for (std::size_t j = 0; j < out; ++j) {
@@ -41,7 +42,8 @@ double reference_act(arcpilot::arch::Algorithm algo, const arcpilot::tools::F32T
         z[r] = s;
       }
       for (std::size_t j = 0; j < U; ++j) {
-        const double ig = sigmoid(z[j]), fg = sigmoid(z[U + j]), g = std::tanh(z[2 * U + j]), og = sigmoid(z[3 * U + j]);
+        const double ig = sigmoid(z[j]), fg = sigmoid(z[U + j]), g = std::tanh(z[2 * U + j]),
+                     og = sigmoid(z[3 * U + j]);
         c[j] = fg * c[j] + ig * g;
         h[j] = og * std::tanh(c[j]);
       }

@@ -14,9 +14,7 @@ using arcpilot::hal::CanFrame;
 
 namespace {
 
-std::int64_t field_lo(const proto::SignalDef& s) {
-  return s.is_signed ? -(std::int64_t{1} << (8 * s.size - 1)) : 0;
-}
+std::int64_t field_lo(const proto::SignalDef& s) { return s.is_signed ? -(std::int64_t{1} << (8 * s.size - 1)) : 0; }
 std::int64_t field_hi(const proto::SignalDef& s) {
   return s.is_signed ? (std::int64_t{1} << (8 * s.size - 1)) - 1 : (std::int64_t{1} << (8 * s.size)) - 1;
 }

@@ -57,12 +57,8 @@ TEST(ProtocolDecoderFuzz, RandomFramesKeepTheCountersConsistent) {
       if (fed == kFrames) break;
       ++fed;
       switch (d.feed(frame)) {
-        case FeedResult::kStored:
-          ++stored;
-          break;
-        case FeedResult::kRejected:
-          ++rejected;
-          break;
+        case FeedResult::kStored: ++stored; break;
+        case FeedResult::kRejected: ++rejected; break;
         case FeedResult::kFresh: {
           ++fresh;
           const auto& s = d.sensor_set();
@@ -74,9 +70,7 @@ TEST(ProtocolDecoderFuzz, RandomFramesKeepTheCountersConsistent) {
           for (float r : s.ranges_m) ASSERT_TRUE(r >= 0 && r <= 65.0f);
           break;
         }
-        case FeedResult::kStale:
-          ++stale;
-          break;
+        case FeedResult::kStale: ++stale; break;
       }
       if (d.have_sync() && (!any_sync || d.sync().tick != last_sync)) {
         // An accepted SYNC is in sequence, opens an episode, or re-anchors (counted).

@@ -140,13 +140,13 @@ TEST(ProtocolDecoder, SyncOutsideTheWindowAndRepeatedCounted) {
   ASSERT_EQ(d.feed(sync_frame(10)), FeedResult::kFresh);
   EXPECT_EQ(d.feed(sync_frame(10)), FeedResult::kRejected);
   EXPECT_EQ(d.counters().duplicate, 1u);
-  EXPECT_EQ(d.feed(sync_frame(9)), FeedResult::kRejected);     // behind
+  EXPECT_EQ(d.feed(sync_frame(9)), FeedResult::kRejected);  // behind
   EXPECT_EQ(d.feed(sync_frame(0)), FeedResult::kRejected);
-  EXPECT_EQ(d.feed(sync_frame(19)), FeedResult::kRejected);    // one past the window
+  EXPECT_EQ(d.feed(sync_frame(19)), FeedResult::kRejected);  // one past the window
   EXPECT_EQ(d.counters().out_of_sequence, 2u + 1u);
   EXPECT_EQ(d.sync().tick, 10u);  // the rejected SYNCs changed nothing
   feed_all(d, sensor_frames(make_set(18)));
-  EXPECT_EQ(d.feed(sync_frame(18)), FeedResult::kFresh);       // the window's far edge: 7 SYNCs lost
+  EXPECT_EQ(d.feed(sync_frame(18)), FeedResult::kFresh);  // the window's far edge: 7 SYNCs lost
   EXPECT_EQ(d.counters().resyncs, 0u);
   expect_invariant(d);
 }

@@ -192,7 +192,7 @@ TEST(ProtocolFlightApp, WatchdogTurnsActiveToLoiterAndTheNextSetFliesAgain) {
   rig.app->poll();
   const auto beat = rig.drain();
   ASSERT_EQ(ids(beat), (std::vector<std::uint32_t>{proto::id::kCommand, proto::id::kStatus, proto::id::kHealth,
-                                                    proto::id::kDiag}));
+                                                   proto::id::kDiag}));
   EXPECT_EQ(command_of(beat)->a_lat_mps2, loiter->a_lat_mps2);
   EXPECT_EQ(rig.app->counters().watchdog_trips, 1u);
   // Fresh data returns: ACTIVE, and the heartbeat carries no command any more.

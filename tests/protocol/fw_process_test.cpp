@@ -267,8 +267,8 @@ TEST_F(FwProcess, CorruptedBlobStaysInBootAndSaysWhy) {
 
   EXPECT_EQ(stop(), 0);
   const std::string text = log();
-  EXPECT_NE(text.find(std::string("refusing to arm: weight blob rejected (") + fw::blob_error_name(expected) + "): " +
-                      fw::blob_error_message(expected)),
+  EXPECT_NE(text.find(std::string("refusing to arm: weight blob rejected (") + fw::blob_error_name(expected) +
+                      "): " + fw::blob_error_message(expected)),
             std::string::npos)
       << text;
 }

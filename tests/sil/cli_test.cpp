@@ -150,8 +150,8 @@ bool has_partial(const fs::path& dir) {
 struct IntFlag {
   std::vector<std::string> command;  // everything but the flag
   std::string flag;
-  std::string range;                 // as the message prints it
-  std::string below, above;          // the first values outside the range ("" if none)
+  std::string range;         // as the message prints it
+  std::string below, above;  // the first values outside the range ("" if none)
 };
 
 TEST(CliFlags, EveryIntegerFlagRefusesBadValuesWithItsNameAndRange) {
@@ -191,14 +191,16 @@ TEST(CliFlags, EveryIntegerFlagRefusesBadValuesWithItsNameAndRange) {
       const std::string what = f.command[1] + " " + f.flag + " '" + v + "'";
       EXPECT_NE(r.code, 0) << what;
       EXPECT_NE(r.err.find(f.flag + ": must be an integer in " + f.range + ", got '" + v + "'"), std::string::npos)
-          << what << "\n" << r.err;
+          << what << "\n"
+          << r.err;
       EXPECT_FALSE(fs::exists(out)) << what << " created an output";
     }
   }
 }
 
 TEST(CliFlags, IntegersAreDecimalAndTheWholeRangeIsAccepted) {
-  const Ran r = run({kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes", "2", "--seed", "010", "--json"});
+  const Ran r =
+      run({kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes", "2", "--seed", "010", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["seed"], 10u);  // not octal 8
   const Ran m = run({kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes", "1", "--seed",
@@ -217,7 +219,8 @@ TEST(CliFlags, EpisodesZeroGetsAHumanRange) {
 TEST(CliFlags, FirmwareLogLevelIsListedAsText) {
   const Ran h = run({kFw, "--help"});
   EXPECT_EQ(h.code, 0);
-  for (const char c : h.out) EXPECT_TRUE(c == '\n' || static_cast<unsigned char>(c) >= 0x20) << "control byte in --help";
+  for (const char c : h.out)
+    EXPECT_TRUE(c == '\n' || static_cast<unsigned char>(c) >= 0x20) << "control byte in --help";
   EXPECT_NE(h.out.find("--log-level TEXT:{error,warn,info,debug}"), std::string::npos) << h.out;
   const Ran bad = run({kFw, "--bus", "loopback", "--flash", "/nonexistent", "--log-level", "loud"});
   EXPECT_EQ(bad.code, 2);
@@ -295,8 +298,8 @@ TEST(CliOutputs, AFailingEvalWritesNothing) {
                              "[start]\nmin_clearance = 250\nmin_target_distance = 0\n";
   const fs::path traj = dir / "traj";
   const fs::path eps = dir / "eps.jsonl";
-  const Ran r = run({kCli, "eval", "--blob", kBlob, "--scenario", scenario.string(), "--episodes", "3", "--trajectories",
-                     traj.string(), "--episodes-out", eps.string()});
+  const Ran r = run({kCli, "eval", "--blob", kBlob, "--scenario", scenario.string(), "--episodes", "3",
+                     "--trajectories", traj.string(), "--episodes-out", eps.string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("no start state satisfies the start rule"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(traj)) << joined(list(traj));
@@ -373,9 +376,9 @@ TEST(CliOutputs, AKilledSilTakesItsFirmwareAlong) {
   const fs::path tmp = dir / "tmp";
   fs::create_directory(tmp);
   const std::string sock = dir.file("kill.sock");
-  const Child c = spawn({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "1000000", "--bus",
-                         "unix:" + sock, "--quiet"},
-                        dir, tmp);
+  const Child c = spawn(
+      {kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "1000000", "--bus", "unix:" + sock, "--quiet"},
+      dir, tmp);
   ASSERT_GT(c.pid, 0);
   EXPECT_TRUE(wait_for([&] { return process_with_arg("--bus unix:" + sock + " --flash"); }, 30));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -389,8 +392,8 @@ TEST(CliOutputs, ASignalStopsAnEvalAndNothingIsWritten) {
   const TempDir dir("arcpilot-cli-eval-signal");
   const fs::path traj = dir / "traj";
   const fs::path eps = dir / "eps.jsonl";
-  const Child c = spawn({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "1000000",
-                         "--trajectories", traj.string(), "--episodes-out", eps.string()},
+  const Child c = spawn({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "1000000", "--trajectories",
+                         traj.string(), "--episodes-out", eps.string()},
                         dir);
   ASSERT_GT(c.pid, 0);
   EXPECT_TRUE(wait_for([&] { return has_partial(traj); }, 30));
@@ -430,15 +433,18 @@ TEST(CliOutputs, OutputsThatCannotBeWrittenAreRefusedBeforeAnyWork) {
   };
   const std::vector<Case> cases = {
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", file}, file + ": exists and is not a folder"},
-      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", file}, file + ": exists and is not a folder"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", file},
+       file + ": exists and is not a folder"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes-out", dir.path().string()},
        dir.path().string() + ": is a directory, not a file to write"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--episodes-out", nodir}, "does not exist"},
       {{kCli, "train", "--out", file, "--episodes", "1"}, file + ": exists and is not a folder"},
-      {{kCli, "blob", "new", "--random", "--out", dir.path().string()}, dir.path().string() + ": is a directory, not a file to write"},
+      {{kCli, "blob", "new", "--random", "--out", dir.path().string()},
+       dir.path().string() + ": is a directory, not a file to write"},
       {{kCli, "blob", "new", "--random", "--out", nodir}, "does not exist"},
       {{kCli, "scenario", "show", "env2", "--png", nodir}, "does not exist"},
-      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--bus", "unix:" + dir.file("b.sock"), "--fw", dir.path().string()},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--bus", "unix:" + dir.file("b.sock"), "--fw",
+        dir.path().string()},
        dir.path().string() + ": is a directory, not the arcpilot-fw binary"},
   };
   for (const Case& c : cases) {
@@ -484,15 +490,14 @@ TEST(CliScenario, TheLayoutARunWritesBackLoadsAndPlots) {
   // A control character is refused where it was written, with its line.
   text.replace(text.find("name = \""), 8, "name = \"\\b");
   std::ofstream(scenario) << text;
-  const Ran bad = run({kCli, "eval", "--blob", kBlob, "--scenario", scenario.string(), "--trajectories",
-                       (dir / "traj2").string()});
+  const Ran bad =
+      run({kCli, "eval", "--blob", kBlob, "--scenario", scenario.string(), "--trajectories", (dir / "traj2").string()});
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find(scenario.string() + ":3: name must not contain control characters (U+0008 at byte 1)"),
             std::string::npos)
       << bad.err;
   EXPECT_FALSE(fs::exists(dir / "traj2"));
 }
-
 
 // ---------------------------------------------------------------- blob subcommands
 
@@ -535,10 +540,10 @@ TEST(CliBlob, QuantizeReadsCalibrationWindowsAndNamesTheLineOfABadOne) {
   struct Bad {
     std::string line3, message;
   };
-  for (const Bad& b : {Bad{"1 2 3", ":3: expected 60 values, got 3"},
-                       Bad{window + " x", ":3: not a finite number: 'x'"},
-                       Bad{"nan" + window.substr(window.find(',')), ":3: not a finite number: 'nan'"},
-                       Bad{"1e999" + window.substr(window.find(',')), ":3: not a finite number: '1e999'"}}) {
+  for (const Bad& b :
+       {Bad{"1 2 3", ":3: expected 60 values, got 3"}, Bad{window + " x", ":3: not a finite number: 'x'"},
+        Bad{"nan" + window.substr(window.find(',')), ":3: not a finite number: 'nan'"},
+        Bad{"1e999" + window.substr(window.find(',')), ":3: not a finite number: '1e999'"}}) {
     const fs::path bad = dir / "bad.txt", none = dir / "none.bin";
     std::ofstream(bad) << "# header\n" << window << "\n" << b.line3 << "\n";
     const Ran r = run({kCli, "blob", "quantize", kBlob, "--calib", bad.string(), "--out", none.string()});

@@ -55,9 +55,7 @@ constexpr auto kAnswerTimeout = std::chrono::seconds(5);
 
 // ---------------------------------------------------------------- frames
 
-const proto::SignalDef& sig(proto::Msg m, std::size_t k) {
-  return proto::kSignals[proto::message(m).first_signal + k];
-}
+const proto::SignalDef& sig(proto::Msg m, std::size_t k) { return proto::kSignals[proto::message(m).first_signal + k]; }
 
 // A copy of `f` with one field's raw value replaced (in or out of its range).
 hal::CanFrame with_raw(hal::CanFrame f, proto::Msg m, std::size_t k, std::int64_t raw) {
@@ -99,7 +97,8 @@ std::array<hal::CanFrame, 5> frames_of(const fw::SensorSet& s, proto::EncodeStat
   st[kNav] = proto::encode(proto::NavMsg{t16, s.psi_rad, s.speed_mps}, out[kNav]);
   st[kTarget] = proto::encode(proto::TargetMsg{t16, s.chi_rad, s.d0_m}, out[kTarget]);
   for (std::size_t g = 0; g < proto::kRangeFrames; ++g) {
-    proto::RangesMsg r{static_cast<std::uint8_t>(g), t16, {s.ranges_m[3 * g], s.ranges_m[3 * g + 1], s.ranges_m[3 * g + 2]}};
+    proto::RangesMsg r{
+        static_cast<std::uint8_t>(g), t16, {s.ranges_m[3 * g], s.ranges_m[3 * g + 1], s.ranges_m[3 * g + 2]}};
     st[kRangesA + g] = proto::encode(r, out[kRangesA + g]);
   }
   if (worst != nullptr) {
@@ -515,7 +514,8 @@ struct Tally {
 // One answered SYNC: exactly one command (a rejected SYNC is never answered), the
 // expected bytes, and a status for the same tick and state whose faults are the
 // reference's plus the report-only bus-decode bit when a frame was rejected.
-void check(const Answer& a, const fw::Command& want, std::uint16_t ref_faults, bool bus_fault, const std::string& what) {
+void check(const Answer& a, const fw::Command& want, std::uint16_t ref_faults, bool bus_fault,
+           const std::string& what) {
   ASSERT_TRUE(a.ok) << what << ": no command for tick " << want.tick;
   ASSERT_EQ(a.commands.size(), 1u) << what << ": first command " << describe(a.commands.front());
   const proto::CommandMsg& c = a.commands.back();
@@ -571,23 +571,23 @@ void run_script(FirmwareUnderTest& fw, const Bytes& blob, std::uint32_t t0, Tall
     hal::CanFrame status_frame;
     (void)proto::encode(proto::StatusMsg{t, fw::FwState::kFailsafe, 0, 0}, status_frame);
     const std::vector<std::pair<hal::CanFrame, std::uint32_t>> bad{
-        {with_dlc(good[kNav], 7), 1},                                        // wrong DLC
-        {with_dlc(good[kTarget], 0), 1},                                     // wrong DLC, no data
-        {with_dlc(sync, 4), 1},                                              // a short SYNC must not run a step
-        {with_id(good[kNav], 0x1AB), 1},                                     // unknown ID inside the filter window
-        {with_id(good[kNav], 0x7AB), hidden},                                // unknown ID outside it
+        {with_dlc(good[kNav], 7), 1},          // wrong DLC
+        {with_dlc(good[kTarget], 0), 1},       // wrong DLC, no data
+        {with_dlc(sync, 4), 1},                // a short SYNC must not run a step
+        {with_id(good[kNav], 0x1AB), 1},       // unknown ID inside the filter window
+        {with_id(good[kNav], 0x7AB), hidden},  // unknown ID outside it
         {with_id(good[kNav], proto::id::kNav | hal::kCanIdExtendedFlag), hidden},  // extended frame, same number
         {with_id(good[kNav], proto::id::kNav | hal::kCanIdRemoteFlag), hidden},    // remote frame
-        {cmd_frame, 1},                                                      // another node's command: foreign
-        {status_frame, 1},                                                   // another node's status: foreign
-        {with_raw(good[kRangesA], proto::Msg::kRangesA, 1, 0xFFFF), 1},      // a range of 0xFFFF
-        {with_raw(good[kRangesC], proto::Msg::kRangesC, 3, 65001), 1},       // 65.001 m, one above the range
-        {with_raw(good[kNav], proto::Msg::kNav, 1, 3141601), 1},             // psi beyond +pi
-        {with_raw(good[kTarget], proto::Msg::kTarget, 1, -3141601), 1},      // chi beyond -pi
-        {with_raw(good[kTarget], proto::Msg::kTarget, 2, 16000001), 1},      // d0 above 1600 m
-        {with_raw(good[kNav], proto::Msg::kNav, 2, 0xFFFFFF), 1},            // speed 167 m/s
-        {with_raw(sync, proto::Msg::kSync, 2, 0x02), 1},                     // undefined SYNC flag
-        {with_raw(sync, proto::Msg::kSync, 2, 0x81), 1},                     // undefined SYNC flag with new-episode
+        {cmd_frame, 1},                                                            // another node's command: foreign
+        {status_frame, 1},                                                         // another node's status: foreign
+        {with_raw(good[kRangesA], proto::Msg::kRangesA, 1, 0xFFFF), 1},            // a range of 0xFFFF
+        {with_raw(good[kRangesC], proto::Msg::kRangesC, 3, 65001), 1},             // 65.001 m, one above the range
+        {with_raw(good[kNav], proto::Msg::kNav, 1, 3141601), 1},                   // psi beyond +pi
+        {with_raw(good[kTarget], proto::Msg::kTarget, 1, -3141601), 1},            // chi beyond -pi
+        {with_raw(good[kTarget], proto::Msg::kTarget, 2, 16000001), 1},            // d0 above 1600 m
+        {with_raw(good[kNav], proto::Msg::kNav, 2, 0xFFFFFF), 1},                  // speed 167 m/s
+        {with_raw(sync, proto::Msg::kSync, 2, 0x02), 1},                           // undefined SYNC flag
+        {with_raw(sync, proto::Msg::kSync, 2, 0x81), 1},  // undefined SYNC flag with new-episode
     };
     for (const auto& [f, counted] : bad) {
       fw.send(f);
@@ -626,7 +626,8 @@ void run_script(FirmwareUnderTest& fw, const Bytes& blob, std::uint32_t t0, Tall
     for (const auto& m : proto::kMessages) {  // the decode is raw / den: finite at both ends of every field
       if (m.sender != proto::Node::kSil) continue;
       for (const auto& sd : proto::signals_of(m)) {
-        EXPECT_TRUE(std::isfinite(proto::to_physical(sd, sd.raw_min)) && std::isfinite(proto::to_physical(sd, sd.raw_max)))
+        EXPECT_TRUE(std::isfinite(proto::to_physical(sd, sd.raw_min)) &&
+                    std::isfinite(proto::to_physical(sd, sd.raw_max)))
             << m.name << "." << sd.name;
       }
     }
@@ -673,7 +674,8 @@ void run_script(FirmwareUnderTest& fw, const Bytes& blob, std::uint32_t t0, Tall
     const auto f = frames_of(s);
     const auto g = frames_of(other);
     const fw::Command with_second = ref.fresh_if(other);
-    fw.send_all(std::array{f[kNav], g[kNav], f[kTarget], f[kTarget], f[kRangesA], f[kRangesB], g[kRangesB], f[kRangesC]});
+    fw.send_all(
+        std::array{f[kNav], g[kNav], f[kTarget], f[kTarget], f[kRangesA], f[kRangesB], g[kRangesB], f[kRangesC]});
     fw.send(sync_frame(t));
     fw.send(sync_frame(t));
     x.rejected += 4;
@@ -771,8 +773,8 @@ void run_script(FirmwareUnderTest& fw, const Bytes& blob, std::uint32_t t0, Tall
   std::uint32_t failsafe_tick = 0;
   {
     const fw::FlightParams& p = ref.params();
-    const double full = 2.0 * static_cast<double>(p.speed_mps) *
-                        std::tan(static_cast<double>(p.action_max_rad) / 2.0) / static_cast<double>(p.dt_s);
+    const double full = 2.0 * static_cast<double>(p.speed_mps) * std::tan(static_cast<double>(p.action_max_rad) / 2.0) /
+                        static_cast<double>(p.dt_s);
     for (std::uint32_t k = 1; k <= cfg::kStaleTicks + 1; ++k) {
       ++t;
       fw.send(sync_frame(t));
@@ -841,13 +843,15 @@ struct can_frame garbage_record(tools::Rng& rng) {
       r.len = static_cast<std::uint8_t>(rng.uniform_int(0, 15));
       break;
     case 2: {
-      const auto m = static_cast<proto::Msg>(rng.uniform_int(static_cast<std::int64_t>(proto::Msg::kNav),
-                                                             static_cast<std::int64_t>(proto::Msg::kSync)));
+      const auto m = static_cast<proto::Msg>(
+          rng.uniform_int(static_cast<std::int64_t>(proto::Msg::kNav), static_cast<std::int64_t>(proto::Msg::kSync)));
       hal::CanFrame f;
       f.id = proto::message(m).id;
       f.dlc = proto::kDlc;
-      for (const auto& s : proto::signals_of(proto::message(m))) proto::write_raw(f, s, rng.uniform_int(s.raw_min, s.raw_max));
-      if (rng.uniform() < 0.5) f.data[static_cast<std::size_t>(rng.uniform_int(0, 7))] = static_cast<std::uint8_t>(rng.next_u64());
+      for (const auto& s : proto::signals_of(proto::message(m)))
+        proto::write_raw(f, s, rng.uniform_int(s.raw_min, s.raw_max));
+      if (rng.uniform() < 0.5)
+        f.data[static_cast<std::size_t>(rng.uniform_int(0, 7))] = static_cast<std::uint8_t>(rng.next_u64());
       EXPECT_TRUE(host::to_linux(f, r));
       break;
     }
@@ -893,14 +897,16 @@ void run_garbage(FirmwareUnderTest& fw, const Bytes& blob, const Tally& x, std::
   }
   const fw::DecoderCounters& g = fw.mirror().counters();
   const std::uint32_t garbage_rejected = g.rejected() - x.rejected;
-  EXPECT_GT(garbage_rejected, static_cast<std::uint32_t>(kBatches * kPerBatch / 4)) << "the garbage must reach the decoder";
+  EXPECT_GT(garbage_rejected, static_cast<std::uint32_t>(kBatches * kPerBatch / 4))
+      << "the garbage must reach the decoder";
   if (fw.carries_error_frames()) {
     EXPECT_GT(fw.mirror().bus_errors(), 0u) << "error frames among the garbage";
   }
-  std::cout << "garbage: " << garbage_rejected << " frames rejected; decoder totals: unknown " << g.unknown_id << ", dlc " << g.wrong_dlc
-            << ", range " << g.out_of_range << ", foreign " << g.foreign << ", late " << g.late << ", duplicate "
-            << g.duplicate << ", out of sequence " << g.out_of_sequence << ", mixed sets " << g.mixed_sets << "; " << garbage_syncs
-            << " valid garbage SYNCs answered, " << fw.mirror().bus_errors() << " error frames\n";
+  std::cout << "garbage: " << garbage_rejected << " frames rejected; decoder totals: unknown " << g.unknown_id
+            << ", dlc " << g.wrong_dlc << ", range " << g.out_of_range << ", foreign " << g.foreign << ", late "
+            << g.late << ", duplicate " << g.duplicate << ", out of sequence " << g.out_of_sequence << ", mixed sets "
+            << g.mixed_sets << "; " << garbage_syncs << " valid garbage SYNCs answered, " << fw.mirror().bus_errors()
+            << " error frames\n";
 
   // Whatever the garbage left pending, the next tick's own frames start a new
   // set: a fresh tick opening an episode is flown exactly as by a controller

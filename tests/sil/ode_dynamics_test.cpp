@@ -37,8 +37,8 @@ TEST(OdeDynamics, RaysMatchAnalyticCastsOnShippedLayouts) {
         const double ang = s.psi + cfg::ray_angle(i);
         const double a = world::cast_ray(layout, {s.x, s.y}, ang, cfg::kRayRange);
         const double o = ode.cast_ray({s.x, s.y}, ang, cfg::kRayRange);
-        ASSERT_NEAR(o, a, kRayTolerance) << name << " start " << k << " ray " << i << " at (" << s.x
-                                << ", " << s.y << ")";
+        ASSERT_NEAR(o, a, kRayTolerance) << name << " start " << k << " ray " << i << " at (" << s.x << ", " << s.y
+                                         << ")";
         hits += a < cfg::kRayRange;
       }
     }

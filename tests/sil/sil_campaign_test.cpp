@@ -147,7 +147,7 @@ TEST(SilCampaign, NoOutputBeforeTheFirmwareAnswers) {
   fs::permissions(dies, fs::perms::owner_all);
   for (const fs::path& out : {tmp.path() / "fresh", used}) {
     for (const std::string& bus : {std::string("unix:/nonexistent/dir/x.sock"), std::string("nosuchbus:x"),
-                                  "unix:" + (tmp.path() / "b.sock").string()}) {
+                                   "unix:" + (tmp.path() / "b.sock").string()}) {
       CampaignOptions o = options(blob, bus);
       o.out_dir = out;
       if (bus.find("b.sock") != std::string::npos) o.fw_binary = dies;

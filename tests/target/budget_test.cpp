@@ -7,9 +7,9 @@
 #include <string>
 
 #include "arcpilot/target/budget.hpp"
-#include "arcpilot/tools/elf_image.hpp"
 #include "arcpilot/target/qemu_run.hpp"
 #include "arcpilot/target/selftest_log.hpp"
+#include "arcpilot/tools/elf_image.hpp"
 #include "support/temp_dir.hpp"
 
 namespace arcpilot::target {
@@ -165,7 +165,6 @@ TEST(ElfImageTest, RejectsWhatIsNotAnArmElf) {
   EXPECT_NE(error.find("32-bit"), std::string::npos) << error;
   fs::remove(text);
 }
-
 
 }  // namespace
 }  // namespace arcpilot::target

@@ -19,11 +19,11 @@
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/target/budget.hpp"
-#include "arcpilot/tools/elf_image.hpp"
 #include "arcpilot/target/golden_writer.hpp"
 #include "arcpilot/target/qemu_run.hpp"
 #include "arcpilot/target/selftest_log.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
+#include "arcpilot/tools/elf_image.hpp"
 #include "arcpilot/tools/image_flash.hpp"
 #include "support/temp_dir.hpp"
 
@@ -209,9 +209,9 @@ TEST_F(TargetTest, ImageLinksNoHeap) {
   ASSERT_TRUE(map) << ARCPILOT_TARGET_MAP;
   const std::string text{std::istreambuf_iterator<char>(map), std::istreambuf_iterator<char>()};
   ASSERT_NE(text.find("Memory Configuration"), std::string::npos);
-  for (const char* member : {"(lib_a-malloc", "(lib_a-mallocr", "(lib_a-freer", "(lib_a-sbrkr", "(lib_a-nano-mallocr",
-                             "(lib_a-nano-freer", "(lib_a-nano-callocr", "(lib_a-nano-reallocr",
-                             "(new_op.o)", "(new_opv.o)", "(new_opnt.o)"})
+  for (const char* member :
+       {"(lib_a-malloc", "(lib_a-mallocr", "(lib_a-freer", "(lib_a-sbrkr", "(lib_a-nano-mallocr", "(lib_a-nano-freer",
+        "(lib_a-nano-callocr", "(lib_a-nano-reallocr", "(new_op.o)", "(new_opv.o)", "(new_opnt.o)"})
     EXPECT_EQ(text.find(member), std::string::npos) << member;
 }
 
@@ -246,7 +246,8 @@ TEST_F(TargetTest, FlasherRejectsBadInputAndKeepsTheOutput) {
   EXPECT_FALSE(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".nosuch", "__golden_window_size", blob, out, error));
   EXPECT_NE(error.find("no .nosuch section"), std::string::npos) << error;
   const std::vector<std::uint8_t> huge(512 * 1024, 0);
-  EXPECT_FALSE(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".weights", "__weights_window_size", huge, out, error));
+  EXPECT_FALSE(
+      tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".weights", "__weights_window_size", huge, out, error));
   EXPECT_NE(error.find("do not fit"), std::string::npos) << error;
   std::ifstream in(out);
   std::string content;

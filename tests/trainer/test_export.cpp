@@ -6,12 +6,12 @@
 #include <sstream>
 
 #include "arcpilot/fw/policy.hpp"
+#include "arcpilot/sil/summary.hpp"
 #include "arcpilot/trainer/evaluate.hpp"
-#include "arcpilot/world/scenario.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/replay.hpp"
-#include "arcpilot/sil/summary.hpp"
 #include "arcpilot/trainer/trainer.hpp"
+#include "arcpilot/world/scenario.hpp"
 
 namespace at = arcpilot::trainer;
 namespace fw = arcpilot::fw;
@@ -51,8 +51,11 @@ TEST_P(TrainerExport, FirmwarePolicyMatchesTrainerForward) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Algos, TrainerExport, ::testing::Values(arcpilot::arch::Algorithm::kArc, arcpilot::arch::Algorithm::kDdpg),
-                         [](const ::testing::TestParamInfo<arcpilot::arch::Algorithm>& pi) { return std::string(arcpilot::arch::algorithm_name(pi.param)); });
+INSTANTIATE_TEST_SUITE_P(Algos, TrainerExport,
+                         ::testing::Values(arcpilot::arch::Algorithm::kArc, arcpilot::arch::Algorithm::kDdpg),
+                         [](const ::testing::TestParamInfo<arcpilot::arch::Algorithm>& pi) {
+                           return std::string(arcpilot::arch::algorithm_name(pi.param));
+                         });
 
 TEST(TrainerDeterminism, SameSeedGivesByteIdenticalBlob) {
   auto hp = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
@@ -89,9 +92,9 @@ TEST(TrainerReplay, SamplesStoredTransitions) {
     EXPECT_GE(k, 2.0f);
     EXPECT_EQ(b.r(0, j), -k);
     EXPECT_EQ(b.done(0, j), static_cast<int>(k) % 2 == 0 ? 1.0f : 0.0f);
-    EXPECT_EQ(b.x(0, 4 * 16 + j), k * 10 + 4);   // newest observation of the window
+    EXPECT_EQ(b.x(0, 4 * 16 + j), k * 10 + 4);  // newest observation of the window
     EXPECT_EQ(b.xn(0, 4 * 16 + j), k * 10 + 5);
-    EXPECT_EQ(b.x(3, 0 * 16 + j), k * 10 + 0);   // oldest
+    EXPECT_EQ(b.x(3, 0 * 16 + j), k * 10 + 0);  // oldest
   }
   at::Batch<float> d;
   d.resize(12, 1, 4);

@@ -161,16 +161,15 @@ TEST_P(TrainerLoss, CriticAndActorGradientsMatchFiniteDifferences) {
   if (ag.recurrent()) {
     EXPECT_LE(rel_error(closs, p, sample(rng, 0, ag.lstm_size(), 400), gcf), 1e-4) << "critic->LSTM";
   }
-  EXPECT_LE(rel_error(closs, p, sample(rng, ag.critic_offset(), ag.critic_size(), 600), gcf), 1e-4)
-      << "critic head";
+  EXPECT_LE(rel_error(closs, p, sample(rng, ag.critic_offset(), ag.critic_size(), 600), gcf), 1e-4) << "critic head";
   EXPECT_EQ(gc.segment(ag.actor_offset(), ag.actor_size()).cwiseAbs().maxCoeff(), 0.0);
 
   ag.actor_loss(b, w);
   const VecD ga = ag.grads();
   auto aloss = [&] { return ag.actor_loss(b, w); };
-  EXPECT_LE(rel_error(aloss, p, sample(rng, ag.actor_offset(), ag.actor_size(), 600),
-                      [&](Eigen::Index i) { return ga[i]; }),
-            1e-4)
+  EXPECT_LE(
+      rel_error(aloss, p, sample(rng, ag.actor_offset(), ag.actor_size(), 600), [&](Eigen::Index i) { return ga[i]; }),
+      1e-4)
       << "actor head";
   // The update discards the actor loss's LSTM and critic gradients.
   if (ag.recurrent()) {
@@ -180,9 +179,7 @@ TEST_P(TrainerLoss, CriticAndActorGradientsMatchFiniteDifferences) {
   if (ag.recurrent()) {
     ag.actor_loss(b, w, true);
     const VecD gl = ag.grads();
-    EXPECT_LE(rel_error(aloss, p, sample(rng, 0, ag.lstm_size(), 400),
-                        [&](Eigen::Index i) { return gl[i]; }),
-              1e-4)
+    EXPECT_LE(rel_error(aloss, p, sample(rng, 0, ag.lstm_size(), 400), [&](Eigen::Index i) { return gl[i]; }), 1e-4)
         << "actor->LSTM chain";
   }
 }
@@ -207,5 +204,8 @@ TEST_P(TrainerLoss, UpdateLowersTheCriticLossOnAFixedBatch) {
   EXPECT_LT(ag.critic_loss(b, y, w), 0.5f * before);
 }
 
-INSTANTIATE_TEST_SUITE_P(Algos, TrainerLoss, ::testing::Values(arcpilot::arch::Algorithm::kArc, arcpilot::arch::Algorithm::kDdpg),
-                         [](const ::testing::TestParamInfo<arcpilot::arch::Algorithm>& pi) { return std::string(arcpilot::arch::algorithm_name(pi.param)); });
+INSTANTIATE_TEST_SUITE_P(Algos, TrainerLoss,
+                         ::testing::Values(arcpilot::arch::Algorithm::kArc, arcpilot::arch::Algorithm::kDdpg),
+                         [](const ::testing::TestParamInfo<arcpilot::arch::Algorithm>& pi) {
+                           return std::string(arcpilot::arch::algorithm_name(pi.param));
+                         });

@@ -80,8 +80,8 @@ TEST(VcanSmoke, CandumpRecordsTheFrameCansendSendsAndLog2ascReadsTheLog) {
   const fs::path scratch = scratch_dir();
   const fs::path out = scratch / "out";
   const fs::path log = out / "bus.log";
-  const Captured r = run_runner({"--timeout", "120", "--out", out.string()},
-                                {"sh", "-c", kSmokeScript, "sh", log.string()}, scratch);
+  const Captured r =
+      run_runner({"--timeout", "120", "--out", out.string()}, {"sh", "-c", kSmokeScript, "sh", log.string()}, scratch);
   if (r.exit_code == kRunnerSkip) GTEST_SKIP() << r.err;
   ASSERT_EQ(r.exit_code, 0) << "stdout:\n" << r.out << "stderr:\n" << r.err;
 
@@ -107,12 +107,12 @@ TEST(Runner, CopiesFilesInReturnsTheExitCodeAndKeepsStreamsApart) {
   const fs::path& tmp = tmp_dir.path();
   std::ofstream(tmp / "b.txt") << "from-tmp\n";
 
-  const Captured r = run_runner(
-      {"--timeout", "120", "--cwd", cwd.string(), "--add", data.string(), "--add", data.string() + ":copy",
-       "--add", (tmp / "b.txt").string()},
-      {"sh", "-c", "pwd; cat \"$1\"/sub/a.txt copy/sub/a.txt \"$2\"; echo to-stderr >&2; exit 7", "sh",
-       data.string(), (tmp / "b.txt").string()},
-      scratch);
+  const Captured r =
+      run_runner({"--timeout", "120", "--cwd", cwd.string(), "--add", data.string(), "--add", data.string() + ":copy",
+                  "--add", (tmp / "b.txt").string()},
+                 {"sh", "-c", "pwd; cat \"$1\"/sub/a.txt copy/sub/a.txt \"$2\"; echo to-stderr >&2; exit 7", "sh",
+                  data.string(), (tmp / "b.txt").string()},
+                 scratch);
   if (r.exit_code == kRunnerSkip) GTEST_SKIP() << r.err;
   EXPECT_EQ(r.exit_code, 7) << r.err;
   EXPECT_EQ(r.out, cwd.string() + "\nfrom-build\nfrom-build\nfrom-tmp\n");

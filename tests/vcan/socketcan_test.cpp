@@ -18,8 +18,8 @@
 namespace {
 
 constexpr const char* kIface = "vcan0";
-constexpr int kWaitMs = 2000;     // a frame on a local vcan arrives well within this
-constexpr int kSilenceMs = 200;   // how long "nothing more arrives" is watched
+constexpr int kWaitMs = 2000;    // a frame on a local vcan arrives well within this
+constexpr int kSilenceMs = 200;  // how long "nothing more arrives" is watched
 
 // One raw CAN socket bound to vcan0; closes itself.
 class RawSocket {

@@ -88,7 +88,8 @@ TEST(ScenarioCli, OutOfRangeNumbersAreALineError) {
   std::ofstream(path) << "format = \"arcpilot-scenario\"\nversion = 1\nname = \"huge\"\nseed = 1\n\n[arena]\n"
                          "size = 1e308\n\n[target]\nposition = [300.0, 300.0]\nspeed = 0.0\nheading = 0.0\n\n"
                          "[start]\nmin_clearance = 10.0\nmin_target_distance = 100.0\n";
-  for (const std::string& cmd : {std::string("scenario show "), "scenario render --out " + (dir / "png").string() + " "}) {
+  for (const std::string& cmd :
+       {std::string("scenario show "), "scenario render --out " + (dir / "png").string() + " "}) {
     const CliRun r = run(cmd + path.string());
     EXPECT_EQ(r.code, 1) << r.out;
     EXPECT_EQ(r.out, "arcpilot scenario: " + path.string() + ":7: arena size must be in [50, 1000] m (got 1e+308)\n");

@@ -82,7 +82,8 @@ TEST(Generator, SameSeedSameLayout) {
     EXPECT_NE(la, scenario_to_toml(generate_layout(f, true, c)));
   }
   Rng x(5), y(5);
-  for (int i = 0; i < 5; ++i) EXPECT_EQ(scenario_to_toml(random_training_layout(x)), scenario_to_toml(random_training_layout(y)));
+  for (int i = 0; i < 5; ++i)
+    EXPECT_EQ(scenario_to_toml(random_training_layout(x)), scenario_to_toml(random_training_layout(y)));
 }
 
 TEST(Generator, RandomTrainingLayoutsCoverEveryFamily) {

@@ -19,10 +19,10 @@ TEST(RayCast, WallsAtKnownDistances) {
   EXPECT_NEAR(cast_ray(l, {100, 250}, kPi, 1000), 100, 1e-9);
   EXPECT_NEAR(cast_ray(l, {100, 250}, kPi / 2, 1000), 250, 1e-9);
   EXPECT_NEAR(cast_ray(l, {250, 250}, kPi / 4, 1000), 250 * std::sqrt(2.0), 1e-9);
-  EXPECT_DOUBLE_EQ(cast_ray(l, {100, 250}, 0, 50), 50);       // nothing within range
-  EXPECT_NEAR(cast_ray(l, {480, 250}, 0, 50), 20, 1e-12);      // wall within range
-  EXPECT_DOUBLE_EQ(cast_ray(l, {0, 250}, 0, 50), 0);           // on the wall
-  EXPECT_DOUBLE_EQ(cast_ray(l, {-1, 250}, 0, 50), 0);          // outside the arena
+  EXPECT_DOUBLE_EQ(cast_ray(l, {100, 250}, 0, 50), 50);    // nothing within range
+  EXPECT_NEAR(cast_ray(l, {480, 250}, 0, 50), 20, 1e-12);  // wall within range
+  EXPECT_DOUBLE_EQ(cast_ray(l, {0, 250}, 0, 50), 0);       // on the wall
+  EXPECT_DOUBLE_EQ(cast_ray(l, {-1, 250}, 0, 50), 0);      // outside the arena
 }
 
 TEST(RayCast, Circle) {
@@ -87,10 +87,10 @@ TEST(Clearance, WallsCirclesPolygons) {
   l.circles.push_back({{200, 250}, 20});
   l.polygons.push_back(rect(300, 300, 320, 320));
   EXPECT_NEAR(clearance(l, {150, 250}), 30, 1e-12);
-  EXPECT_DOUBLE_EQ(clearance(l, {205, 250}), 0);          // inside the circle
+  EXPECT_DOUBLE_EQ(clearance(l, {205, 250}), 0);                   // inside the circle
   EXPECT_NEAR(clearance(l, {330, 330}), std::sqrt(200.0), 1e-12);  // nearest is a corner
-  EXPECT_NEAR(clearance(l, {310, 290}), 10, 1e-12);       // nearest is an edge
-  EXPECT_DOUBLE_EQ(clearance(l, {310, 310}), 0);          // inside the polygon
+  EXPECT_NEAR(clearance(l, {310, 290}), 10, 1e-12);                // nearest is an edge
+  EXPECT_DOUBLE_EQ(clearance(l, {310, 310}), 0);                   // inside the polygon
 }
 
 TEST(Segment, ThinObstacleCrossedWithinOneTick) {
@@ -109,11 +109,11 @@ TEST(Segment, ThinObstacleCrossedWithinOneTick) {
 TEST(Segment, CirclesTouchingAndWalls) {
   Layout l = empty_layout();
   l.circles.push_back({{250, 260}, 10});
-  EXPECT_TRUE(segment_blocked(l, {240, 250}, {260, 250}));      // tangent touches
+  EXPECT_TRUE(segment_blocked(l, {240, 250}, {260, 250}));  // tangent touches
   EXPECT_FALSE(segment_blocked(l, {240, 249.99}, {260, 249.99}));
-  EXPECT_TRUE(segment_blocked(l, {250, 255}, {250, 256}));      // inside
-  EXPECT_TRUE(segment_blocked(l, {1, 100}, {-1, 100}));         // leaves the arena
-  EXPECT_TRUE(segment_blocked(l, {499, 100}, {500, 100}));      // touches the wall
+  EXPECT_TRUE(segment_blocked(l, {250, 255}, {250, 256}));  // inside
+  EXPECT_TRUE(segment_blocked(l, {1, 100}, {-1, 100}));     // leaves the arena
+  EXPECT_TRUE(segment_blocked(l, {499, 100}, {500, 100}));  // touches the wall
   EXPECT_FALSE(segment_blocked(l, {100, 100}, {103, 100}));
 }
 

@@ -118,9 +118,9 @@ TEST(Target, NeverEntersAnObstacleOverLongRuns) {
 TEST(Sensors, RaysDistanceAndBearing) {
   const Layout l = test::empty_layout();
   const Sensors s = sense(l, {480, 250, 0}, {480, 300});
-  EXPECT_NEAR(s.ranges[4], 20, 1e-9);                     // ahead: the wall at x = 500
-  EXPECT_NEAR(s.ranges[2], 20 * std::sqrt(2.0), 1e-9);    // -45 degrees
-  EXPECT_DOUBLE_EQ(s.ranges[0], cfg::kRayRange);          // -90 degrees: 250 m away
+  EXPECT_NEAR(s.ranges[4], 20, 1e-9);                   // ahead: the wall at x = 500
+  EXPECT_NEAR(s.ranges[2], 20 * std::sqrt(2.0), 1e-9);  // -45 degrees
+  EXPECT_DOUBLE_EQ(s.ranges[0], cfg::kRayRange);        // -90 degrees: 250 m away
   EXPECT_NEAR(s.ranges[8], cfg::kRayRange, 1e-12);
   EXPECT_NEAR(s.d0, 50, 1e-12);
   EXPECT_NEAR(s.chi, kPi / 2, 1e-12);

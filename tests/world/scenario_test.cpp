@@ -1,14 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <toml++/toml.h>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <toml++/toml.h>
 #include <vector>
 
+#include "arcpilot/tools/rng.hpp"
 #include "arcpilot/world/generator.hpp"
 #include "arcpilot/world/geometry.hpp"
-#include "arcpilot/tools/rng.hpp"
 #include "arcpilot/world/scenario.hpp"
 
 namespace arcpilot::world {
@@ -16,28 +16,28 @@ namespace {
 
 // Line numbers matter: the error tests below name them.
 const std::string kBase =
-    "format = \"arcpilot-scenario\"\n"                 // 1
-    "version = 1\n"                                    // 2
-    "name = \"t\"\n"                                   // 3
-    "seed = 1\n"                                       // 4
-    "\n"                                               // 5
-    "[arena]\n"                                        // 6
-    "size = 500.0\n"                                   // 7
-    "\n"                                               // 8
-    "[target]\n"                                       // 9
-    "position = [300.0, 300.0]\n"                      // 10
-    "speed = 0.0\n"                                    // 11
-    "heading = 0.0\n"                                  // 12
-    "\n"                                               // 13
-    "[start]\n"                                        // 14
-    "min_clearance = 10.0\n"                           // 15
-    "min_target_distance = 100.0\n"                    // 16
-    "\n"                                               // 17
-    "[[circle]]\n"                                     // 18
-    "center = [100.0, 100.0]\n"                        // 19
-    "radius = 20.0\n"                                  // 20
-    "\n"                                               // 21
-    "[[polygon]]\n"                                    // 22
+    "format = \"arcpilot-scenario\"\n"                                                // 1
+    "version = 1\n"                                                                   // 2
+    "name = \"t\"\n"                                                                  // 3
+    "seed = 1\n"                                                                      // 4
+    "\n"                                                                              // 5
+    "[arena]\n"                                                                       // 6
+    "size = 500.0\n"                                                                  // 7
+    "\n"                                                                              // 8
+    "[target]\n"                                                                      // 9
+    "position = [300.0, 300.0]\n"                                                     // 10
+    "speed = 0.0\n"                                                                   // 11
+    "heading = 0.0\n"                                                                 // 12
+    "\n"                                                                              // 13
+    "[start]\n"                                                                       // 14
+    "min_clearance = 10.0\n"                                                          // 15
+    "min_target_distance = 100.0\n"                                                   // 16
+    "\n"                                                                              // 17
+    "[[circle]]\n"                                                                    // 18
+    "center = [100.0, 100.0]\n"                                                       // 19
+    "radius = 20.0\n"                                                                 // 20
+    "\n"                                                                              // 21
+    "[[polygon]]\n"                                                                   // 22
     "vertices = [[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]\n";  // 23
 
 std::string replaced(const std::string& from, const std::string& to) {
@@ -73,10 +73,9 @@ TEST(Scenario, BaseLoads) {
 }
 
 TEST(Scenario, ClockwisePolygonIsStoredCounterClockwise) {
-  const LoadResult r = load_scenario_text(
-      replaced("[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]",
-               "[[200.0, 200.0], [200.0, 240.0], [240.0, 240.0], [240.0, 200.0]]"),
-      "t.toml");
+  const LoadResult r = load_scenario_text(replaced("[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]",
+                                                   "[[200.0, 200.0], [200.0, 240.0], [240.0, 240.0], [240.0, 200.0]]"),
+                                          "t.toml");
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_GT(polygon_area(r.layout->polygons[0]), 0);
 }
@@ -112,8 +111,8 @@ TEST(ScenarioErrors, FormatAndVersion) {
 
 TEST(ScenarioErrors, Polygons) {
   const std::string square = "[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]";
-  expect_error(replaced(square, "[[200.0, 200.0], [240.0, 200.0], [220.0, 210.0], [240.0, 240.0], [200.0, 240.0]]"),
-               23, "non-convex polygon");
+  expect_error(replaced(square, "[[200.0, 200.0], [240.0, 200.0], [220.0, 210.0], [240.0, 240.0], [200.0, 240.0]]"), 23,
+               "non-convex polygon");
   expect_error(replaced(square, "[[200.0, 200.0], [240.0, 240.0], [240.0, 200.0], [200.0, 240.0]]"), 23,
                "self-intersecting polygon");
   expect_error(replaced(square, "[[200.0, 200.0], [240.0, 200.0]]"), 23, "polygon has 2 vertices (3 to 8 allowed)");
@@ -121,8 +120,7 @@ TEST(ScenarioErrors, Polygons) {
                         "[[210, 200], [220, 200], [228, 205], [232, 215], [230, 225], [220, 232], [210, 232], "
                         "[202, 225], [200, 212]]"),
                23, "polygon has 9 vertices");
-  expect_error(replaced(square, "[[200.0, 200.0], [220.0, 200.0], [240.0, 200.0], [220.0, 240.0]]"), 23,
-               "collinear");
+  expect_error(replaced(square, "[[200.0, 200.0], [220.0, 200.0], [240.0, 200.0], [220.0, 240.0]]"), 23, "collinear");
   expect_error(replaced(square, "[[510.0, 10.0], [520.0, 10.0], [515.0, 20.0]]"), 23,
                "polygon vertex (510, 10) is outside the arena");
   expect_error(replaced(square, "[[200.0, 200.0], [240.0], [240.0, 240.0]]"), 23, "must be a [x, y] pair");
@@ -155,9 +153,8 @@ TEST(ScenarioErrors, StartRegion) {
                17, "inside the arena");
   expect_error(replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [10, 10]\n"), 17,
                "[x_min, y_min, x_max, y_max]");
-  const LoadResult ok =
-      load_scenario_text(replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [10, 20, 30, 40]\n"),
-                         "t.toml");
+  const LoadResult ok = load_scenario_text(
+      replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [10, 20, 30, 40]\n"), "t.toml");
   ASSERT_TRUE(ok.ok()) << ok.error;
   EXPECT_EQ(ok.layout->start_rule.region_min, (Vec2{10, 20}));
   EXPECT_EQ(ok.layout->start_rule.region_max, (Vec2{30, 40}));
@@ -278,8 +275,8 @@ TEST(ScenarioErrors, FileThatIsNotAScenario) {
 // toml++ (and the plot script's tomllib) read the text back exactly.
 TEST(Scenario, WriterEscapesEveryString) {
   Layout l;
-  l.name = std::string("a\bb \"q\" back\\slash 'lit' Zürich ☃ \x01\x1f\x7f tab\t nl\n cr\r ") + std::string(1, '\0') +
-           "end";
+  l.name =
+      std::string("a\bb \"q\" back\\slash 'lit' Zürich ☃ \x01\x1f\x7f tab\t nl\n cr\r ") + std::string(1, '\0') + "end";
   l.description = "\"\"\" ''' # [x] = 1";
   l.target.start = {300, 300};
   const std::string text = scenario_to_toml(l);
@@ -321,7 +318,8 @@ TEST(Scenario, RoundTripHoldsForEveryLoadableFile) {
   Rng rng(7);
   for (int i = 0; i < 5; ++i) texts.push_back(scenario_to_toml(random_training_layout(rng)));
   texts.push_back(kBase);
-  texts.push_back(replaced("name = \"t\"", "name = 'lit\\eral \"q\"'\ndescription = \"\"\"\\\n  Zürich ☃ $\\\\ \"\"\""));
+  texts.push_back(
+      replaced("name = \"t\"", "name = 'lit\\eral \"q\"'\ndescription = \"\"\"\\\n  Zürich ☃ $\\\\ \"\"\""));
   texts.push_back(replaced("seed = 1", "seed = 0x7fff_ffff_ffff_ffff"));
   texts.push_back(replaced("size = 500.0", "size = 5_00"));
   texts.push_back(replaced("center = [100.0, 100.0]", "center = [1e2, 0.1e3]"));
@@ -330,7 +328,8 @@ TEST(Scenario, RoundTripHoldsForEveryLoadableFile) {
   texts.push_back(replaced("heading = 0.0", "heading = \"random\""));
   texts.push_back(replaced("[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]",
                            "[[200.0, 200.0], [200.0, 240.0], [240.0, 240.0], [240.0, 200.0]]"));
-  texts.push_back(replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [0, 0, 500, 500]\n"));
+  texts.push_back(
+      replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [0, 0, 500, 500]\n"));
   texts.push_back(replaced("min_target_distance = 100.0\n",
                            "min_target_distance = 0.1\nregion = [0.1, 0.2, 0.30000000000000004, 499.99]\n"));
   for (std::size_t i = 0; i < texts.size(); ++i) {

@@ -27,7 +27,8 @@ static void update(benchmark::State& state, arcpilot::arch::Algorithm algo) {
     ag.update(b, ws, tw);
     benchmark::DoNotOptimize(ag.params().data());
   }
-  state.counters["updates_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["updates_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 BENCHMARK_CAPTURE(update, arc, arcpilot::arch::Algorithm::kArc)->Name("Update/arc")->Unit(benchmark::kMicrosecond);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "arcpilot/fw/blob.hpp"
+#include "arcpilot/sil/plot.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/cli_int.hpp"
@@ -23,7 +24,6 @@
 #include "arcpilot/trainer/evaluate.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/hparams.hpp"
-#include "arcpilot/sil/plot.hpp"
 #include "arcpilot/trainer/trainer.hpp"
 #include "arcpilot/world/scenario.hpp"
 
@@ -173,15 +173,18 @@ void run_train(const TrainArgs& a) {
   } catch (const std::exception& e) {
     if (!a.quiet) std::fprintf(stderr, "\n");
     keep_log();
-    fail("train", std::string(e.what()) + "; run incomplete after " + std::to_string(trainer.episodes_done()) +
-                      " episodes: training.csv and the last checkpoint are kept", 1);
+    fail("train",
+         std::string(e.what()) + "; run incomplete after " + std::to_string(trainer.episodes_done()) +
+             " episodes: training.csv and the last checkpoint are kept",
+         1);
   }
   if (!a.quiet) std::fprintf(stderr, "\n");
   if (interrupted) {
     keep_log();
     const int sig = tools::stop_signal().load();
-    fail("train", "interrupted by " + tools::signal_name(sig) + " after " + std::to_string(trainer.episodes_done()) +
-                      " episodes; training.csv and the last checkpoint are kept",
+    fail("train",
+         "interrupted by " + tools::signal_name(sig) + " after " + std::to_string(trainer.episodes_done()) +
+             " episodes; training.csv and the last checkpoint are kept",
          tools::stopped_exit_code(sig));
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -222,7 +225,8 @@ void run_train(const TrainArgs& a) {
     j["env_steps"] = trainer.env_steps();
     j["updates"] = trainer.updates();
     j["update_seconds"] = trainer.update_seconds();
-    j["updates_per_second"] = trainer.update_seconds() > 0 ? static_cast<double>(trainer.updates()) / trainer.update_seconds() : 0.0;
+    j["updates_per_second"] =
+        trainer.update_seconds() > 0 ? static_cast<double>(trainer.updates()) / trainer.update_seconds() : 0.0;
     j["wall_seconds"] = wall;
     j["capture_rate"] = flights > 0 ? static_cast<double>(captures) / static_cast<double>(flights) : 0.0;
     j["out"] = out.string();
@@ -327,10 +331,11 @@ void run_eval(const EvalArgs& a) {
   } else {
     const auto ci = arcpilot::sil::wilson_interval(s.successes, s.episodes);
     const double n = static_cast<double>(s.episodes);
-    std::printf("%s: %llu episodes, success %.1f %% [%.1f, %.1f], collision %.1f %%, timeout %.1f %%, mean steps %.1f\n",
-                s.scenario.c_str(), static_cast<unsigned long long>(s.episodes), 100 * s.success_rate(),
-                100 * ci.first, 100 * ci.second, 100 * static_cast<double>(s.collisions) / n,
-                100 * static_cast<double>(s.timeouts) / n, static_cast<double>(s.ticks) / n);
+    std::printf(
+        "%s: %llu episodes, success %.1f %% [%.1f, %.1f], collision %.1f %%, timeout %.1f %%, mean steps %.1f\n",
+        s.scenario.c_str(), static_cast<unsigned long long>(s.episodes), 100 * s.success_rate(), 100 * ci.first,
+        100 * ci.second, 100 * static_cast<double>(s.collisions) / n, 100 * static_cast<double>(s.timeouts) / n,
+        static_cast<double>(s.ticks) / n);
   }
 }
 
@@ -342,7 +347,9 @@ void add_train_commands(CLI::App& app) {
   t->add_option("--algo", ta->algo, "arc or ddpg")->capture_default_str();
   t->add_option("--episodes", ta->episodes, "episodes (default: the preset's, 300)")
       ->transform(tools::integer_in(1, kMaxTrainEpisodes));
-  t->add_option("--seed", ta->seed, "training seed")->capture_default_str()->transform(tools::integer_in<std::uint64_t>());
+  t->add_option("--seed", ta->seed, "training seed")
+      ->capture_default_str()
+      ->transform(tools::integer_in<std::uint64_t>());
   t->add_option("--out", ta->out, "output folder")->required();
   t->add_option("--uavs", ta->uavs, "UAVs per episode (default: the preset's; ARC 4, DDPG 1)")
       ->transform(tools::integer_in(1, kMaxUavs));
@@ -363,7 +370,9 @@ void add_train_commands(CLI::App& app) {
   e->add_option("--episodes", ea->episodes, "episodes")
       ->capture_default_str()
       ->transform(tools::integer_in<std::uint32_t>(1, kMaxEvalEpisodes));
-  e->add_option("--seed", ea->seed, "evaluation seed")->capture_default_str()->transform(tools::integer_in<std::uint64_t>());
+  e->add_option("--seed", ea->seed, "evaluation seed")
+      ->capture_default_str()
+      ->transform(tools::integer_in<std::uint64_t>());
   e->add_option("--mode", ea->mode, "capture or tracking")->capture_default_str();
   e->add_option("--algo", ea->algo, "expected algorithm of the blob (arc, ddpg)");
   e->add_option("--trajectories", ea->trajectories, "folder for trajectory CSV and plots");

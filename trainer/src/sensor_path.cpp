@@ -29,8 +29,8 @@ fw::SensorSet sensor_set_on_bus(const world::Sensors& s, const world::UavState& 
   out.d0_m = on_bus(signal(proto::Msg::kTarget, 2), s.d0);
   constexpr proto::Msg kRangeMsgs[] = {proto::Msg::kRangesA, proto::Msg::kRangesB, proto::Msg::kRangesC};
   for (std::size_t i = 0; i < arch::kRays; ++i) {
-    out.ranges_m[i] = on_bus(signal(kRangeMsgs[i / proto::kRangesPerFrame], 1 + i % proto::kRangesPerFrame),
-                             s.ranges[i]);
+    out.ranges_m[i] =
+        on_bus(signal(kRangeMsgs[i / proto::kRangesPerFrame], 1 + i % proto::kRangesPerFrame), s.ranges[i]);
   }
   return out;
 }

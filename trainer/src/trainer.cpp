@@ -32,7 +32,8 @@ double EpisodeLog::average_reward() const {
   return n == 0 ? 0 : s / n;
 }
 std::uint32_t EpisodeLog::count(world::Outcome o) const {
-  return static_cast<std::uint32_t>(std::count_if(uavs.begin(), uavs.end(), [o](const UavEpisode& u) { return u.outcome == o; }));
+  return static_cast<std::uint32_t>(
+      std::count_if(uavs.begin(), uavs.end(), [o](const UavEpisode& u) { return u.outcome == o; }));
 }
 
 namespace {
@@ -48,12 +49,13 @@ struct Uav {
   bool running = true;
 };
 
-fw::Observation observe(const world::Layout& layout, const world::UavState& u, world::Vec2 target,
-                        std::uint32_t tick, const fw::FlightParams& p, world::Sensors& sensed) {
+fw::Observation observe(const world::Layout& layout, const world::UavState& u, world::Vec2 target, std::uint32_t tick,
+                        const fw::FlightParams& p, world::Sensors& sensed) {
   sensed = world::sense(layout, u, target);
   fw::Observation o{};
   const fw::ObsStatus st = fw::build_observation(sensor_set_on_bus(sensed, u, tick), p, o);
-  if (st != fw::ObsStatus::kOk) throw std::logic_error(std::string("world model sensed what the firmware refuses: ") + fw::obs_status_message(st));
+  if (st != fw::ObsStatus::kOk)
+    throw std::logic_error(std::string("world model sensed what the firmware refuses: ") + fw::obs_status_message(st));
   return o;
 }
 
@@ -120,7 +122,8 @@ EpisodeLog Trainer::run_episode(const std::atomic<bool>* stop) {
     for (std::size_t k = 0; k < M; ++k) {
       Uav& u = uavs[k];
       if (!u.running) continue;
-      const double noisy = static_cast<double>(a(0, static_cast<Eigen::Index>(k))) + hp_.noise_sigma * noise_rng_.normal();
+      const double noisy =
+          static_cast<double>(a(0, static_cast<Eigen::Index>(k))) + hp_.noise_sigma * noise_rng_.normal();
       const float a_n = static_cast<float>(std::clamp(noisy, -1.0, 1.0));
       const float a_lat = command_on_bus(u.limiter.from_action(a_n).a_lat_mps2);
       const world::UavState prev = u.s;

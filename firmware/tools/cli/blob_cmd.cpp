@@ -8,8 +8,8 @@
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/cli_int.hpp"
 #include "arcpilot/tools/files.hpp"
-#include "arcpilot/tools/stop.hpp"
 #include "arcpilot/tools/image_flash.hpp"
+#include "arcpilot/tools/stop.hpp"
 
 namespace arcpilot::cli {
 namespace {
@@ -38,7 +38,7 @@ void commit_point() {
   checked(1, [] { tools::throw_if_stopped(); });
 }
 
-constexpr const char* kTensorNames[arch::kTensorCount] = {"lstm_wx", "lstm_wh", "lstm_b",   "dense1_w", "dense1_b",
+constexpr const char* kTensorNames[arch::kTensorCount] = {"lstm_wx",  "lstm_wh",  "lstm_b",   "dense1_w", "dense1_b",
                                                           "dense2_w", "dense2_b", "dense3_w", "dense3_b"};
 constexpr const char* kActNames[fw::kActPointCount] = {"input",  "gate_pre", "cell",   "hidden",
                                                        "dense1", "dense2",   "out_pre"};
@@ -163,11 +163,13 @@ void add_blob_commands(CLI::App& app) {
       std::printf("%s\n", j.dump(2).c_str());
       return;
     }
-    for (const auto& [k, v] : j.items()) std::printf("%-15s %s\n", k.c_str(), v.is_string() ? v.get<std::string>().c_str() : v.dump().c_str());
+    for (const auto& [k, v] : j.items())
+      std::printf("%-15s %s\n", k.c_str(), v.is_string() ? v.get<std::string>().c_str() : v.dump().c_str());
   });
 
   auto qopt = std::make_shared<FileOpts>();
-  auto* cq = blob->add_subcommand("quantize", "Convert an f32 blob to fixed point (Q formats from weights and activations)");
+  auto* cq =
+      blob->add_subcommand("quantize", "Convert an f32 blob to fixed point (Q formats from weights and activations)");
   cq->add_option("in", qopt->in, "f32 blob")->required();
   cq->add_option("--out", qopt->out, "Output fixed blob")->required();
   cq->add_option("--calib", qopt->calib, "Calibration windows: one per line, 60 numbers, oldest observation first");
@@ -178,8 +180,9 @@ void add_blob_commands(CLI::App& app) {
     checked(2, [&] { tools::check_output_file(qopt->out); });
     const auto r = tools::quantize_blob(b, calib);
     if (r.error != BlobError::kOk) {
-      fail(qopt->in + ": " + (r.error == BlobError::kBadNumberType ? std::string("not an f32 blob")
-                                                                     : std::string(fw::blob_error_message(r.error))),
+      fail(qopt->in + ": " +
+               (r.error == BlobError::kBadNumberType ? std::string("not an f32 blob")
+                                                     : std::string(fw::blob_error_message(r.error))),
            2);
     }
     commit_point();

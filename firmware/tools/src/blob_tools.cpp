@@ -98,7 +98,8 @@ QuantizeResult quantize_blob(std::span<const std::uint8_t> f32_blob, std::span<c
   net.bind(info, f32_blob);
   fw::nn::Scratch<fw::nn::F32> scratch{};
   for (const auto& w : calibration) net.forward(w, scratch, &res.ranges);
-  for (const auto& w : random_windows(options.random_seed, options.random_windows)) net.forward(w, scratch, &res.ranges);
+  for (const auto& w : random_windows(options.random_seed, options.random_windows))
+    net.forward(w, scratch, &res.ranges);
 
   const bool arc = info.algorithm == arch::Algorithm::kArc;
   const auto shapes = arch::tensor_shapes(info.algorithm);

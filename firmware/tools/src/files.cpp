@@ -16,13 +16,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-[[noreturn]] void fail(const fs::path& p, const std::string& what) { throw std::runtime_error(p.string() + ": " + what); }
+[[noreturn]] void fail(const fs::path& p, const std::string& what) {
+  throw std::runtime_error(p.string() + ": " + what);
+}
 
 // A hidden sibling of `dest`, unique in this process, that ends like `dest`.
 fs::path temp_sibling(const fs::path& dest) {
   static std::atomic<unsigned> counter{0};
-  const std::string name = ".partial-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" +
-                           dest.filename().string();
+  const std::string name =
+      ".partial-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + dest.filename().string();
   return dest.parent_path() / name;
 }
 
@@ -34,7 +36,7 @@ std::string with_article(std::string_view kind) {
 int open_input(const fs::path& path, std::string_view kind) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) fail(path, "cannot open " + std::string(kind) + ": " + std::strerror(errno));
-  struct stat st{};
+  struct stat st {};
   if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
     ::close(fd);
     fail(path, "is a directory, not " + with_article(kind));
@@ -76,8 +78,7 @@ void check_input_file(const fs::path& path, std::string_view kind) { ::close(ope
 
 StagedFile::StagedFile(fs::path dest) : dest_(std::move(dest)), temp_(temp_sibling(dest_)) {}
 
-StagedFile::StagedFile(StagedFile&& o) noexcept
-    : dest_(std::move(o.dest_)), temp_(std::move(o.temp_)), done_(o.done_) {
+StagedFile::StagedFile(StagedFile&& o) noexcept : dest_(std::move(o.dest_)), temp_(std::move(o.temp_)), done_(o.done_) {
   o.dest_.clear();
   o.temp_.clear();
   o.done_ = true;
@@ -125,7 +126,8 @@ void write_file_atomically(const fs::path& path, std::span<const std::uint8_t> b
 }
 
 void write_file_atomically(const fs::path& path, std::string_view text) {
-  write_file_atomically(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  write_file_atomically(path,
+                        std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
 }
 
 void check_output_file(const fs::path& path) {

@@ -15,8 +15,8 @@
 
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/crc32.hpp"
-#include "arcpilot/tools/elf_image.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
+#include "arcpilot/tools/elf_image.hpp"
 
 extern char** environ;
 
@@ -81,9 +81,9 @@ fw::BlobError check_blob(std::span<const std::uint8_t> bytes, fw::BlobInfo& info
 
 }  // namespace
 
-bool patch_image_section(const std::filesystem::path& in_elf, std::string_view section,
-                         std::string_view window_symbol, std::span<const std::uint8_t> bytes,
-                         const std::filesystem::path& out_elf, std::string& error) {
+bool patch_image_section(const std::filesystem::path& in_elf, std::string_view section, std::string_view window_symbol,
+                         std::span<const std::uint8_t> bytes, const std::filesystem::path& out_elf,
+                         std::string& error) {
   const std::string sec{section};
   tools::ElfImage image;
   if (!image.load(in_elf, error)) return false;
@@ -117,9 +117,8 @@ bool patch_image_section(const std::filesystem::path& in_elf, std::string_view s
   }
   std::string update{sec};
   update.append("=").append(scratch.data.string());
-  const int rc = run({ARCPILOT_OBJCOPY, "--update-section", update, in_elf.string(),
-                      scratch.elf.string()},
-                     scratch.err);
+  const int rc =
+      run({ARCPILOT_OBJCOPY, "--update-section", update, in_elf.string(), scratch.elf.string()}, scratch.err);
   if (rc != 0) {
     const std::string why = read_text(scratch.err);
     error = std::string{ARCPILOT_OBJCOPY} + (rc < 0 ? " could not be run" : " failed") +
@@ -165,7 +164,8 @@ bool flash_blob_into_image(const std::filesystem::path& in_elf, std::span<const 
   tools::ElfImage written;
   fw::BlobInfo back;
   if (!written.load(out_elf, error)) return false;
-  if (const auto e = check_blob(written.section_bytes(".weights"), back); e != fw::BlobError::kOk || back.crc32 != info.crc32) {
+  if (const auto e = check_blob(written.section_bytes(".weights"), back);
+      e != fw::BlobError::kOk || back.crc32 != info.crc32) {
     error = "read-back of the flashed blob failed: " + std::string{fw::blob_error_message(e)};
     return false;
   }

@@ -20,10 +20,10 @@ extern "C" void on_stop_signal(int sig) {
 
 void install_stop_signals() {
   for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
-    struct sigaction old{};
+    struct sigaction old {};
     sigaction(sig, nullptr, &old);
     if (old.sa_handler == SIG_IGN) continue;  // started with it ignored (nohup, a background job): keep that
-    struct sigaction sa{};
+    struct sigaction sa {};
     sa.sa_handler = on_stop_signal;
     sigemptyset(&sa.sa_mask);
     // Restart interrupted reads and writes (poll and sleeps still return early);

@@ -24,7 +24,7 @@ bool FileWeightStorage::load(const std::string& path, std::string& error) {
     error = "cannot open flash file '" + path + "': " + std::strerror(errno);
     return false;
   }
-  struct stat st{};
+  struct stat st {};
   if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
     error = path + ": is a directory, not a flash file";
     ::close(fd);
@@ -46,8 +46,7 @@ bool FileWeightStorage::load(const std::string& path, std::string& error) {
     if (n == 0) break;
     total += static_cast<std::size_t>(n);
     if (total > bytes_.size()) {
-      error = "flash file '" + path + "' is larger than the " + std::to_string(bytes_.size()) +
-              "-byte flash partition";
+      error = "flash file '" + path + "' is larger than the " + std::to_string(bytes_.size()) + "-byte flash partition";
       ::close(fd);
       return false;
     }

@@ -16,7 +16,8 @@
 namespace arcpilot::hal::host {
 namespace {
 
-constexpr const char* kCreateVcan = "sudo modprobe vcan && sudo ip link add dev vcan0 type vcan && sudo ip link set up vcan0";
+constexpr const char* kCreateVcan =
+    "sudo modprobe vcan && sudo ip link add dev vcan0 type vcan && sudo ip link set up vcan0";
 constexpr std::uint64_t kSendWaitUs = 10000;  // wait this long for TX queue space before dropping
 
 class SocketCanBus final : public LinuxCanBus {
@@ -156,8 +157,10 @@ std::unique_ptr<LinuxCanBus> open_socketcan(const std::string& iface, std::strin
   const unsigned index = if_nametoindex(iface.c_str());
   if (index == 0) {
     error = "socketcan: no interface '" + iface + "'";
-    if (iface == "vcan0") error += "; create it with: " + std::string(kCreateVcan);
-    else error += " (a virtual one is created by: " + std::string(kCreateVcan) + ")";
+    if (iface == "vcan0")
+      error += "; create it with: " + std::string(kCreateVcan);
+    else
+      error += " (a virtual one is created by: " + std::string(kCreateVcan) + ")";
     ::close(fd);
     return nullptr;
   }

@@ -257,7 +257,7 @@ void UnixBus::detach() {
   peers_.clear();
   if (listen_fd_ >= 0) {
     // Remove the socket file only if it is still ours (a new hub may own the path).
-    struct stat st{};
+    struct stat st {};
     if (::getpid() == hub_pid_ && ::stat(path_.c_str(), &st) == 0 && st.st_ino == hub_inode_ && st.st_dev == hub_dev_) {
       ::unlink(path_.c_str());
     }
@@ -270,7 +270,8 @@ bool UnixBus::attach(std::string& error) {
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   if (path_.empty() || path_.size() >= sizeof addr.sun_path) {
-    error = "unix bus: socket path must be 1.." + std::to_string(sizeof addr.sun_path - 1) + " characters: '" + path_ + "'";
+    error =
+        "unix bus: socket path must be 1.." + std::to_string(sizeof addr.sun_path - 1) + " characters: '" + path_ + "'";
     return false;
   }
   std::memcpy(addr.sun_path, path_.c_str(), path_.size() + 1);
@@ -307,7 +308,7 @@ bool UnixBus::attach(std::string& error) {
     if (connect_errno == ECONNREFUSED) ::unlink(path_.c_str());
     if (::bind(fd, sa, sizeof addr) == 0 && ::listen(fd, 64) == 0) {
       ::fcntl(fd, F_SETFL, O_NONBLOCK);
-      struct stat st{};
+      struct stat st {};
       if (::stat(path_.c_str(), &st) == 0) {
         hub_inode_ = st.st_ino;
         hub_dev_ = st.st_dev;

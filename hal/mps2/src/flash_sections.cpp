@@ -11,12 +11,8 @@ namespace {
 std::size_t symbol_value(const std::uint8_t* sym) { return reinterpret_cast<std::uintptr_t>(sym); }
 }  // namespace
 
-std::span<const std::uint8_t> weights_window() {
-  return {__weights_window_start, symbol_value(__weights_window_size)};
-}
+std::span<const std::uint8_t> weights_window() { return {__weights_window_start, symbol_value(__weights_window_size)}; }
 
-std::span<const std::uint8_t> golden_window() {
-  return {__golden_window_start, symbol_value(__golden_window_size)};
-}
+std::span<const std::uint8_t> golden_window() { return {__golden_window_start, symbol_value(__golden_window_size)}; }
 
 }  // namespace arcpilot::hal::mps2

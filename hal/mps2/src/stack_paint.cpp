@@ -30,8 +30,7 @@ std::size_t stack_used_bytes() {
   const volatile std::uint32_t* p = __stack_bottom;
   const std::uint32_t* const top = __stack_top;
   while (p < top && *p == kPaint) ++p;
-  return static_cast<std::size_t>(reinterpret_cast<std::uintptr_t>(top) -
-                                  reinterpret_cast<std::uintptr_t>(p));
+  return static_cast<std::size_t>(reinterpret_cast<std::uintptr_t>(top) - reinterpret_cast<std::uintptr_t>(p));
 }
 
 }  // namespace arcpilot::hal::mps2

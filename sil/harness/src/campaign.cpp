@@ -1,9 +1,9 @@
 #include "arcpilot/sil/campaign.hpp"
 
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <unistd.h>
 #include <fstream>
 #include <iterator>
 #include <memory>
@@ -216,7 +216,8 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   const auto startup_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(opt.startup_timeout_ms);
   bool up = false;
   while (!up) {
-    const auto left = std::chrono::duration_cast<std::chrono::microseconds>(startup_end - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::microseconds>(startup_end - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
     up = lockstep.wait_for_status(static_cast<std::uint32_t>(std::min<std::int64_t>(left.count(), 100'000)));
     if (!up && (child.ended() || (opt.stop != nullptr && opt.stop->load() != 0))) break;
@@ -235,8 +236,8 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
                         " ms");
   }
   if (lockstep.last_status().state == fw::FwState::kBoot) {
-    throw CampaignError("the firmware refuses to arm: " +
-                        std::string(fw::blob_error_message(static_cast<fw::BlobError>(lockstep.last_status().blob_error))));
+    throw CampaignError("the firmware refuses to arm: " + std::string(fw::blob_error_message(static_cast<fw::BlobError>(
+                                                              lockstep.last_status().blob_error))));
   }
 
   // 3. The run.
@@ -284,15 +285,15 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     // Midway: the logs so far are kept, marked incomplete by the missing summary.
     if (progress) *progress << '\n';
     child.stop();
-    const std::string done = std::to_string(res.episodes.size()) + " of " + std::to_string(opt.episodes) +
-                             " episodes done";
+    const std::string done =
+        std::to_string(res.episodes.size()) + " of " + std::to_string(opt.episodes) + " episodes done";
     const std::string kept = files ? "; run incomplete (" + done + "): logs so far are in " +
                                          files->dir.path().string() + ", no summary.json"
                                    : "; run incomplete (" + done + ")";
     if (files) files->keep_incomplete();
     if (const auto* s = dynamic_cast<const tools::Stopped*>(&e)) {
-      throw CampaignInterrupted(s->sig, "interrupted by " + tools::signal_name(s->sig) + " in episode " +
-                                            std::to_string(ep) + kept);
+      throw CampaignInterrupted(
+          s->sig, "interrupted by " + tools::signal_name(s->sig) + " in episode " + std::to_string(ep) + kept);
     }
     if (dynamic_cast<const CampaignError*>(&e) != nullptr) throw CampaignError(e.what() + kept);
     throw CampaignError(std::string(e.what()) + " in episode " + std::to_string(ep) + kept);

@@ -9,8 +9,8 @@ std::string candump_line(const hal::CanFrame& f, std::uint64_t time_us, const st
   const bool ext = (f.id & hal::kCanIdExtendedFlag) != 0;
   const std::uint32_t id = f.id & (ext ? 0x1FFFFFFFu : hal::kCanStdIdMask);
   std::snprintf(head, sizeof head, ext ? "(%010llu.%06llu) %s %08X#" : "(%010llu.%06llu) %s %03X#",
-                static_cast<unsigned long long>(time_us / 1000000),
-                static_cast<unsigned long long>(time_us % 1000000), iface.c_str(), id);
+                static_cast<unsigned long long>(time_us / 1000000), static_cast<unsigned long long>(time_us % 1000000),
+                iface.c_str(), id);
   std::string line = head;
   if (f.id & hal::kCanIdRemoteFlag) {
     line += 'R';

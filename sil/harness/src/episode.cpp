@@ -8,9 +8,12 @@
 namespace arcpilot::sil {
 
 bool parse_mode(std::string_view name, EvalMode& out) {
-  if (name == "capture") out = EvalMode::kCapture;
-  else if (name == "tracking") out = EvalMode::kTracking;
-  else return false;
+  if (name == "capture")
+    out = EvalMode::kCapture;
+  else if (name == "tracking")
+    out = EvalMode::kTracking;
+  else
+    return false;
   return true;
 }
 
@@ -108,8 +111,8 @@ EpisodeResult run_episode(const world::Layout& layout, Dynamics& dyn, FlightComp
     res.steps = tick + 1;
     if (traj != nullptr) {
       auto& o = *traj;
-      o << episode << ",0," << tick + 1 << ',' << uav.x << ',' << uav.y << ',' << uav.psi << ',' << target.p.x
-        << ',' << target.p.y << ',' << after.chi << ',' << after.d0;
+      o << episode << ",0," << tick + 1 << ',' << uav.x << ',' << uav.y << ',' << uav.psi << ',' << target.p.x << ','
+        << target.p.y << ',' << after.chi << ',' << after.d0;
       for (const double d : after.ranges) o << ',' << d;
       o << ',' << a_n << ',' << cmd.a_lat_mps2 << ',' << r.total << ',' << r.los << ',' << r.obstacle << ','
         << r.terminal << ',' << r.action << ',' << world::outcome_name(out) << '\n';

@@ -23,7 +23,8 @@ std::filesystem::path default_firmware_binary() {
 
 std::string firmware_binary_problem(const std::filesystem::path& binary) {
   std::error_code ec;
-  if (std::filesystem::is_directory(binary, ec)) return binary.string() + ": is a directory, not the arcpilot-fw binary";
+  if (std::filesystem::is_directory(binary, ec))
+    return binary.string() + ": is a directory, not the arcpilot-fw binary";
   if (!std::filesystem::is_regular_file(binary, ec) || access(binary.c_str(), X_OK) != 0) {
     return "firmware binary " + binary.string() + " not found or not executable";
   }
@@ -70,8 +71,13 @@ bool FirmwareProcess::start(const std::filesystem::path& binary, const std::stri
   const int fd = flash_fd(flash, error);
   if (fd < 0) return false;
   // Its info lines go to the run's firmware.log; on a terminal only warnings.
-  std::vector<std::string> args{binary.string(), "--bus", bus, "--flash", "/proc/self/fd/" + std::to_string(fd),
-                                "--log-level", stderr_log.empty() ? "warn" : "info"};
+  std::vector<std::string> args{binary.string(),
+                                "--bus",
+                                bus,
+                                "--flash",
+                                "/proc/self/fd/" + std::to_string(fd),
+                                "--log-level",
+                                stderr_log.empty() ? "warn" : "info"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -123,8 +129,10 @@ int FirmwareProcess::stop() {
   if (!reaped_) {
     kill(pid_, SIGTERM);
     for (int i = 0; i < 200 && !reaped_; ++i) {  // 2 s grace
-      if (waitpid(pid_, &status_, WNOHANG) == pid_) reaped_ = true;
-      else std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (waitpid(pid_, &status_, WNOHANG) == pid_)
+        reaped_ = true;
+      else
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     if (!reaped_) {
       kill(pid_, SIGKILL);

@@ -23,7 +23,8 @@ fw::SensorSet through_codec(const fw::SensorSet& s) {
       out.chi_rad = tgt.chi_rad;
       out.d0_m = tgt.d0_m;
     } else if (proto::decode(f, r) == proto::DecodeStatus::kOk) {
-      for (std::size_t i = 0; i < proto::kRangesPerFrame; ++i) out.ranges_m[r.group * proto::kRangesPerFrame + i] = r.d_m[i];
+      for (std::size_t i = 0; i < proto::kRangesPerFrame; ++i)
+        out.ranges_m[r.group * proto::kRangesPerFrame + i] = r.d_m[i];
     }
   }
   return out;

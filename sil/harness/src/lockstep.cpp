@@ -29,8 +29,10 @@ void Lockstep::note_received(const hal::CanFrame& f) {
   ++frame_in_tick_;
   proto::StatusMsg st;
   proto::HealthMsg he;
-  if (proto::decode(f, st) == proto::DecodeStatus::kOk) status_ = st;
-  else if (proto::decode(f, he) == proto::DecodeStatus::kOk) health_ = he;
+  if (proto::decode(f, st) == proto::DecodeStatus::kOk)
+    status_ = st;
+  else if (proto::decode(f, he) == proto::DecodeStatus::kOk)
+    health_ = he;
 }
 
 bool Lockstep::wait_for_status(std::uint32_t timeout_us) {

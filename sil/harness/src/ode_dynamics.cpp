@@ -82,8 +82,8 @@ void OdeDynamics::add_polygon(const world::Polygon& poly) {
     d->vertices.insert(d->vertices.end(), {v.x, v.y, -hh, v.x, v.y, hh});
   }
   auto tri = [&](std::size_t i0, std::size_t i1, std::size_t i2) {
-    d->triangles.insert(d->triangles.end(), {static_cast<dTriIndex>(i0), static_cast<dTriIndex>(i1),
-                                             static_cast<dTriIndex>(i2)});
+    d->triangles.insert(d->triangles.end(),
+                        {static_cast<dTriIndex>(i0), static_cast<dTriIndex>(i1), static_cast<dTriIndex>(i2)});
   };
   for (std::size_t i = 0; i < n; ++i) {  // sides, wound outward
     const std::size_t j = (i + 1) % n;
@@ -95,9 +95,8 @@ void OdeDynamics::add_polygon(const world::Polygon& poly) {
     tri(0, 2 * (i + 1), 2 * i);
   }
   d->data = dGeomTriMeshDataCreate();
-  dGeomTriMeshDataBuildDouble(d->data, d->vertices.data(), 3 * sizeof(dReal),
-                              static_cast<int>(2 * n), d->triangles.data(),
-                              static_cast<int>(d->triangles.size()), 3 * sizeof(dTriIndex));
+  dGeomTriMeshDataBuildDouble(d->data, d->vertices.data(), 3 * sizeof(dReal), static_cast<int>(2 * n),
+                              d->triangles.data(), static_cast<int>(d->triangles.size()), 3 * sizeof(dTriIndex));
   dGeomID g = dCreateTriMesh(space_, d->data, nullptr, nullptr, nullptr);
   dGeomSetPosition(g, c.x, c.y, 0);
   geoms_.push_back(g);

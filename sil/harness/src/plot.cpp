@@ -76,8 +76,10 @@ bool run_python_script(const std::filesystem::path& script, const std::vector<st
   }
   const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
   if (code == 0) return true;
-  if (code == 3) error = "cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)";
-  else error = "plot script " + script.filename().string() + " failed (exit " + std::to_string(code) + ")";
+  if (code == 3)
+    error = "cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)";
+  else
+    error = "plot script " + script.filename().string() + " failed (exit " + std::to_string(code) + ")";
   return false;
 }
 

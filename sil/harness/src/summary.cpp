@@ -51,9 +51,9 @@ nlohmann::json Summary::to_json() const {
     j["captured_episodes"] = captured_once;
     j["mean_time_to_first_capture"] =
         captured_once ? nlohmann::json(first_capture_tick_sum / static_cast<double>(captured_once)) : nlohmann::json();
-    j["tracking_ratio"] = ticks_after_capture ? static_cast<double>(near_ticks_after_capture) /
-                                                    static_cast<double>(ticks_after_capture)
-                                              : 0.0;
+    j["tracking_ratio"] = ticks_after_capture
+                              ? static_cast<double>(near_ticks_after_capture) / static_cast<double>(ticks_after_capture)
+                              : 0.0;
     j["mean_d0_after_capture"] =
         ticks_after_capture ? d0_sum_after_capture / static_cast<double>(ticks_after_capture) : 0.0;
     j["max_d0_after_capture"] = d0_max_after_capture;

@@ -25,15 +25,14 @@ Outcome step_outcome(const Layout& layout, Vec2 prev, Vec2 now, Vec2 target) {
   return Outcome::kRunning;
 }
 
-Outcome step_outcome(const Layout& layout, Vec2 prev, Vec2 now, Vec2 target,
-                     std::uint32_t ticks_done, std::uint32_t max_ticks) {
+Outcome step_outcome(const Layout& layout, Vec2 prev, Vec2 now, Vec2 target, std::uint32_t ticks_done,
+                     std::uint32_t max_ticks) {
   const Outcome o = step_outcome(layout, prev, now, target);
   if (o == Outcome::kRunning && ticks_done >= max_ticks) return Outcome::kTimeout;
   return o;
 }
 
-RewardTerms reward(const Sensors& after, double psi_after, Outcome outcome, double a_n,
-                   double a_n_prev) {
+RewardTerms reward(const Sensors& after, double psi_after, Outcome outcome, double a_n, double a_n_prev) {
   RewardTerms r;
   r.los = kLambda * (cfg::kPi / 2 - std::abs(wrap_angle(after.chi - psi_after)));
   double sx = 0, sy = 0;

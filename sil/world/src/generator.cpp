@@ -142,9 +142,7 @@ bool scatter_family(Layout& l, const ScatteredFamily& f, Rng& rng) {
 bool build(Layout& l, Family f, Rng& rng) {
   const Vec2 centre{l.size / 2, l.size / 2};
   switch (f) {
-    case Family::kNone:
-      l.target.start = random_target(rng, l.size);
-      return true;
+    case Family::kNone: l.target.start = random_target(rng, l.size); return true;
     case Family::kSimple: {
       Vec2 t;
       do {
@@ -166,12 +164,8 @@ bool build(Layout& l, Family f, Rng& rng) {
       const auto anywhere = [&] { return Vec2{rng.uniform(0, l.size), rng.uniform(0, l.size)}; };
       return place_family(l, kComplexFamily, rng, anywhere);
     }
-    case Family::kSparse:
-      l.target.start = centre;
-      return scatter_family(l, kSparseFamily, rng);
-    case Family::kDense:
-      l.target.start = centre;
-      return scatter_family(l, kDenseFamily, rng);
+    case Family::kSparse: l.target.start = centre; return scatter_family(l, kSparseFamily, rng);
+    case Family::kDense: l.target.start = centre; return scatter_family(l, kDenseFamily, rng);
   }
   return false;
 }
@@ -210,8 +204,8 @@ Layout generate_layout(Family family, bool moving_target, Rng& rng) {
     if (!target_reachable(l)) continue;
     return l;
   }
-  throw std::runtime_error("layout generator: no valid '" + std::string(family_name(family)) +
-                           "' layout after " + std::to_string(kGeneratorMaxAttempts) + " attempts");
+  throw std::runtime_error("layout generator: no valid '" + std::string(family_name(family)) + "' layout after " +
+                           std::to_string(kGeneratorMaxAttempts) + " attempts");
 }
 
 Layout random_training_layout(Rng& rng) {
@@ -283,8 +277,7 @@ bool target_reachable(const Layout& l) {
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
       const Vec2 p = centre_of(i, j);
-      if (p.x < rule.region_min.x || p.x > rule.region_max.x || p.y < rule.region_min.y ||
-          p.y > rule.region_max.y) {
+      if (p.x < rule.region_min.x || p.x > rule.region_max.x || p.y < rule.region_min.y || p.y > rule.region_max.y) {
         continue;
       }
       if (cc[idx(i, j)] < rule.min_clearance || norm(p - l.target.start) < rule.min_target_distance) continue;

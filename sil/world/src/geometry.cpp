@@ -18,9 +18,7 @@ Vec2 unit(Vec2 a) {
 // Outward normal (unnormalised) of CCW edge a->b.
 Vec2 outward(Vec2 a, Vec2 b) { return {b.y - a.y, a.x - b.x}; }
 
-bool inside_arena_open(const Layout& l, Vec2 p) {
-  return p.x > 0 && p.x < l.size && p.y > 0 && p.y < l.size;
-}
+bool inside_arena_open(const Layout& l, Vec2 p) { return p.x > 0 && p.x < l.size && p.y > 0 && p.y < l.size; }
 
 // Cyrus-Beck clip of o + t d against a convex CCW polygon. Returns the entry
 // parameter range [t_in, t_out] (t_in may be negative when o is inside) and the
@@ -76,17 +74,14 @@ double segment_distance(Vec2 p, Vec2 a, Vec2 b) {
 
 // Marks raster cells (centres) covered by a shape, visiting only its bounding box.
 template <typename Inside>
-void raster(std::vector<unsigned char>& grid, int cells, double cell, Vec2 lo, Vec2 hi,
-            Inside inside) {
+void raster(std::vector<unsigned char>& grid, int cells, double cell, Vec2 lo, Vec2 hi, Inside inside) {
   const auto first = [&](double v) { return std::max(0, static_cast<int>(std::floor(v / cell))); };
-  const auto last = [&](double v) {
-    return std::min(cells - 1, static_cast<int>(std::floor(v / cell)));
-  };
+  const auto last = [&](double v) { return std::min(cells - 1, static_cast<int>(std::floor(v / cell))); };
   for (int j = first(lo.y); j <= last(hi.y); ++j) {
     for (int i = first(lo.x); i <= last(hi.x); ++i) {
       const Vec2 p{(i + 0.5) * cell, (j + 0.5) * cell};
-      if (inside(p)) grid[static_cast<std::size_t>(j) * static_cast<std::size_t>(cells) +
-                          static_cast<std::size_t>(i)] = 1;
+      if (inside(p))
+        grid[static_cast<std::size_t>(j) * static_cast<std::size_t>(cells) + static_cast<std::size_t>(i)] = 1;
     }
   }
 }
@@ -125,9 +120,12 @@ RayHit cast_ray_hit(const Layout& l, Vec2 o, Vec2 d, double range) {
   // Walls: the arena is convex, so from inside the first wall is the nearest exit.
   if (!inside_arena_open(l, o)) {
     Vec2 n{1, 0};
-    if (o.x >= l.size) n = {-1, 0};
-    else if (o.y <= 0) n = {0, 1};
-    else if (o.y >= l.size) n = {0, -1};
+    if (o.x >= l.size)
+      n = {-1, 0};
+    else if (o.y <= 0)
+      n = {0, 1};
+    else if (o.y >= l.size)
+      n = {0, -1};
     take(0, n);
   } else {
     if (d.x > 0) take((l.size - o.x) / d.x, {-1, 0});
@@ -250,16 +248,14 @@ double coverage(const Layout& l) {
 
 std::string normalise_polygon(Polygon& poly) {
   const std::size_t n = poly.v.size();
-  if (n < static_cast<std::size_t>(kPolygonMinVertices) ||
-      n > static_cast<std::size_t>(kPolygonMaxVertices)) {
-    return "polygon has " + std::to_string(n) + " vertices (" + std::to_string(kPolygonMinVertices) +
-           " to " + std::to_string(kPolygonMaxVertices) + " allowed)";
+  if (n < static_cast<std::size_t>(kPolygonMinVertices) || n > static_cast<std::size_t>(kPolygonMaxVertices)) {
+    return "polygon has " + std::to_string(n) + " vertices (" + std::to_string(kPolygonMinVertices) + " to " +
+           std::to_string(kPolygonMaxVertices) + " allowed)";
   }
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
       if (poly.v[i] == poly.v[j]) {
-        return "polygon repeats a vertex (vertices " + std::to_string(i + 1) + " and " +
-               std::to_string(j + 1) + ")";
+        return "polygon repeats a vertex (vertices " + std::to_string(i + 1) + " and " + std::to_string(j + 1) + ")";
       }
     }
   }
@@ -268,8 +264,7 @@ std::string normalise_polygon(Polygon& poly) {
     for (std::size_t j = i + 2; j < n; ++j) {
       if (i == 0 && j == n - 1) continue;
       if (segments_touch(poly.v[i], poly.v[(i + 1) % n], poly.v[j], poly.v[(j + 1) % n])) {
-        return "self-intersecting polygon (edges " + std::to_string(i + 1) + " and " +
-               std::to_string(j + 1) + " meet)";
+        return "self-intersecting polygon (edges " + std::to_string(i + 1) + " and " + std::to_string(j + 1) + " meet)";
       }
     }
   }

@@ -1,17 +1,17 @@
 #include "arcpilot/world/scenario.hpp"
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "arcpilot/world/geometry.hpp"
 
@@ -34,8 +34,7 @@ std::uint32_t line_of(const toml::node& n) { return std::max<std::uint32_t>(1, n
 
 [[noreturn]] void fail(const toml::node& at, std::string what) { throw LoadError{line_of(at), std::move(what)}; }
 
-void check_keys(const toml::table& t, std::initializer_list<std::string_view> allowed,
-                std::string_view where) {
+void check_keys(const toml::table& t, std::initializer_list<std::string_view> allowed, std::string_view where) {
   for (auto&& [key, node] : t) {
     if (std::find(allowed.begin(), allowed.end(), key.str()) == allowed.end()) {
       const std::uint32_t line = key.source().begin.line ? key.source().begin.line : line_of(node);
@@ -86,8 +85,8 @@ double positive(const toml::node& n, std::string_view what) {
 double number_in(const toml::node& n, std::string_view what, double lo, double hi, std::string_view unit) {
   const double v = number(n, what);
   if (!(v >= lo && v <= hi)) {
-    fail(n, std::string(what) + " must be in [" + fmt_g(lo) + ", " + fmt_g(hi) + "] " + std::string(unit) +
-                " (got " + fmt_g(v) + ")");
+    fail(n, std::string(what) + " must be in [" + fmt_g(lo) + ", " + fmt_g(hi) + "] " + std::string(unit) + " (got " +
+                fmt_g(v) + ")");
   }
   return v;
 }
@@ -140,8 +139,8 @@ void check_header(const toml::table& root) {
 
 Layout parse(const toml::table& root) {
   check_header(root);
-  check_keys(root, {"format", "version", "name", "description", "seed", "arena", "target", "start",
-                    "circle", "polygon"},
+  check_keys(root,
+             {"format", "version", "name", "description", "seed", "arena", "target", "start", "circle", "polygon"},
              "the file");
   Layout l;
   l.name = text_value(require(root, "name", "the file"), "name", kScenarioNameMaxBytes, true);
@@ -288,8 +287,9 @@ std::string toml_string(std::string_view s) {
 LoadResult load_scenario_text(std::string_view text, std::string_view name) {
   LoadResult result;
   if (text.size() > kScenarioMaxFileBytes) {
-    result.error = std::string(name) + ": " + std::to_string(text.size()) + " bytes is larger than a scenario file may be (at most " +
-                   std::to_string(kScenarioMaxFileBytes) + ")";
+    result.error = std::string(name) + ": " + std::to_string(text.size()) +
+                   " bytes is larger than a scenario file may be (at most " + std::to_string(kScenarioMaxFileBytes) +
+                   ")";
     return result;
   }
   try {
@@ -358,8 +358,8 @@ std::string scenario_to_toml(const Layout& l) {
   o << "[start]\nmin_clearance = " << fmt_num(r.min_clearance) << "\n";
   o << "min_target_distance = " << fmt_num(r.min_target_distance) << "\n";
   if (!(r.region_min == Vec2{0, 0} && r.region_max == Vec2{l.size, l.size})) {
-    o << "region = [" << fmt_num(r.region_min.x) << ", " << fmt_num(r.region_min.y) << ", "
-      << fmt_num(r.region_max.x) << ", " << fmt_num(r.region_max.y) << "]\n";
+    o << "region = [" << fmt_num(r.region_min.x) << ", " << fmt_num(r.region_min.y) << ", " << fmt_num(r.region_max.x)
+      << ", " << fmt_num(r.region_max.y) << "]\n";
   }
   for (const Circle& c : l.circles) {
     o << "\n[[circle]]\ncenter = " << fmt_pair(c.c) << "\nradius = " << fmt_num(c.r) << "\n";
@@ -391,8 +391,8 @@ std::optional<std::filesystem::path> find_scenario(std::string_view name_or_path
   std::error_code ec;
   const std::filesystem::path given(name_or_path);
   if (std::filesystem::is_regular_file(given, ec)) return given;
-  const bool plain_name = !name_or_path.empty() && name_or_path.find('/') == std::string_view::npos &&
-                          given.extension().empty();
+  const bool plain_name =
+      !name_or_path.empty() && name_or_path.find('/') == std::string_view::npos && given.extension().empty();
   if (plain_name) {
     const std::filesystem::path shipped = scenario_dir() / (std::string(name_or_path) + ".toml");
     if (std::filesystem::is_regular_file(shipped, ec)) return shipped;

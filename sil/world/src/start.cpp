@@ -10,7 +10,7 @@ namespace arcpilot::world {
 namespace {
 
 // Stream tags keep start and target draws of one episode independent.
-constexpr std::uint64_t kStartStream = 0x5354415254ULL;   // "START"
+constexpr std::uint64_t kStartStream = 0x5354415254ULL;     // "START"
 constexpr std::uint64_t kTargetStream = 0x544152474554ULL;  // "TARGET"
 
 bool position_ok(const Layout& l, Vec2 p) {
@@ -52,10 +52,10 @@ UavState sample_start(const Layout& l, Rng& rng) {
     s.psi = wrap_angle(rng.uniform(-cfg::kPi, cfg::kPi));
     if (start_allowed(l, s)) return s;
   }
-  throw std::runtime_error("layout '" + l.name + "': no start state satisfies the start rule after " +
-                           std::to_string(kStartMaxAttempts) + " draws (clearance >= " +
-                           std::to_string(r.min_clearance) + " m, target distance >= " +
-                           std::to_string(r.min_target_distance) + " m, a clear turn circle)");
+  throw std::runtime_error(
+      "layout '" + l.name + "': no start state satisfies the start rule after " + std::to_string(kStartMaxAttempts) +
+      " draws (clearance >= " + std::to_string(r.min_clearance) +
+      " m, target distance >= " + std::to_string(r.min_target_distance) + " m, a clear turn circle)");
 }
 
 std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b) {

@@ -28,10 +28,12 @@ constexpr EnvDef kEnvs[] = {
     {"env2", w::Family::kSimple, false, 204, "stationary target, obstacles between the start region and the target"},
     {"env3", w::Family::kComplex, false, 302, "stationary target, complex mixed obstacles"},
     {"env4", w::Family::kNone, true, 404, "target moving at 0.8 m/s, no obstacles"},
-    {"env5", w::Family::kSimple, true, 508, "target moving at 0.8 m/s, obstacles between the start region and the target"},
+    {"env5", w::Family::kSimple, true, 508,
+     "target moving at 0.8 m/s, obstacles between the start region and the target"},
     {"env6", w::Family::kComplex, true, 606, "target moving at 0.8 m/s, complex mixed obstacles"},
     {"env7", w::Family::kSparse, false, 709, "stationary target at the centre, sparse obstacles (about 8 % coverage)"},
-    {"env8", w::Family::kDense, false, 812, "stationary target at the centre, dense obstacles (about 22 % coverage), narrow passages"},
+    {"env8", w::Family::kDense, false, 812,
+     "stationary target at the centre, dense obstacles (about 22 % coverage), narrow passages"},
 };
 
 }  // namespace
@@ -60,8 +62,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cannot write %s\n", file.string().c_str());
       return 1;
     }
-    std::printf("%s: %zu obstacles, coverage %.4f, target (%.2f, %.2f)\n", e.name, l.obstacle_count(),
-                w::coverage(l), l.target.start.x, l.target.start.y);
+    std::printf("%s: %zu obstacles, coverage %.4f, target (%.2f, %.2f)\n", e.name, l.obstacle_count(), w::coverage(l),
+                l.target.start.x, l.target.start.y);
   }
   return 0;
 }

@@ -2,9 +2,9 @@
 
 #include "arcpilot/target/qemu_run.hpp"
 
+#include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
-#include <nlohmann/json.hpp>
 
 #include "arcpilot/tools/files.hpp"
 
@@ -82,10 +82,26 @@ bool load_budgets(const std::filesystem::path& path, BudgetFile& out, std::strin
 }
 
 const std::vector<std::string>& heap_symbol_names() {
-  static const std::vector<std::string> names = {
-      "malloc", "free", "calloc", "realloc", "_malloc_r", "_free_r", "_calloc_r", "_realloc_r",
-      "_sbrk", "_sbrk_r", "sbrk", "__malloc_av_", "_Znwj", "_Znaj", "_ZnwjRKSt9nothrow_t",
-      "_ZnajRKSt9nothrow_t", "_ZnwjSt11align_val_t", "_ZnajSt11align_val_t", "_Znwm", "_Znam"};
+  static const std::vector<std::string> names = {"malloc",
+                                                 "free",
+                                                 "calloc",
+                                                 "realloc",
+                                                 "_malloc_r",
+                                                 "_free_r",
+                                                 "_calloc_r",
+                                                 "_realloc_r",
+                                                 "_sbrk",
+                                                 "_sbrk_r",
+                                                 "sbrk",
+                                                 "__malloc_av_",
+                                                 "_Znwj",
+                                                 "_Znaj",
+                                                 "_ZnwjRKSt9nothrow_t",
+                                                 "_ZnajRKSt9nothrow_t",
+                                                 "_ZnwjSt11align_val_t",
+                                                 "_ZnajSt11align_val_t",
+                                                 "_Znwm",
+                                                 "_Znam"};
   return names;
 }
 
@@ -157,25 +173,26 @@ bool read_benchmark_rows(const std::filesystem::path& path, std::map<std::string
 
 }  // namespace
 
-bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us,
-                         std::string& error) {
-  return read_benchmark_rows(path, out_us, error, [&](const nlohmann::json& b, const std::string& run, const auto& add) {
-    const std::string unit = b.value("time_unit", "ns");
-    const double scale = unit == "ns" ? 1e-3 : unit == "us" ? 1.0 : unit == "ms" ? 1e3 : unit == "s" ? 1e6 : -1;
-    if (scale < 0) {
-      error = path.string() + ": unknown time_unit " + unit;
-      return false;
-    }
-    add(run, b.at("cpu_time").get<double>() * scale);
-    return true;
-  });
+bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us, std::string& error) {
+  return read_benchmark_rows(
+      path, out_us, error, [&](const nlohmann::json& b, const std::string& run, const auto& add) {
+        const std::string unit = b.value("time_unit", "ns");
+        const double scale = unit == "ns" ? 1e-3 : unit == "us" ? 1.0 : unit == "ms" ? 1e3 : unit == "s" ? 1e6 : -1;
+        if (scale < 0) {
+          error = path.string() + ": unknown time_unit " + unit;
+          return false;
+        }
+        add(run, b.at("cpu_time").get<double>() * scale);
+        return true;
+      });
 }
 
 bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out,
                              std::string& error) {
   static const std::set<std::string> kNotCounters{
-      "name", "run_name", "run_type", "repetitions", "repetition_index", "threads", "iterations", "real_time",
-      "cpu_time", "time_unit", "family_index", "per_family_instance_index", "aggregate_name", "aggregate_unit"};
+      "name",           "run_name",      "run_type", "repetitions", "repetition_index", "threads",
+      "iterations",     "real_time",     "cpu_time", "time_unit",   "family_index",     "per_family_instance_index",
+      "aggregate_name", "aggregate_unit"};
   return read_benchmark_rows(path, out, error, [](const nlohmann::json& b, const std::string& run, const auto& add) {
     for (const auto& [key, value] : b.items()) {
       if (!kNotCounters.contains(key) && value.is_number()) add(run + "/" + key, value.template get<double>());
@@ -190,8 +207,9 @@ bool selftest_figures(const SelftestLog& log, SelftestFigures& out, std::string&
     return false;
   }
   out.max_step_instructions = static_cast<double>(*log.max_cycles) * kInstructionsPerSysTickCount;
-  out.mean_step_instructions =
-      *log.steps == 0 ? 0.0 : static_cast<double>(*log.total_cycles) * kInstructionsPerSysTickCount / static_cast<double>(*log.steps);
+  out.mean_step_instructions = *log.steps == 0 ? 0.0
+                                               : static_cast<double>(*log.total_cycles) * kInstructionsPerSysTickCount /
+                                                     static_cast<double>(*log.steps);
   out.stack_used_bytes = *log.stack_used;
   return true;
 }

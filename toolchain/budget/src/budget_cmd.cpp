@@ -9,8 +9,8 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,8 +22,8 @@
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/cli_int.hpp"
 #include "arcpilot/tools/files.hpp"
-#include "arcpilot/tools/stop.hpp"
 #include "arcpilot/tools/image_flash.hpp"
+#include "arcpilot/tools/stop.hpp"
 
 namespace arcpilot::cli {
 namespace {
@@ -129,7 +129,8 @@ void run(const Options& o) {
     } remove_scratch{scratch};
     if (!o.qemu.empty()) {
       std::string tmpl = (std::filesystem::temp_directory_path() / "arcpilot-budget-XXXXXX").string();
-      if (::mkdtemp(tmpl.data()) == nullptr) fail("cannot create a scratch folder " + tmpl + ": " + std::strerror(errno));
+      if (::mkdtemp(tmpl.data()) == nullptr)
+        fail("cannot create a scratch folder " + tmpl + ": " + std::strerror(errno));
       scratch = tmpl;
     }
     target::ImageFigures f;
@@ -160,8 +161,8 @@ void run(const Options& o) {
         blobs.emplace_back(o.image + ":.weights", std::move(own));
       } else {
         for (const auto type : {fw::NumberType::kF32, fw::NumberType::kFixed})
-          blobs.emplace_back(std::string{"random "} + (type == fw::NumberType::kF32 ? "f32" : "fixed") + " blob, seed " +
-                                 std::to_string(o.seed),
+          blobs.emplace_back(std::string{"random "} + (type == fw::NumberType::kF32 ? "f32" : "fixed") +
+                                 " blob, seed " + std::to_string(o.seed),
                              tools::make_random_blob(o.seed, type, arch::Algorithm::kArc));
       }
     }
@@ -290,8 +291,9 @@ void add_budget_commands(CLI::App& app) {
   cmd->add_option("--image", opt->image, "Cortex-M4F image (ELF); empty to skip")->capture_default_str();
   cmd->add_option("--blob", opt->blobs, "weight blob to size and run in the image (repeatable: f32 and fixed)");
   cmd->add_option("--selftest-log", opt->selftest_logs, "saved self-test output (QEMU -icount shift=0)");
-  cmd->add_option("--bench-json", opt->bench_json,
-                  "Google Benchmark JSON (arcpilot-bench, trainer-bench, sil-bench --benchmark_format=json); repeatable");
+  cmd->add_option(
+      "--bench-json", opt->bench_json,
+      "Google Benchmark JSON (arcpilot-bench, trainer-bench, sil-bench --benchmark_format=json); repeatable");
   cmd->add_option("--train-json", opt->train_json, "`arcpilot train --json` output of a 300-episode ARC run");
   cmd->add_option("--budgets", opt->budgets, "budgets file")->capture_default_str();
   cmd->add_option("--qemu", opt->qemu, "qemu-system-arm; empty to skip the self-test runs")->capture_default_str();

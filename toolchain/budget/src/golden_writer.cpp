@@ -85,10 +85,10 @@ std::vector<std::uint8_t> serialise_golden(const std::vector<GoldenRecord>& reco
     const std::size_t base = kHeaderSize + i * kRecordSize;
     put_u32(b, base + kRecOffTick, r.set.tick);
     put_u32(b, base + kRecOffKind, static_cast<std::uint32_t>(r.kind));
-    const float f[kRecFloats] = {r.set.psi_rad, r.set.speed_mps, r.set.chi_rad, r.set.d0_m,
-                                 r.set.ranges_m[0], r.set.ranges_m[1], r.set.ranges_m[2],
-                                 r.set.ranges_m[3], r.set.ranges_m[4], r.set.ranges_m[5],
-                                 r.set.ranges_m[6], r.set.ranges_m[7], r.set.ranges_m[8]};
+    const float f[kRecFloats] = {r.set.psi_rad,     r.set.speed_mps,   r.set.chi_rad,     r.set.d0_m,
+                                 r.set.ranges_m[0], r.set.ranges_m[1], r.set.ranges_m[2], r.set.ranges_m[3],
+                                 r.set.ranges_m[4], r.set.ranges_m[5], r.set.ranges_m[6], r.set.ranges_m[7],
+                                 r.set.ranges_m[8]};
     for (std::size_t k = 0; k < kRecFloats; ++k)
       put_u32(b, base + kRecOffFloats + 4 * k, std::bit_cast<std::uint32_t>(f[k]));
   }

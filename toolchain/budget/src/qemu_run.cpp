@@ -21,9 +21,19 @@ bool run_image(const std::filesystem::path& elf, const QemuOptions& opt, QemuRes
     error = "image not found: " + elf.string();
     return false;
   }
-  std::vector<std::string> args = {opt.qemu.string(), "-M", "mps2-an386", "-display", "none", "-serial", "none",
-                                    "-monitor", "none", "-chardev", "stdio,id=semi", "-semihosting-config",
-                                    "enable=on,target=native,chardev=semi"};
+  std::vector<std::string> args = {opt.qemu.string(),
+                                   "-M",
+                                   "mps2-an386",
+                                   "-display",
+                                   "none",
+                                   "-serial",
+                                   "none",
+                                   "-monitor",
+                                   "none",
+                                   "-chardev",
+                                   "stdio,id=semi",
+                                   "-semihosting-config",
+                                   "enable=on,target=native,chardev=semi"};
   if (opt.icount) args.insert(args.end(), {"-icount", "shift=0"});
   args.insert(args.end(), {"-kernel", elf.string()});
   std::vector<char*> argv;
@@ -61,7 +71,8 @@ bool run_image(const std::filesystem::path& elf, const QemuOptions& opt, QemuRes
   int open_fds = 2;
   bool timed_out = false;
   while (open_fds > 0) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) {
       timed_out = true;
       break;

@@ -73,8 +73,7 @@ bool parse_selftest_log(std::string_view text, SelftestLog& out, std::string& er
       out.rearms.push_back(tick);
     } else if (p[0] == "CYCLES") {
       std::uint64_t s = 0, t = 0, m = 0;
-      if (p.size() != 4 || !keyed(p[1], "steps", s) || !keyed(p[2], "total", t) || !keyed(p[3], "max", m))
-        return bad();
+      if (p.size() != 4 || !keyed(p[1], "steps", s) || !keyed(p[2], "total", t) || !keyed(p[3], "max", m)) return bad();
       out.steps = s;
       out.total_cycles = t;
       out.max_cycles = m;

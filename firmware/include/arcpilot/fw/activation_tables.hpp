@@ -8,8 +8,8 @@
 
 namespace arcpilot::fw::act {
 
-inline constexpr int kTanhStepLog2 = 7;             // 128 table steps per unit
-inline constexpr std::size_t kTanhSegments = 1024;  // covers [0, 8]; tanh(8) = 1 - 2.3e-7
+inline constexpr int kTanhStepLog2 = 7;                 // 128 table steps per unit
+inline constexpr std::size_t kTanhSegments = 1024;      // covers [0, 8]; tanh(8) = 1 - 2.3e-7
 extern const std::int16_t kTanhQ15[kTanhSegments + 2];  // the last entry repeated once
 
 // tanh of x / 2^frac in Q15; frac in [0, 16]. In table steps with 16
@@ -20,12 +20,12 @@ extern const std::int16_t kTanhQ15[kTanhSegments + 2];  // the last entry repeat
 // kTanhQ15[1025] repeats kTanhQ15[1024]): the same value, without a branch
 // (the sign of a gate pre-activation is a coin flip for a branch predictor).
 inline std::int16_t tanh_q15(std::int16_t x, int frac) {
-  const std::int32_t sign = x >> 15;                        // -1 or 0 (arithmetic shift, C++20)
-  std::int32_t ax = (std::int32_t{x} ^ sign) - sign;        // |x|, up to 2^15
+  const std::int32_t sign = x >> 15;                       // -1 or 0 (arithmetic shift, C++20)
+  std::int32_t ax = (std::int32_t{x} ^ sign) - sign;       // |x|, up to 2^15
   const std::int32_t lim = std::int32_t{1} << (3 + frac);  // tanh(lim / 2^frac) = tanh(8)
   ax = ax < lim ? ax : lim;
   const auto pos = static_cast<std::uint32_t>(ax) << (kTanhStepLog2 + 16 - frac);  // <= 2^26
-  const std::uint32_t idx = pos >> 16;                                              // <= 1024
+  const std::uint32_t idx = pos >> 16;                                             // <= 1024
   const auto f = static_cast<std::int32_t>(pos & 0xFFFFu);
   const std::int32_t lo = kTanhQ15[idx];
   const std::int32_t hi = kTanhQ15[idx + 1];

@@ -38,9 +38,12 @@ enum class Algorithm : std::uint8_t { kArc = 1, kDdpg = 2 };
 // Its name on command lines, in JSON and logs: "arc" or "ddpg".
 constexpr const char* algorithm_name(Algorithm a) { return a == Algorithm::kDdpg ? "ddpg" : "arc"; }
 constexpr bool parse_algorithm(std::string_view name, Algorithm& out) {
-  if (name == "arc") out = Algorithm::kArc;
-  else if (name == "ddpg") out = Algorithm::kDdpg;
-  else return false;
+  if (name == "arc")
+    out = Algorithm::kArc;
+  else if (name == "ddpg")
+    out = Algorithm::kDdpg;
+  else
+    return false;
   return true;
 }
 
@@ -103,18 +106,18 @@ namespace arcpilot::cfg {
 // Physical defaults (SPEC §1, §4). The blob carries the values a policy was
 // trained with (see flight_params.hpp); these are what a new blob gets.
 inline constexpr double kPi = 3.14159265358979323846;
-inline constexpr double kSpeed = 3.0;           // V, m/s
-inline constexpr double kDt = 1.0;              // control period, s
-inline constexpr double kActionMax = kPi / 20;  // a_max, rad per tick
-inline constexpr double kRayRange = 50.0;       // d_max, m
-inline constexpr double kArenaSize = 500.0;     // m, square arena
+inline constexpr double kSpeed = 3.0;                  // V, m/s
+inline constexpr double kDt = 1.0;                     // control period, s
+inline constexpr double kActionMax = kPi / 20;         // a_max, rad per tick
+inline constexpr double kRayRange = 50.0;              // d_max, m
+inline constexpr double kArenaSize = 500.0;            // m, square arena
 inline constexpr double kD0Norm = 707.10678118654752;  // 500 * sqrt(2), m
 // Ray body angles: beta_i = -pi/2 + i*pi/8, i = 0..8 (i = 4 straight ahead).
 inline constexpr double ray_angle(std::size_t i) { return -kPi / 2 + static_cast<double>(i) * kPi / 8; }
 // Limiter defaults: above the policy's own range (2 V tan(a_max/2)/dt = 0.4722 m/s^2,
 // and a full reversal 0.9444 m/s^2 per tick) so that they only act on faults.
-inline constexpr double kLatAccLimit = 0.5;    // m/s^2, airframe
-inline constexpr double kLatJerkLimit = 1.0;   // m/s^2 change per tick
+inline constexpr double kLatAccLimit = 0.5;   // m/s^2, airframe
+inline constexpr double kLatJerkLimit = 1.0;  // m/s^2 change per tick
 // State machine (SPEC §4).
 inline constexpr std::uint32_t kStaleTicks = 3;
 // Bus freshness (docs/PROTOCOL.md, "Freshness"). A SYNC is in sequence when its

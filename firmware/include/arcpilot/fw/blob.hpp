@@ -14,30 +14,29 @@
 namespace arcpilot::fw {
 
 // Checked in this order; the first failing check is reported.
-enum class [[nodiscard]] BlobError : std::uint8_t {
-  kOk = 0,
-  kTooSmall,            // fewer bytes than a v1 header
-  kBadMagic,            // not "APWB"
-  kBadVersion,          // format version is not 1
-  kBadHeaderSize,       // header size field is not 256
-  kBadNumberType,       // number type neither f32 (1) nor fixed (2)
-  kBadAlgorithm,        // algorithm neither ARC (1) nor DDPG (2)
-  kBadReserved,         // a reserved header byte is not zero
-  kBadTotalSize,        // total size not a multiple of 16, beyond the limit, or not the layout's size
-  kTruncated,           // fewer bytes than the total size field says
-  kArchMismatch,        // descriptor dims or tensor shapes differ from the compiled-in ones
-  kLayoutHashMismatch,  // layout hash differs from the compiled-in layout's
-  kBadQFormat,          // a Q format outside its range, set where unused, or LSTM shifts too far apart
-  kBadParams,           // a flight parameter non-finite or out of range
-  kTensorSizeMismatch,  // a directory element count differs from the tensor's shape
-  kTensorMisaligned,    // a tensor not at a 16-byte aligned address (offset, or the bytes' base)
-  kTensorOutOfBounds,   // a tensor starts before the payload or ends past the total size
-  kTensorOverlap,       // tensors out of order or overlapping
-  kBadPadding,          // a padding byte between tensors is not zero
-  kBadCrc,              // CRC32 over header and payload does not match
-  kBufferTooSmall,      // writer: the output buffer cannot hold the blob
-  kCount
-};
+enum class [[nodiscard]] BlobError : std::uint8_t{
+    kOk = 0,
+    kTooSmall,            // fewer bytes than a v1 header
+    kBadMagic,            // not "APWB"
+    kBadVersion,          // format version is not 1
+    kBadHeaderSize,       // header size field is not 256
+    kBadNumberType,       // number type neither f32 (1) nor fixed (2)
+    kBadAlgorithm,        // algorithm neither ARC (1) nor DDPG (2)
+    kBadReserved,         // a reserved header byte is not zero
+    kBadTotalSize,        // total size not a multiple of 16, beyond the limit, or not the layout's size
+    kTruncated,           // fewer bytes than the total size field says
+    kArchMismatch,        // descriptor dims or tensor shapes differ from the compiled-in ones
+    kLayoutHashMismatch,  // layout hash differs from the compiled-in layout's
+    kBadQFormat,          // a Q format outside its range, set where unused, or LSTM shifts too far apart
+    kBadParams,           // a flight parameter non-finite or out of range
+    kTensorSizeMismatch,  // a directory element count differs from the tensor's shape
+    kTensorMisaligned,    // a tensor not at a 16-byte aligned address (offset, or the bytes' base)
+    kTensorOutOfBounds,   // a tensor starts before the payload or ends past the total size
+    kTensorOverlap,       // tensors out of order or overlapping
+    kBadPadding,          // a padding byte between tensors is not zero
+    kBadCrc,              // CRC32 over header and payload does not match
+    kBufferTooSmall,      // writer: the output buffer cannot hold the blob
+    kCount};
 
 // Specific, human readable; never null.
 const char* blob_error_message(BlobError e);

@@ -86,7 +86,7 @@ inline constexpr std::size_t kOffReserved2 = kOffEpisodes + 4;         // u32, z
 inline constexpr std::size_t kOffTag = kOffReserved2 + 4;              // u8[32]
 inline constexpr std::size_t kOffDirectory = kOffTag + kTagSize;       // kTensorCount x (u32 off, u32 count)
 inline constexpr std::size_t kDirectoryEnd = kOffDirectory + 8 * arch::kTensorCount;
-inline constexpr std::size_t kOffReserved3 = kDirectoryEnd;            // zero up to kHeaderSize
+inline constexpr std::size_t kOffReserved3 = kDirectoryEnd;  // zero up to kHeaderSize
 inline constexpr std::size_t kHeaderSize = 256;
 static_assert(kOffParams == 92 && kOffSeed == 120 && kOffTag == 136 && kOffDirectory == 168);
 static_assert(kDirectoryEnd == 240 && kDirectoryEnd <= kHeaderSize && kHeaderSize % kAlign == 0);

@@ -19,8 +19,8 @@ namespace arcpilot::fw {
 // SYNCs (not frames) are counted by mixed_sets, syncs_fresh, syncs_stale, resyncs.
 struct DecoderCounters {
   std::uint32_t frames = 0;
-  std::uint32_t accepted = 0;         // sensor frames stored, and SYNCs acted on
-  std::uint32_t unknown_id = 0;       // not in the table, extended or remote
+  std::uint32_t accepted = 0;    // sensor frames stored, and SYNCs acted on
+  std::uint32_t unknown_id = 0;  // not in the table, extended or remote
   std::uint32_t wrong_dlc = 0;
   std::uint32_t out_of_range = 0;     // a field outside its valid range
   std::uint32_t foreign = 0;          // a protocol ID the firmware sends, not consumes
@@ -30,18 +30,18 @@ struct DecoderCounters {
   std::uint32_t mixed_sets = 0;       // partial sets dropped because another tick's frame came
   std::uint32_t syncs_fresh = 0;
   std::uint32_t syncs_stale = 0;
-  std::uint32_t resyncs = 0;          // accepted SYNCs that moved the anchor outside the window
+  std::uint32_t resyncs = 0;  // accepted SYNCs that moved the anchor outside the window
 
   std::uint32_t rejected() const {
     return unknown_id + wrong_dlc + out_of_range + foreign + late + duplicate + out_of_sequence;
   }
 };
 
-enum class [[nodiscard]] FeedResult : std::uint8_t {
-  kStored = 0,    // a sensor frame kept for the set being assembled
-  kRejected = 1,  // counted and ignored
-  kFresh = 2,     // SYNC: sensor_set() is complete and belongs to sync().tick
-  kStale = 3,     // SYNC: no complete set for this tick; run the stale path
+enum class [[nodiscard]] FeedResult : std::uint8_t{
+    kStored = 0,    // a sensor frame kept for the set being assembled
+    kRejected = 1,  // counted and ignored
+    kFresh = 2,     // SYNC: sensor_set() is complete and belongs to sync().tick
+    kStale = 3,     // SYNC: no complete set for this tick; run the stale path
 };
 
 class BusDecoder {
@@ -72,7 +72,7 @@ class BusDecoder {
     return FeedResult::kRejected;
   }
 
-  SensorSet pending_{};   // being assembled
+  SensorSet pending_{};  // being assembled
   std::uint16_t pending_tick16_ = 0;
   std::uint8_t pending_bits_ = 0;  // 0: nothing pending
   SensorSet out_{};

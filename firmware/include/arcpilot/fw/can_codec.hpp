@@ -12,17 +12,17 @@
 
 namespace arcpilot::fw::proto {
 
-enum class [[nodiscard]] EncodeStatus : std::uint8_t {
-  kOk = 0,
-  kClamped = 1,    // a value outside its field's range was clamped to the range
-  kNotFinite = 2,  // NaN (sent as 0, or the nearest valid value) or infinity (clamped)
+enum class [[nodiscard]] EncodeStatus : std::uint8_t{
+    kOk = 0,
+    kClamped = 1,    // a value outside its field's range was clamped to the range
+    kNotFinite = 2,  // NaN (sent as 0, or the nearest valid value) or infinity (clamped)
 };
 
-enum class [[nodiscard]] DecodeStatus : std::uint8_t {
-  kOk = 0,
-  kUnknownId = 1,   // not in the table (or extended/remote), or not the expected message
-  kWrongDlc = 2,    // DLC is not the message's DLC
-  kOutOfRange = 3,  // a field's raw value lies outside its valid range
+enum class [[nodiscard]] DecodeStatus : std::uint8_t{
+    kOk = 0,
+    kUnknownId = 1,   // not in the table (or extended/remote), or not the expected message
+    kWrongDlc = 2,    // DLC is not the message's DLC
+    kOutOfRange = 3,  // a field's raw value lies outside its valid range
 };
 
 const char* to_string(EncodeStatus s);

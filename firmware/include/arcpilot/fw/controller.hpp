@@ -20,15 +20,15 @@ namespace arcpilot::fw {
 // Everything the status and health frames report.
 struct Status {
   FwState state = FwState::kBoot;
-  std::uint16_t faults = 0;          // FaultBit raised by the latest step (or kFaultBlob)
-  std::uint16_t faults_latched = 0;  // OR of all since the last arm (init / reset_episode)
+  std::uint16_t faults = 0;               // FaultBit raised by the latest step (or kFaultBlob)
+  std::uint16_t faults_latched = 0;       // OR of all since the last arm (init / reset_episode)
   BlobError blob_error = BlobError::kOk;  // result of the last init()
-  std::uint32_t blob_crc = 0;        // CRC32 of the loaded blob, 0 when none
-  std::uint32_t tick = 0;            // tick of the latest step / step_stale
-  std::uint32_t steps = 0;           // step(), step_stale(), sync_timeout() calls since init, saturating
-  std::uint32_t stale_ticks = 0;     // consecutive ticks without a fresh set
-  std::uint32_t inference_us = 0;    // duration of the latest step()'s compute path
-  float last_action = 0;             // a_n of the latest inference (NaN if it was NaN)
+  std::uint32_t blob_crc = 0;             // CRC32 of the loaded blob, 0 when none
+  std::uint32_t tick = 0;                 // tick of the latest step / step_stale
+  std::uint32_t steps = 0;                // step(), step_stale(), sync_timeout() calls since init, saturating
+  std::uint32_t stale_ticks = 0;          // consecutive ticks without a fresh set
+  std::uint32_t inference_us = 0;         // duration of the latest step()'s compute path
+  float last_action = 0;                  // a_n of the latest inference (NaN if it was NaN)
 };
 
 class Controller {

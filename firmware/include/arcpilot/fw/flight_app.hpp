@@ -17,19 +17,19 @@
 namespace arcpilot::fw {
 
 struct FlightAppConfig {
-  std::uint32_t poll_timeout_us = 10000;     // longest wait for the first frame of one poll()
-  std::uint32_t status_period_us = 100000;   // heartbeat period; 0: only in answer to SYNC
-  std::uint32_t max_frames_per_poll = 32;    // frames handled by one poll() at most
+  std::uint32_t poll_timeout_us = 10000;                // longest wait for the first frame of one poll()
+  std::uint32_t status_period_us = 100000;              // heartbeat period; 0: only in answer to SYNC
+  std::uint32_t max_frames_per_poll = 32;               // frames handled by one poll() at most
   std::uint32_t sync_timeout_us = cfg::kSyncTimeoutUs;  // watchdog; 0: off
 };
 
 struct FlightAppCounters {
-  std::uint32_t syncs = 0;          // SYNCs answered with a command
-  std::uint32_t heartbeats = 0;     // periodic status bursts
-  std::uint32_t tx_failed = 0;      // frames the bus refused
-  std::uint32_t encode_clamped = 0; // frames with a value clamped or replaced
-  std::uint32_t episodes = 0;       // SYNCs flagged as a new episode
-  std::uint32_t watchdog_trips = 0; // silences of sync_timeout_us while ACTIVE
+  std::uint32_t syncs = 0;           // SYNCs answered with a command
+  std::uint32_t heartbeats = 0;      // periodic status bursts
+  std::uint32_t tx_failed = 0;       // frames the bus refused
+  std::uint32_t encode_clamped = 0;  // frames with a value clamped or replaced
+  std::uint32_t episodes = 0;        // SYNCs flagged as a new episode
+  std::uint32_t watchdog_trips = 0;  // silences of sync_timeout_us while ACTIVE
 };
 
 class FlightApp {
@@ -68,9 +68,9 @@ class FlightApp {
   BusDecoder decoder_{};
   FlightAppCounters counters_{};
   std::uint64_t last_heartbeat_us_ = 0;
-  std::uint64_t last_sync_us_ = 0;   // clock time of the last accepted SYNC (or of init)
-  bool watchdog_tripped_ = false;    // FAILSAFE by the watchdog, until the next SYNC
-  Command loiter_{};                 // the command the watchdog repeats
+  std::uint64_t last_sync_us_ = 0;  // clock time of the last accepted SYNC (or of init)
+  bool watchdog_tripped_ = false;   // FAILSAFE by the watchdog, until the next SYNC
+  Command loiter_{};                // the command the watchdog repeats
   std::uint32_t last_sync_tick_ = 0;
   bool bus_fault_pending_ = false;  // a frame was rejected since the last SYNC
 };

@@ -23,7 +23,7 @@ namespace kern = kernels::selected;
 
 // Gate rows of an LSTM of U units (gates i, f, c, o stacked by rows).
 template <std::size_t U>
-inline constexpr std::size_t kGateRowsOf = arch::kLstmGates * U;
+inline constexpr std::size_t kGateRowsOf = arch::kLstmGates* U;
 
 // ---------------------------------------------------------------- float32
 struct F32 {
@@ -139,8 +139,8 @@ struct Fixed {
     std::int64_t sh[G];
     kern::matvec_exact<D, G>(wx, x, sx);
     if (!first) kern::matvec_exact<U, G>(wh, h, sh);
-    kern::requantize_sums<G, false>(sx, q.x_mul_log2, first ? nullptr : sh, q.h_mul_log2, b, q.b_mul_log2, q.sum,
-                                    q.pre, z);
+    kern::requantize_sums<G, false>(sx, q.x_mul_log2, first ? nullptr : sh, q.h_mul_log2, b, q.b_mul_log2, q.sum, q.pre,
+                                    z);
   }
 
   template <std::size_t D, std::size_t U>

@@ -18,10 +18,10 @@ inline constexpr std::size_t kObsChi = 1;
 inline constexpr std::size_t kObsD0 = 2;
 inline constexpr std::size_t kObsRay0 = 3;  // d1 is at kObsRay0, d9 at kObsRay0 + 8
 
-enum class [[nodiscard]] ObsStatus : std::uint8_t {
-  kOk = 0,
-  kNonFinite = 1,   // a NaN or infinite input; its slot is written as 0
-  kOutOfRange = 2,  // a negative distance or speed; clamped to 0
+enum class [[nodiscard]] ObsStatus : std::uint8_t{
+    kOk = 0,
+    kNonFinite = 1,   // a NaN or infinite input; its slot is written as 0
+    kOutOfRange = 2,  // a negative distance or speed; clamped to 0
 };
 const char* obs_status_message(ObsStatus s);
 

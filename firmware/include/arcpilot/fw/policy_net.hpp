@@ -42,7 +42,9 @@ struct Dense {
   const typename NT::weight* w = nullptr;  // [Out][In]
   const typename NT::weight* b = nullptr;  // [Out]
   typename NT::DenseQ q{};
-  void forward(const typename NT::value* x, typename NT::value* y) const { NT::template dense<In, Out, Relu>(w, b, q, x, y); }
+  void forward(const typename NT::value* x, typename NT::value* y) const {
+    NT::template dense<In, Out, Relu>(w, b, q, x, y);
+  }
 };
 
 // An LSTM of In inputs and Units units, run one step at a time.

@@ -16,8 +16,7 @@ namespace arcpilot::fw {
 
 // Faults that take the controller to FAILSAFE. kFaultLimiter (a clipped command)
 // and kFaultBusDecode (a frame the decoder ignored) are reported, not acted on.
-inline constexpr std::uint16_t kFailsafeFaults =
-    kFaultNonFinite | kFaultStale | kFaultSensorRange | kFaultSyncTimeout;
+inline constexpr std::uint16_t kFailsafeFaults = kFaultNonFinite | kFaultStale | kFaultSensorRange | kFaultSyncTimeout;
 
 // The FAILSAFE loiter: a constant left turn at the policy's full action
 // (a_n = +1, turn radius 0.5 V dt cot(a_max / 2) = 19.1 m at the defaults, the

@@ -47,10 +47,10 @@ struct CanFilter {
   }
 };
 
-enum class [[nodiscard]] RxStatus : std::uint8_t {
-  kFrame = 0,    // a frame was written to the output
-  kTimeout = 1,  // nothing arrived within the timeout
-  kError = 2,    // the transport failed (counted in errors); try again later
+enum class [[nodiscard]] RxStatus : std::uint8_t{
+    kFrame = 0,    // a frame was written to the output
+    kTimeout = 1,  // nothing arrived within the timeout
+    kError = 2,    // the transport failed (counted in errors); try again later
 };
 
 class CanBus {

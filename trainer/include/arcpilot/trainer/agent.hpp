@@ -7,10 +7,10 @@
 #include <cmath>
 
 #include "arcpilot/fw/arch.hpp"
+#include "arcpilot/tools/rng.hpp"
 #include "arcpilot/trainer/dense.hpp"
 #include "arcpilot/trainer/hparams.hpp"
 #include "arcpilot/trainer/lstm.hpp"
-#include "arcpilot/tools/rng.hpp"
 
 namespace arcpilot::trainer {
 
@@ -32,11 +32,11 @@ struct Batch {
 template <class S>
 struct Workspace {
   LstmCache<S> lstm;
-  Mat<S> a1, a2, a;            // actor activations
-  Mat<S> xa, c1, c2, q;        // critic input [feature; action] and activations
-  Mat<S> dq, d2, d1, dxa;      // critic backward
-  Mat<S> da, e2, e1, df;       // actor backward
-  Mat<S> y;                    // TD target
+  Mat<S> a1, a2, a;        // actor activations
+  Mat<S> xa, c1, c2, q;    // critic input [feature; action] and activations
+  Mat<S> dq, d2, d1, dxa;  // critic backward
+  Mat<S> da, e2, e1, df;   // actor backward
+  Mat<S> y;                // TD target
 };
 
 template <class S>

@@ -42,8 +42,7 @@ struct Dense {
   // dy holds dL/dy on entry and dL/dz (pre-activation) on return. Adds the
   // parameter gradient to g when g is non-null; writes dL/dx to dx when non-null.
   template <class X>
-  void backward(const S* p, S* g, const Eigen::MatrixBase<X>& x, const Mat<S>& y, Mat<S>& dy,
-                Mat<S>* dx) const {
+  void backward(const S* p, S* g, const Eigen::MatrixBase<X>& x, const Mat<S>& y, Mat<S>& dy, Mat<S>* dx) const {
     switch (act) {
       case Act::kRelu: dy = (y.array() > S(0)).select(dy, S(0)); break;
       case Act::kTanh: dy.array() *= S(1) - y.array().square(); break;

@@ -23,8 +23,8 @@ struct EvalOptions {
   std::uint64_t seed = 0;
   EvalMode mode = EvalMode::kCapture;
   std::uint32_t max_ticks = 500;
-  std::ostream* trajectories = nullptr;   // CSV rows (header written by the caller)
-  std::uint32_t trajectory_episodes = 10; // the first episodes get rows
+  std::ostream* trajectories = nullptr;    // CSV rows (header written by the caller)
+  std::uint32_t trajectory_episodes = 10;  // the first episodes get rows
   // A signal number set from a signal handler (0: run on); checked every episode.
   const std::atomic<int>* stop = nullptr;
 };

@@ -16,8 +16,8 @@ struct Hyperparams {
   std::string preset = "paper";
   arch::Algorithm algo = arch::Algorithm::kArc;
   double gamma = 0.9;
-  double tau = 0.01;         // soft target update
-  double lr = 1e-3;          // RMSprop
+  double tau = 0.01;  // soft target update
+  double lr = 1e-3;   // RMSprop
   double rho = 0.9;
   double eps = 1e-7;
   int batch = 32;
@@ -25,9 +25,9 @@ struct Hyperparams {
   double noise_sigma = 0.2;  // Gaussian on a_n, then clipped to [-1, 1]
   int episodes = 300;
   int max_ticks = static_cast<int>(world::kMaxTicks);
-  int uavs = 4;              // multi-UAV exploration (DDPG: 1)
+  int uavs = 4;  // multi-UAV exploration (DDPG: 1)
   int updates_per_tick = 1;
-  int checkpoint_every = 10; // episodes between checkpoint blobs
+  int checkpoint_every = 10;      // episodes between checkpoint blobs
   int calibration_windows = 256;  // recorded for the fixed-point quantiser
 };
 

@@ -66,8 +66,8 @@ struct Lstm {
       sig(z.topRows(2 * u));
       z.middleRows(2 * u, u) = z.middleRows(2 * u, u).array().tanh();
       sig(z.bottomRows(u));
-      k.c[ts + 1].array() = z.middleRows(u, u).array() * k.c[ts].array() +
-                            z.topRows(u).array() * z.middleRows(2 * u, u).array();
+      k.c[ts + 1].array() =
+          z.middleRows(u, u).array() * k.c[ts].array() + z.topRows(u).array() * z.middleRows(2 * u, u).array();
       k.tc[ts] = k.c[ts + 1].array().tanh();
       k.h[ts + 1].array() = z.bottomRows(u).array() * k.tc[ts].array();
     }

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "arcpilot/fw/history.hpp"
-#include "arcpilot/trainer/agent.hpp"
 #include "arcpilot/tools/rng.hpp"
+#include "arcpilot/trainer/agent.hpp"
 
 namespace arcpilot::trainer {
 

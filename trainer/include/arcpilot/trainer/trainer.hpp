@@ -27,11 +27,11 @@ struct EpisodeLog {
   std::uint32_t ticks = 0;    // until every UAV stopped or the tick limit
   std::string family;         // layout family of the episode
   std::vector<UavEpisode> uavs;
-  std::uint64_t updates = 0;  // during this episode
-  bool interrupted = false;   // stopped by request before its end
-  std::uint32_t steps() const;       // all UAVs
-  double reward() const;             // mean over UAVs of each UAV's return
-  double average_reward() const;     // total reward / steps
+  std::uint64_t updates = 0;      // during this episode
+  bool interrupted = false;       // stopped by request before its end
+  std::uint32_t steps() const;    // all UAVs
+  double reward() const;          // mean over UAVs of each UAV's return
+  double average_reward() const;  // total reward / steps
   std::uint32_t count(world::Outcome o) const;
 };
 

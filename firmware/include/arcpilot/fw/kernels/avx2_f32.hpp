@@ -99,7 +99,8 @@ struct RowPartials {
 
 // ReLU eight lanes at a time, as scalar::relu: v > 0 ? v : (v is NaN ? v : +0).
 inline __m256 relu8(__m256 v) {
-  const __m256 keep = _mm256_or_ps(_mm256_cmp_ps(v, _mm256_setzero_ps(), _CMP_GT_OQ), _mm256_cmp_ps(v, v, _CMP_UNORD_Q));
+  const __m256 keep =
+      _mm256_or_ps(_mm256_cmp_ps(v, _mm256_setzero_ps(), _CMP_GT_OQ), _mm256_cmp_ps(v, v, _CMP_UNORD_Q));
   return _mm256_and_ps(v, keep);
 }
 

@@ -234,7 +234,8 @@ void lstm_update_q15(const std::int16_t* z, std::int16_t* c, std::int16_t* h, bo
   activate_q15<U, false>(c, tc, cell);
   const __m128i r = _mm_cvtsi32_si128(30 - hidden);
   const __m128i half = _mm_set1_epi32(std::int32_t{1} << (29 - hidden));
-  for (std::size_t j = 0; j < U; j += 4) store4(h + j, _mm_sra_epi32(_mm_add_epi32(mul4(z + 3 * U + j, tc + j), half), r));
+  for (std::size_t j = 0; j < U; j += 4)
+    store4(h + j, _mm_sra_epi32(_mm_add_epi32(mul4(z + 3 * U + j, tc + j), half), r));
 }
 
 }  // namespace arcpilot::fw::kernels::avx2

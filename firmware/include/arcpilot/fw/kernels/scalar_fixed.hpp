@@ -85,7 +85,8 @@ void activate_q15(const std::int16_t* in, std::int16_t* out, int frac) {
 // has 30: f*c is aligned up to 30 (cell <= 15). Inlined into the cell: GCC
 // keeps it out of line otherwise, and the call costs the M4F per step.
 template <std::size_t U>
-[[gnu::always_inline]] inline void lstm_update_q15(const std::int16_t* z, std::int16_t* c, std::int16_t* h, bool first, int cell, int hidden) {
+[[gnu::always_inline]] inline void lstm_update_q15(const std::int16_t* z, std::int16_t* c, std::int16_t* h, bool first,
+                                                   int cell, int hidden) {
   const std::int64_t mc = std::int64_t{1} << (15 - cell);
   for (std::size_t j = 0; j < U; ++j) {
     const std::int64_t fc = first ? 0 : std::int64_t{z[U + j]} * c[j] * mc;

@@ -14,19 +14,19 @@ inline constexpr std::uint32_t kMagic = 0x31564741u;  // "AGV1"
 inline constexpr std::uint16_t kVersion = 1;
 
 // Header fields (bytes from the section start).
-inline constexpr std::size_t kOffMagic = 0;       // u32
-inline constexpr std::size_t kOffVersion = 4;     // u16
-inline constexpr std::size_t kOffHeaderSize = 6;  // u16
-inline constexpr std::size_t kOffCount = 8;       // u32 records
-inline constexpr std::size_t kOffRecordSize = 12; // u32
-inline constexpr std::size_t kOffCrc = 16;        // u32 CRC-32 of all records
-inline constexpr std::size_t kHeaderSize = 32;    // rest zero
+inline constexpr std::size_t kOffMagic = 0;        // u32
+inline constexpr std::size_t kOffVersion = 4;      // u16
+inline constexpr std::size_t kOffHeaderSize = 6;   // u16
+inline constexpr std::size_t kOffCount = 8;        // u32 records
+inline constexpr std::size_t kOffRecordSize = 12;  // u32
+inline constexpr std::size_t kOffCrc = 16;         // u32 CRC-32 of all records
+inline constexpr std::size_t kHeaderSize = 32;     // rest zero
 
 // What the harness does at a record.
 enum class Kind : std::uint32_t {
-  kFresh = 0,   // Controller::step(sensor set)
-  kStale = 1,   // Controller::step_stale(tick)
-  kRearm = 2,   // Controller::reset_episode(), no command printed
+  kFresh = 0,  // Controller::step(sensor set)
+  kStale = 1,  // Controller::step_stale(tick)
+  kRearm = 2,  // Controller::reset_episode(), no command printed
 };
 
 // Record fields: tick u32, kind u32, then f32 psi, speed, chi, d0, d1..d9.
@@ -41,9 +41,9 @@ static_assert(kRecOffFloats + 4 * kRecFloats <= kRecordSize);
 inline constexpr std::uint32_t kMaxRecords = 8000;
 
 // Exit codes of the image.
-inline constexpr int kExitOk = 0;           // self-test ran, blob armed
-inline constexpr int kExitBlobRejected = 2; // blob refused: never left BOOT
-inline constexpr int kExitBadGolden = 3;    // .golden present but malformed
-inline constexpr int kExitNoGolden = 4;     // nothing to run: CAN absent on this board
+inline constexpr int kExitOk = 0;            // self-test ran, blob armed
+inline constexpr int kExitBlobRejected = 2;  // blob refused: never left BOOT
+inline constexpr int kExitBadGolden = 3;     // .golden present but malformed
+inline constexpr int kExitNoGolden = 4;      // nothing to run: CAN absent on this board
 
 }  // namespace arcpilot::target::golden

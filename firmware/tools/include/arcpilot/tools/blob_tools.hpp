@@ -39,16 +39,16 @@ Bytes make_random_blob(std::uint64_t seed, fw::NumberType type, arch::Algorithm 
 std::vector<fw::ObsWindow> random_windows(std::uint64_t seed, std::size_t count);
 
 struct QuantizeOptions {
-  std::uint64_t random_seed = 1;           // for the random calibration windows
-  std::size_t random_windows = 4096;       // added to the supplied ones
-  double headroom = 1.25;                  // recorded max |x| * headroom must fit
+  std::uint64_t random_seed = 1;      // for the random calibration windows
+  std::size_t random_windows = 4096;  // added to the supplied ones
+  double headroom = 1.25;             // recorded max |x| * headroom must fit
 };
 
 struct QuantizeResult {
   fw::BlobError error = fw::BlobError::kOk;  // of the input blob (or of the chosen Q formats)
   Bytes blob;                                // the fixed blob when error == kOk
   fw::QFormats q{};
-  fw::nn::ActRange ranges{};                 // recorded on the float path
+  fw::nn::ActRange ranges{};  // recorded on the float path
 };
 
 // f32 blob -> fixed blob. Weight Q per tensor: the most fractional bits with

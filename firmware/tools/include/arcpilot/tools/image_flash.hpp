@@ -21,8 +21,7 @@ bool flash_blob_into_image(const std::filesystem::path& in_elf, std::span<const 
 // The same for any patchable section (.weights, .golden), with no check of what the
 // bytes mean: tests use it to flash a deliberately broken blob. `window_symbol` names
 // the linker symbol holding the section's reserved size.
-bool patch_image_section(const std::filesystem::path& in_elf, std::string_view section,
-                         std::string_view window_symbol, std::span<const std::uint8_t> bytes,
-                         const std::filesystem::path& out_elf, std::string& error);
+bool patch_image_section(const std::filesystem::path& in_elf, std::string_view section, std::string_view window_symbol,
+                         std::span<const std::uint8_t> bytes, const std::filesystem::path& out_elf, std::string& error);
 
 }  // namespace arcpilot::tools

@@ -37,11 +37,11 @@ struct CampaignOptions {
   std::uint64_t seed = 0;
   DynamicsKind dynamics = DynamicsKind::kKinematic;
   EvalMode mode = EvalMode::kCapture;
-  std::string bus = "loopback";      // loopback | unix:PATH | socketcan:IFACE
-  bool external_fw = false;          // a firmware is already on the bus
-  std::filesystem::path fw_binary;   // arcpilot-fw, for socket buses
+  std::string bus = "loopback";     // loopback | unix:PATH | socketcan:IFACE
+  bool external_fw = false;         // a firmware is already on the bus
+  std::filesystem::path fw_binary;  // arcpilot-fw, for socket buses
   std::optional<std::filesystem::path> out_dir;
-  std::uint32_t timeout_ms = 500;    // per tick, for the command
+  std::uint32_t timeout_ms = 500;  // per tick, for the command
   std::uint32_t startup_timeout_ms = 5000;
   bool realtime = false;
   std::uint32_t trajectory_episodes = 20;  // the first episodes get trajectory rows

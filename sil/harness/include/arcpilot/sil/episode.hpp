@@ -29,8 +29,8 @@ struct EpisodeResult {
   std::uint64_t episode = 0;
   world::Outcome outcome = world::Outcome::kTimeout;  // tracking: timeout unless a collision
   std::uint32_t steps = 0;
-  std::int64_t first_capture_tick = -1;  // first tick ending with d0 <= d_min2
-  std::uint32_t ticks_after_capture = 0;  // ticks after the first capture
+  std::int64_t first_capture_tick = -1;        // first tick ending with d0 <= d_min2
+  std::uint32_t ticks_after_capture = 0;       // ticks after the first capture
   std::uint32_t near_ticks_after_capture = 0;  // ... of which with d0 <= d_min2
   double d0_sum_after_capture = 0;
   double d0_max_after_capture = 0;
@@ -42,7 +42,7 @@ struct EpisodeResult {
 // whoever writes it.
 std::string trajectory_header();
 
-EpisodeResult run_episode(const world::Layout& layout, Dynamics& dyn, FlightComputer& fc,
-                          std::uint64_t episode, const EpisodeOptions& opt, std::ostream* trajectory = nullptr);
+EpisodeResult run_episode(const world::Layout& layout, Dynamics& dyn, FlightComputer& fc, std::uint64_t episode,
+                          const EpisodeOptions& opt, std::ostream* trajectory = nullptr);
 
 }  // namespace arcpilot::sil

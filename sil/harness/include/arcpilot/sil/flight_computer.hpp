@@ -13,8 +13,8 @@
 
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/fw/types.hpp"
-#include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/sil/lockstep.hpp"
+#include "arcpilot/tools/aligned_blob.hpp"
 
 namespace arcpilot::sil {
 

@@ -9,8 +9,7 @@ namespace arcpilot::sil {
 
 class KinematicDynamics final : public Dynamics {
  public:
-  KinematicDynamics(const world::Layout& layout, const fw::FlightParams& params)
-      : layout_(layout), params_(params) {}
+  KinematicDynamics(const world::Layout& layout, const fw::FlightParams& params) : layout_(layout), params_(params) {}
 
   void reset(const world::UavState& start) override { state_ = start; }
   world::UavState step(double a_lat_mps2, std::vector<world::Vec2>& path) override;

@@ -26,7 +26,7 @@ struct LockstepCounters {
   std::uint64_t missed_deadlines = 0;
   std::uint64_t frames_sent = 0;
   std::uint64_t frames_received = 0;
-  std::uint64_t foreign_frames = 0;   // frames that were not for us (other IDs, old ticks)
+  std::uint64_t foreign_frames = 0;  // frames that were not for us (other IDs, old ticks)
   std::uint64_t send_failures = 0;
 };
 
@@ -34,8 +34,7 @@ class Lockstep {
  public:
   // `pump` runs an in-process firmware until it has answered (loopback bus);
   // empty for a firmware in another process or on a real board.
-  Lockstep(hal::CanBus& bus, LockstepOptions opt, std::function<void()> pump = {},
-           CandumpLog* log = nullptr);
+  Lockstep(hal::CanBus& bus, LockstepOptions opt, std::function<void()> pump = {}, CandumpLog* log = nullptr);
 
   // One tick. `new_episode` resets the firmware's history (SYNC flag). On the
   // bus the tick counts on across episodes; the command returned carries s.tick.
@@ -66,7 +65,7 @@ class Lockstep {
   bool missed_ = false;
   std::uint32_t consecutive_misses_ = 0;
   std::uint32_t bus_tick_ = 0;  // SYNC tick: one past the firmware's at start, +1 per tick (mod 2^32)
-  std::uint64_t sim_us_ = 0;  // log timestamps: ticks so far * dt, plus 1 us per frame
+  std::uint64_t sim_us_ = 0;    // log timestamps: ticks so far * dt, plus 1 us per frame
   std::uint32_t frame_in_tick_ = 0;
   std::chrono::steady_clock::time_point next_tick_{};
 };

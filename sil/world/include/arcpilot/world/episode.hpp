@@ -16,8 +16,8 @@ std::string_view outcome_name(Outcome o);  // "running", "collision", "capture",
 // capture (|target - now| <= d_min2). Never returns kTimeout.
 Outcome step_outcome(const Layout& layout, Vec2 prev, Vec2 now, Vec2 target);
 // The same, and kTimeout when neither happened and ticks_done >= max_ticks.
-Outcome step_outcome(const Layout& layout, Vec2 prev, Vec2 now, Vec2 target,
-                     std::uint32_t ticks_done, std::uint32_t max_ticks = kMaxTicks);
+Outcome step_outcome(const Layout& layout, Vec2 prev, Vec2 now, Vec2 target, std::uint32_t ticks_done,
+                     std::uint32_t max_ticks = kMaxTicks);
 
 struct RewardTerms {
   double los = 0;
@@ -29,7 +29,6 @@ struct RewardTerms {
 
 // SPEC §2 for one step, from the sensors and heading after the action.
 // Terminal: -k on kCollision, +k on kCapture, 0 otherwise.
-RewardTerms reward(const Sensors& after, double psi_after, Outcome outcome, double a_n,
-                   double a_n_prev);
+RewardTerms reward(const Sensors& after, double psi_after, Outcome outcome, double a_n, double a_n_prev);
 
 }  // namespace arcpilot::world

@@ -5,16 +5,16 @@
 #include <string_view>
 #include <vector>
 
-#include "arcpilot/world/layout.hpp"
 #include "arcpilot/tools/rng.hpp"
+#include "arcpilot/world/layout.hpp"
 
 namespace arcpilot::world {
 
 using tools::Rng;
 
 enum class Family { kNone, kSimple, kComplex, kSparse, kDense };
-inline constexpr Family kAllFamilies[] = {Family::kNone, Family::kSimple, Family::kComplex,
-                                          Family::kSparse, Family::kDense};
+inline constexpr Family kAllFamilies[] = {Family::kNone, Family::kSimple, Family::kComplex, Family::kSparse,
+                                          Family::kDense};
 std::string_view family_name(Family f);  // "none", "simple", ...
 std::optional<Family> parse_family(std::string_view name);
 

@@ -33,9 +33,9 @@ bool segment_blocked(const Layout& layout, Vec2 a, Vec2 b);
 
 // p inside or on an obstacle.
 bool inside_obstacle(const Layout& layout, Vec2 p);
-bool inside_polygon(const Polygon& poly, Vec2 p);   // CCW, boundary counts
+bool inside_polygon(const Polygon& poly, Vec2 p);      // CCW, boundary counts
 double polygon_distance(const Polygon& poly, Vec2 p);  // 0 inside
-double polygon_area(const Polygon& poly);  // signed: > 0 for CCW
+double polygon_area(const Polygon& poly);              // signed: > 0 for CCW
 
 // Obstacle area / arena area, overlaps counted once (kCoverageCell raster).
 double coverage(const Layout& layout);

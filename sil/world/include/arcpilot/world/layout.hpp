@@ -35,8 +35,8 @@ struct Polygon {
 
 struct TargetSpec {
   Vec2 start;
-  double speed = 0;           // m/s; 0 = stationary
-  double heading = 0;         // rad, world frame
+  double speed = 0;             // m/s; 0 = stationary
+  double heading = 0;           // rad, world frame
   bool random_heading = false;  // moving target: heading drawn per episode
   bool operator==(const TargetSpec&) const = default;
 };

@@ -9,8 +9,8 @@ namespace arcpilot::world {
 
 struct Sensors {
   std::array<double, arch::kRays> ranges{};  // d1..d9 along psi + beta_i, m
-  double d0 = 0;   // distance to the target, m
-  double chi = 0;  // world-frame bearing of the target, (-pi, pi]
+  double d0 = 0;                             // distance to the target, m
+  double chi = 0;                            // world-frame bearing of the target, (-pi, pi]
 };
 
 Sensors sense(const Layout& layout, const UavState& uav, Vec2 target);

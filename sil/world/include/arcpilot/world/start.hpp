@@ -3,8 +3,8 @@
 
 #include <cstdint>
 
-#include "arcpilot/world/kinematics.hpp"
 #include "arcpilot/tools/rng.hpp"
+#include "arcpilot/world/kinematics.hpp"
 #include "arcpilot/world/target.hpp"
 
 namespace arcpilot::world {
@@ -28,8 +28,7 @@ std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b);
 
 // Pure functions of their arguments: the same (seed, episode, uav) gives the same
 // start everywhere (trainer eval, SIL).
-UavState episode_start(const Layout& layout, std::uint64_t seed, std::uint64_t episode,
-                       std::uint32_t uav = 0);
+UavState episode_start(const Layout& layout, std::uint64_t seed, std::uint64_t episode, std::uint32_t uav = 0);
 // Target at its start; a moving target with random_heading gets a drawn heading.
 TargetState episode_target(const Layout& layout, std::uint64_t seed, std::uint64_t episode);
 

@@ -12,8 +12,8 @@
 namespace arcpilot::world {
 
 // Episode end conditions (SPEC §1).
-inline constexpr double kDMin1 = 2.0;    // collision clearance, m
-inline constexpr double kDMin2 = 20.0;   // capture distance, m
+inline constexpr double kDMin1 = 2.0;   // collision clearance, m
+inline constexpr double kDMin2 = 20.0;  // capture distance, m
 inline constexpr std::uint32_t kMaxTicks = 500;
 
 // Target motion.
@@ -22,9 +22,9 @@ inline constexpr double kTargetSkin = 1e-6;  // m kept between a bouncing target
 inline constexpr int kTargetMaxBounces = 8;  // per step
 
 // Start rule (SPEC §1).
-inline constexpr double kStartClearance = 10.0;    // m
-inline constexpr double kStartMinD0 = 100.0;       // m
-inline constexpr double kTurnCircleMargin = 1.0;   // m, on top of rho + d_min1
+inline constexpr double kStartClearance = 10.0;   // m
+inline constexpr double kStartMinD0 = 100.0;      // m
+inline constexpr double kTurnCircleMargin = 1.0;  // m, on top of rho + d_min1
 inline constexpr std::uint64_t kStartMaxAttempts = 100'000;
 // Full-turn radius rho = 0.5 V dt cot(a_max / 2) (paper eq. 17), about 19.1 m.
 inline double turn_radius() { return 0.5 * cfg::kSpeed * cfg::kDt / std::tan(cfg::kActionMax / 2); }
@@ -36,10 +36,10 @@ inline constexpr double kTerminalK = 100.0;
 inline constexpr double kAlpha = -0.01;
 
 // Geometry grids.
-inline constexpr double kCoverageCell = 0.5;   // m, coverage raster
-inline constexpr double kReachCell = 2.0;      // m, reachability flood fill (3 m - half a cell >= d_min1 between centres)
-inline constexpr double kReachClearance = 3.0; // m, a cell centre this clear is passable
-inline constexpr double kPlotStartCell = 5.0;  // m, start-region shading in plots
+inline constexpr double kCoverageCell = 0.5;  // m, coverage raster
+inline constexpr double kReachCell = 2.0;  // m, reachability flood fill (3 m - half a cell >= d_min1 between centres)
+inline constexpr double kReachClearance = 3.0;  // m, a cell centre this clear is passable
+inline constexpr double kPlotStartCell = 5.0;   // m, start-region shading in plots
 
 // Scenario file format, and the valid range of every value in it (checked at
 // load; table "Valid ranges" in docs/SCENARIO_FORMAT.md).
@@ -55,7 +55,7 @@ inline constexpr double kArenaSizeMin = 50.0;
 // Largest arena: its diagonal (1414 m) still fits the CAN D0 field (0..1600 m), and
 // the coverage raster stays at 4e6 cells.
 inline constexpr double kArenaSizeMax = 1000.0;
-inline constexpr double kTargetSpeedMax = 10.0;       // m/s; SPEC's moving targets use kTargetSpeed
+inline constexpr double kTargetSpeedMax = 10.0;            // m/s; SPEC's moving targets use kTargetSpeed
 inline constexpr double kTargetHeadingMax = 2 * cfg::kPi;  // |heading| in rad (catches degrees)
 // Seeds are TOML integers: 0 .. 2^63 - 1.
 inline constexpr std::int64_t kScenarioSeedMax = std::numeric_limits<std::int64_t>::max();
@@ -87,7 +87,7 @@ struct ScatteredFamily {
 inline constexpr ScatteredFamily kSparseFamily{8, 12, 0.06, 0.10, 25.0};
 inline constexpr ScatteredFamily kDenseFamily{25, 35, 0.20, 0.25, 6.0};  // gap: 2 m either side of d_min1
 inline constexpr double kScatterAreaJitter = 0.4;  // each shape's area is the mean times 1 +- this
-inline constexpr double kWallGap = 8.0;    // obstacles keep this far from the walls
+inline constexpr double kWallGap = 8.0;            // obstacles keep this far from the walls
 inline constexpr int kGeneratorMaxAttempts = 500;
 
 }  // namespace arcpilot::world

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "arcpilot/tools/elf_image.hpp"
 #include "arcpilot/target/selftest_log.hpp"
+#include "arcpilot/tools/elf_image.hpp"
 
 namespace arcpilot::target {
 
@@ -47,11 +47,9 @@ const std::vector<std::string>& heap_symbol_names();
 
 // Benchmark name -> per-iteration CPU time in microseconds (the median aggregate
 // when repetitions were run, else the single run).
-bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us,
-                         std::string& error);
+bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us, std::string& error);
 // "run name/counter" -> the counter's value (the median aggregate when repetitions ran).
-bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out,
-                             std::string& error);
+bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out, std::string& error);
 
 // Figures from one self-test run: worst step, stack high-water mark.
 struct SelftestFigures {

@@ -10,8 +10,8 @@
 namespace arcpilot::target {
 
 struct QemuResult {
-  int exit_code = -1;   // the image's semihosting exit code
-  std::string output;   // semihosting console text
+  int exit_code = -1;       // the image's semihosting exit code
+  std::string output;       // semihosting console text
   std::string diagnostics;  // QEMU's own stderr
 };
 

@@ -19,16 +19,16 @@ struct TickLine {
 };
 
 struct SelftestLog {
-  std::string banner;               // "ARCPILOT <version> mps2-an386"
-  std::string boot_blob;            // blob_error_name, e.g. "ok", "bad_crc"
+  std::string banner;     // "ARCPILOT <version> mps2-an386"
+  std::string boot_blob;  // blob_error_name, e.g. "ok", "bad_crc"
   std::uint32_t boot_crc = 0;
-  std::string boot_state;           // state_name after init
+  std::string boot_state;                // state_name after init
   std::optional<std::uint32_t> records;  // SELFTEST records=
-  std::vector<TickLine> ticks;      // one per step / step_stale, in order
-  std::vector<std::uint32_t> rearms;  // ticks of the R lines
+  std::vector<TickLine> ticks;           // one per step / step_stale, in order
+  std::vector<std::uint32_t> rearms;     // ticks of the R lines
   std::optional<std::uint64_t> steps, total_cycles, max_cycles;
   std::optional<std::uint64_t> stack_used, stack_size;
-  std::vector<std::string> other;   // log lines, GOLDEN/FAULT lines
+  std::vector<std::string> other;  // log lines, GOLDEN/FAULT lines
 };
 
 bool parse_selftest_log(std::string_view text, SelftestLog& out, std::string& error);

@@ -29,7 +29,7 @@ class SemihostLog final : public Log {
 class AbsentCanBus final : public CanBus {
  public:
   static constexpr bool present() { return false; }
-  bool send(const CanFrame& frame) override;                            // always false, counted dropped
+  bool send(const CanFrame& frame) override;                           // always false, counted dropped
   RxStatus receive(CanFrame& out, std::uint32_t timeout_us) override;  // always kError, counted
   CanCounters counters() const override { return counters_; }
   // Nothing is ever delivered, so every valid filter holds; no controller to set.

@@ -7,8 +7,8 @@
 
 namespace arcpilot::hal::mps2 {
 
-void semihost_write(const char* text);  // NUL-terminated, SYS_WRITE0
-void semihost_putc(char c);             // SYS_WRITEC
+void semihost_write(const char* text);                // NUL-terminated, SYS_WRITE0
+void semihost_putc(char c);                           // SYS_WRITEC
 [[noreturn]] void semihost_exit(std::uint32_t code);  // SYS_EXIT_EXTENDED
 
 }  // namespace arcpilot::hal::mps2
