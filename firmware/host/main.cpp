@@ -8,6 +8,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <map>
 #include <string>
 
@@ -20,6 +21,7 @@
 
 namespace {
 
+constexpr int kExitInternal = 1;  // an exception nothing else caught
 constexpr int kExitUsage = 2;
 constexpr int kExitBus = 3;
 constexpr int kExitFlash = 4;
@@ -44,7 +46,9 @@ arcpilot::hal::host::FileWeightStorage g_flash;
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// Whatever escapes (std::bad_alloc, a library throwing) ends the process with a
+// message and kExitInternal, not std::terminate.
+int main(int argc, char** argv) try {
   namespace host = arcpilot::hal::host;
   namespace fw = arcpilot::fw;
   using arcpilot::hal::LogLevel;
@@ -105,4 +109,7 @@ int main(int argc, char** argv) {
                           " stale), " + std::to_string(d.rejected()) + " frames rejected";
   log.write(LogLevel::kInfo, bye.c_str());
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "arcpilot-fw: %s\n", e.what());
+  return kExitInternal;
 }

@@ -1,6 +1,7 @@
 #include "arcpilot/fw/can_codec.hpp"
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -124,7 +125,7 @@ EncodeStatus to_raw(const SignalDef& s, double physical, std::int64_t& raw) {
     return infinite ? EncodeStatus::kNotFinite : EncodeStatus::kClamped;
   }
   // Round half away from zero; within half an LSB of the range counts as in range.
-  std::int64_t r = x >= 0 ? static_cast<std::int64_t>(x + 0.5) : -static_cast<std::int64_t>(-x + 0.5);
+  std::int64_t r = std::llround(x);
   if (r < s.raw_min) r = s.raw_min;
   if (r > s.raw_max) r = s.raw_max;
   raw = r;

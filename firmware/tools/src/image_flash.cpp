@@ -50,6 +50,7 @@ std::string read_text(const std::filesystem::path& p) {
 // Runs argv without a shell; stderr goes to `err_file`. Returns the exit status or -1.
 int run(const std::vector<std::string>& args, const std::filesystem::path& err_file) {
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   posix_spawn_file_actions_t fa;

@@ -6,8 +6,7 @@ namespace arcpilot::hal::host {
 
 bool to_linux(const CanFrame& in, struct can_frame& out) {
   if (in.dlc > kCanMaxDlc) return false;
-  struct can_frame f;
-  std::memset(&f, 0, sizeof f);
+  struct can_frame f {};
   if ((in.id & kCanIdExtendedFlag) != 0) {
     f.can_id = (in.id & CAN_EFF_MASK) | CAN_EFF_FLAG;
   } else {

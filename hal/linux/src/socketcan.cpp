@@ -26,7 +26,7 @@ class SocketCanBus final : public LinuxCanBus {
   ~SocketCanBus() override { ::close(fd_); }
 
   bool send(const CanFrame& frame) override {
-    struct can_frame f;
+    struct can_frame f {};
     if (!to_linux(frame, f)) {
       ++counters_.dropped;
       return false;
@@ -60,7 +60,7 @@ class SocketCanBus final : public LinuxCanBus {
         ++counters_.errors;
         return RxStatus::kError;
       }
-      struct can_frame f;
+      struct can_frame f {};
       alignas(cmsghdr) char control[CMSG_SPACE(sizeof(std::uint32_t))];
       iovec iov{&f, sizeof f};
       msghdr msg{};

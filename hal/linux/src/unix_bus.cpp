@@ -79,7 +79,7 @@ class UnixBus final : public LinuxCanBus {
   bool is_hub() const { return listen_fd_ >= 0; }
 
   bool send(const CanFrame& frame) override {
-    struct can_frame rec;
+    struct can_frame rec {};
     if (!to_linux(frame, rec)) {
       ++counters_.dropped;
       return false;
@@ -197,7 +197,7 @@ class UnixBus final : public LinuxCanBus {
       c.have += static_cast<std::size_t>(n);
       if (c.have < kRecord) continue;
       c.have = 0;
-      struct can_frame rec;
+      struct can_frame rec {};
       std::memcpy(&rec, c.rx, kRecord);
       if (from >= 0) broadcast(rec, from);
       take(rec);

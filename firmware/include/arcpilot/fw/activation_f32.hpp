@@ -32,7 +32,9 @@ inline float tanh_f32(float x) {
   const float y = -2.0f * a;
   float t = a * 2.88539008f;  // -y * log2(e), at most 9 * 2.885 < 26
   t = t >= 0.0f ? t : 0.0f;   // NaN -> 0, keeps the conversion defined
-  const std::int32_t n = static_cast<std::int32_t>(t + 0.5f);
+  // n only has to be near t (the polynomial covers |r| <= ln2/2 and a little
+  // more); lround would be a libm call per value on the M4F.
+  const std::int32_t n = static_cast<std::int32_t>(t + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
   const float nf = static_cast<float>(n);
   const float r = (y + nf * 0.693145751953125f) + nf * 1.428606820309417e-6f;  // |r| <= ln2/2
   const float p = exp_poly(r);

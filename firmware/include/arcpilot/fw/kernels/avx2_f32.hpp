@@ -23,11 +23,7 @@ namespace arcpilot::fw::kernels::avx2 {
 template <std::size_t Rows>
 struct RowPartials {
   static_assert(Rows == 8 || Rows == 1);
-  __m256 p[Rows];
-
-  RowPartials() {
-    for (auto& v : p) v = _mm256_setzero_ps();
-  }
+  __m256 p[Rows]{};  // zeros
 
   // Terms 0 .. N - 1 (Wx x, or a Dense row); the last four, when N % 8 == 4,
   // go to p[0..3] alone.
@@ -208,7 +204,7 @@ inline V tanh_lanes(V x) {
   const V y = a * -2.0f;
   V t = a * 2.88539008f;
   t = max_drop_nan(t, splat(x, 0.0f));  // t >= 0 ? t : 0
-  V nf;
+  V nf{};
   const V scale = exp2_neg(t + 0.5f, nf);
   const V r = (y + nf * 0.693145751953125f) + nf * 1.428606820309417e-6f;
   const V p = act::exp_poly(r);

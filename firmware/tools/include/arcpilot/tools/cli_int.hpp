@@ -29,7 +29,7 @@ CLI::Validator integer_in(T lo = std::numeric_limits<T>::min(), T hi = std::nume
   const std::string range = integer_range_text(lo, hi);
   return CLI::Validator(
       [lo, hi, range](std::string& text) -> std::string {
-        const std::string why = "must be an integer in " + range + ", got '" + text + "'";
+        std::string why = "must be an integer in " + range + ", got '" + text + "'";
         const bool negative = !text.empty() && text.front() == '-';
         const std::size_t first = negative ? 1 : 0;
         if (text.size() == first) return why;
