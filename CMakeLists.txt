@@ -11,6 +11,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 include(toolchain/warnings.cmake)
 
 option(ARCPILOT_BENCHMARKS "build the benchmarks (Google Benchmark; measure-budgets needs them)" ON)
+# gcov counters where toolchain/coverage reports: firmware/, hal/ and the tests
+# and tools that reach them. sil/, trainer/ and their tests call
+# arcpilot_no_coverage(): instrumenting them doubles their build and adds
+# nothing to that report.
+option(ARCPILOT_COVERAGE "instrument for gcov (the debug preset)" OFF)
 option(ARCPILOT_FUZZ "link the tests/fuzz targets with libFuzzer (clang; the fuzz preset)" OFF)
 
 # A cross build (Cortex-M4F) has no host libraries: it builds hal/ and firmware/ only.
@@ -34,6 +39,15 @@ endif()
 
 # The layers, bottom up (docs/ARCHITECTURE.md): each folder includes only the
 # ones before it, which toolchain/check-layering enforces.
+function(arcpilot_no_coverage)
+  get_directory_property(opts COMPILE_OPTIONS)
+  list(REMOVE_ITEM opts --coverage)
+  set_directory_properties(PROPERTIES COMPILE_OPTIONS "${opts}")
+endfunction()
+if(ARCPILOT_COVERAGE)
+  add_compile_options(--coverage)
+endif()
+
 add_subdirectory(hal)
 add_subdirectory(firmware)
 if(ARCPILOT_HOST)

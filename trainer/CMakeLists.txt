@@ -1,5 +1,6 @@
 # The offline trainer (trainer issue): nets, ARC/DDPG, exploration, evaluation,
 # export, and the `train`/`eval` subcommands.
+arcpilot_no_coverage()  # outside the coverage report (toolchain/coverage)
 add_library(arcpilot_trainer_opt INTERFACE)
 # The trainer's hot loop is dense float algebra, at the build's one host
 # instruction set (x86-64-v3 by default: AVX2/FMA; not native, so one binary

@@ -1,3 +1,4 @@
+arcpilot_no_coverage()  # outside the coverage report (toolchain/coverage)
 add_executable(trainer-tests
   test_nets.cpp
   test_export.cpp)

@@ -1,3 +1,4 @@
+arcpilot_no_coverage()  # outside the coverage report (toolchain/coverage)
 add_executable(world_tests
   geometry_test.cpp
   motion_test.cpp
