@@ -1,4 +1,4 @@
-# The offline trainer (trainer issue): nets, ARC/DDPG, exploration, evaluation,
+# The offline trainer: nets, ARC/DDPG, exploration, evaluation,
 # export, and the `train`/`eval` subcommands.
 arcpilot_no_coverage()  # outside the coverage report (toolchain/coverage)
 add_library(arcpilot_trainer_opt INTERFACE)

@@ -1,4 +1,4 @@
-// The control loop is allocation-free (issue 3): after init, 10^5 control steps
+// The control loop is allocation-free: after init, 10^5 control steps
 // through the bus decoder, the controller and the command/status encoders, with
 // every path taken (fresh, stale, FAILSAFE, sensor fault, re-arm, bad frames),
 // and the global allocation hook armed only around the loop.

@@ -1,4 +1,4 @@
-// Bad input on the bus (SPEC §4-§5, issue 5 "Bad input and faults"): malformed,
+// Bad input on the bus (SPEC §4-§5): malformed,
 // foreign, out-of-range, duplicated, mixed, late, backwards and missing frames go
 // through a real bus into (a) arcpilot-fw as its own process on a Unix-socket bus
 // and (b) the in-process FlightApp on the loopback bus. Each answer is checked

@@ -35,7 +35,7 @@ struct Summary {
 
   void add(const EpisodeResult& r);
   double success_rate() const { return episodes ? static_cast<double>(successes) / static_cast<double>(episodes) : 0; }
-  // The keys of `eval --json` (SPEC §3, issue 4); callers add their own.
+  // The keys of `eval --json` (SPEC §3); callers add their own.
   nlohmann::json to_json() const;
 };
 

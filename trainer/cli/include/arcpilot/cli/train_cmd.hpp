@@ -1,4 +1,4 @@
-// `arcpilot train` and `arcpilot eval` (trainer issue).
+// `arcpilot train` and `arcpilot eval`.
 #pragma once
 
 #include <CLI/CLI.hpp>
