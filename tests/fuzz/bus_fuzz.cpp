@@ -101,10 +101,12 @@ void send_good_tick(host::LinuxCanBus& bus, std::uint32_t tick) {
   for (std::size_t i = 0; i < s.ranges_m.size(); ++i) s.ranges_m[i] = 40.0f - 3.0f * static_cast<float>(i / 3);
   std::array<hal::CanFrame, proto::kSensorFrames> frames;
   (void)proto::encode_sensor_frames(s, tick, frames);
-  for (const auto& f : frames) bus.send(f);
+  // The queue is drained every tick, so a send never fails here; if one did,
+  // the oracle would see the tick unanswered.
+  for (const auto& f : frames) (void)bus.send(f);
   hal::CanFrame sync;
   (void)proto::encode(proto::SyncMsg{tick, 0, 0}, sync);
-  bus.send(sync);
+  (void)bus.send(sync);
 }
 
 }  // namespace
@@ -123,7 +125,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       rig.clock.now += us;
     } else {
       hal::CanFrame f;
-      if (host::from_linux(rec, f) == host::LinuxFrameKind::kData) rig.sil->send(f);
+      if (host::from_linux(rec, f) == host::LinuxFrameKind::kData) (void)rig.sil->send(f);  // a refusal is counted
       std::memcpy(&good, rec.data, sizeof good);  // the SIL's tick: any value must do
     }
     (void)rig.poll_and_check(~0u, nullptr);

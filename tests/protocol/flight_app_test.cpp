@@ -50,9 +50,9 @@ struct Rig {
   }
   void tick(std::uint32_t t, std::uint8_t flags, bool with_data = true) {
     if (with_data) {
-      for (const auto& f : arcpilot::test::sensor_frames(arcpilot::test::make_set(t))) sil->send(f);
+      for (const auto& f : arcpilot::test::sensor_frames(arcpilot::test::make_set(t))) ASSERT_TRUE(sil->send(f));
     }
-    sil->send(arcpilot::test::sync_frame(t, flags));
+    ASSERT_TRUE(sil->send(arcpilot::test::sync_frame(t, flags)));
     app->poll();
   }
 
@@ -122,9 +122,9 @@ TEST(ProtocolFlightApp, RejectedFrameRaisesTheReportOnlyFault) {
   hal::CanFrame bad;
   bad.id = 0x7AB;  // outside the protocol's acceptance filter, which init() set: never seen
   bad.dlc = 8;
-  rig.sil->send(bad);
+  ASSERT_TRUE(rig.sil->send(bad));
   bad.id = 0x1AB;  // inside it, but no message: rejected
-  rig.sil->send(bad);
+  ASSERT_TRUE(rig.sil->send(bad));
   rig.tick(1, proto::kSyncNewEpisode);
   const auto out = rig.drain();
   ASSERT_EQ(out.size(), 3u);
@@ -226,7 +226,7 @@ TEST(ProtocolFlightApp, WatchdogLeavesStandbyAloneAndCanBeTurnedOff) {
 TEST(ProtocolFlightApp, GarbageSyncAtBootDoesNotLockTheFirmwareOut) {
   Rig rig(9);
   ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
-  rig.sil->send(arcpilot::test::sync_frame(0xFFFFFFFFu));  // before any good SYNC: the anchor
+  ASSERT_TRUE(rig.sil->send(arcpilot::test::sync_frame(0xFFFFFFFFu)));  // before any good SYNC: the anchor
   rig.app->poll();
   rig.drain();
   std::vector<bool> answered;
@@ -254,7 +254,7 @@ TEST(ProtocolFlightApp, HundredThousandRandomProtocolFramesThenGoodTraffic) {
     f.id = m.id;
     f.dlc = m.dlc;
     for (auto& b : f.data) b = static_cast<std::uint8_t>(rng.uniform_int(0, 255));
-    rig.sil->send(f);
+    ASSERT_TRUE(rig.sil->send(f));
     if (k % 16 == 15) {
       rig.app->poll();
       for (const auto& out : rig.drain()) {
