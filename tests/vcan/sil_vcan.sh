@@ -1,18 +1,20 @@
 #!/bin/sh
 # arcpilot sil on real SocketCAN vcan0 with arcpilot-fw as its own process,
 # can-utils' candump recording the bus; the results must equal the loopback run
-# with the same seed. Runs in the QEMU VM where the host kernel has no CAN.
+# with the same seed. Runs in the QEMU VM where the host kernel has no CAN; both
+# runs happen there, so the comparison is of the bus alone, not of the host CPU
+# against QEMU's (whose TCG mis-executes some AVX2 gathers: docs/VCAN.md).
 # usage: sil_vcan.sh PYTHON RUNNER ARCPILOT ARCPILOT_FW SCENARIO_DIR WORKDIR
 set -eu
 python=$1 runner=$2 arcpilot=$3 fw=$4 scenarios=$5 work=$6
 episodes=20 seed=17
 rm -rf "$work" && mkdir -p "$work/vcan"
 "$arcpilot" blob new --random --seed 23 --type fixed --out "$work/blob.bin" >/dev/null
-"$arcpilot" sil --blob "$work/blob.bin" --scenario env7 --episodes $episodes --seed $seed \
-  --bus loopback --out "$work/loopback" --no-plots --quiet
 cat > "$work/vcan/run.sh" <<SH
 #!/bin/sh
 set -eu
+ARCPILOT_SCENARIO_DIR="$scenarios" "$arcpilot" sil --blob "$work/blob.bin" --scenario env7 \
+  --episodes $episodes --seed $seed --bus loopback --out "$work/vcan/loopback" --no-plots --quiet
 # candump writes to the VM's RAM: the 9p share is too slow to keep up with the bus.
 candump -L vcan0 > /tmp/candump.log &
 dump=\$!
@@ -30,8 +32,8 @@ status=0
   --add "$scenarios" --libs-for /usr/bin/candump --out "$work/vcan" -- "$work/vcan/run.sh" || status=$?
 [ $status -eq 77 ] && exit 77
 [ $status -eq 0 ] || { echo "sil_vcan: the VM run failed ($status)"; exit 1; }
-cmp "$work/loopback/episodes.jsonl" "$work/vcan/run/episodes.jsonl" ||
-  { echo "sil_vcan: vcan episodes differ from loopback"; diff "$work/loopback/episodes.jsonl" "$work/vcan/run/episodes.jsonl" | head; exit 1; }
+cmp "$work/vcan/loopback/episodes.jsonl" "$work/vcan/run/episodes.jsonl" ||
+  { echo "sil_vcan: vcan episodes differ from loopback"; diff "$work/vcan/loopback/episodes.jsonl" "$work/vcan/run/episodes.jsonl" | head; exit 1; }
 n=$(wc -l < "$work/vcan/run/episodes.jsonl")
 [ "$n" -eq $episodes ] || { echo "sil_vcan: $n episodes, expected $episodes"; exit 1; }
 # candump saw every frame the SIL logged (the SIL's own log and candump's agree on count).
