@@ -51,13 +51,7 @@ class LoopbackEndpoint final : public LinuxCanBus {
 
   CanCounters counters() const override { return counters_; }
 
-  bool set_filter(std::uint32_t id, std::uint32_t mask) override {
-    const CanFilter f{id, mask};
-    if (!f.valid()) return false;
-    filter_ = f;
-    queue_.retain(filter_);
-    return true;
-  }
+  bool set_filter(std::uint32_t id, std::uint32_t mask) override { return queue_.set_filter(id, mask); }
 
   std::unique_ptr<LinuxCanBus> open_peer(std::string& /*error*/) override {
     return std::make_unique<LoopbackEndpoint>(medium_);
@@ -68,12 +62,10 @@ class LoopbackEndpoint final : public LinuxCanBus {
   // Filtered on arrival, like a controller's filter bank: other nodes' traffic
   // never fills this endpoint's queue.
   void deliver(const CanFrame& frame) {
-    if (!filter_.accepts(frame)) return;
-    if (!queue_.push(frame)) ++counters_.dropped;
+    if (queue_.push(frame) == decltype(queue_)::Push::kFull) ++counters_.dropped;
   }
 
   std::shared_ptr<LoopbackMedium> medium_;
-  CanFilter filter_{};
   detail::FrameRing<kQueueDepth> queue_;
   CanCounters counters_{};
   std::string spec_ = "loopback";

@@ -142,13 +142,7 @@ class UnixBus final : public LinuxCanBus {
   CanCounters counters() const override { return counters_; }
 
   // Our own participant's filter; the hub relays every record whatever it is.
-  bool set_filter(std::uint32_t id, std::uint32_t mask) override {
-    const CanFilter f{id, mask};
-    if (!f.valid()) return false;
-    filter_ = f;
-    local_.retain(filter_);
-    return true;
-  }
+  bool set_filter(std::uint32_t id, std::uint32_t mask) override { return local_.set_filter(id, mask); }
 
   std::unique_ptr<LinuxCanBus> open_peer(std::string& error) override { return open_unix_bus(path_, error); }
   const std::string& spec() const override { return spec_; }
@@ -210,8 +204,7 @@ class UnixBus final : public LinuxCanBus {
       ++counters_.errors;
       return;
     }
-    if (!filter_.accepts(frame)) return;
-    if (!local_.push(frame)) ++counters_.dropped;
+    if (local_.push(frame) == decltype(local_)::Push::kFull) ++counters_.dropped;
   }
 
   // Hub: to every client except `except`, never waiting for a slow one.
@@ -236,7 +229,6 @@ class UnixBus final : public LinuxCanBus {
 
   std::string path_;
   std::string spec_;
-  CanFilter filter_{};
   int listen_fd_ = -1;  // hub only
   ino_t hub_inode_ = 0;
   dev_t hub_dev_ = 0;

@@ -4,20 +4,16 @@
 #include <cmath>
 
 #include "arcpilot/fw/limiter.hpp"
+#include "arcpilot/fw/named.hpp"
 
 namespace arcpilot::sil {
 
-bool parse_mode(std::string_view name, EvalMode& out) {
-  if (name == "capture")
-    out = EvalMode::kCapture;
-  else if (name == "tracking")
-    out = EvalMode::kTracking;
-  else
-    return false;
-  return true;
-}
+namespace {
+constexpr fw::Named<EvalMode> kModeNames[] = {{EvalMode::kCapture, "capture"}, {EvalMode::kTracking, "tracking"}};
+}  // namespace
 
-const char* mode_name(EvalMode m) { return m == EvalMode::kTracking ? "tracking" : "capture"; }
+bool parse_mode(std::string_view name, EvalMode& out) { return fw::parse_named(kModeNames, name, out); }
+const char* mode_name(EvalMode m) { return fw::name_of(kModeNames, m); }
 
 std::string trajectory_header() {
   std::string h = "episode,uav,tick,x,y,psi,target_x,target_y,chi,d0";

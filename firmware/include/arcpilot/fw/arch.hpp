@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "arcpilot/fw/named.hpp"
+
 namespace arcpilot::arch {
 
 // Sensors and observation (SPEC §1, §2).
@@ -36,15 +38,10 @@ static_assert(kArcValueParams == 47441, "paper Fig. 5: value parameters");
 // head; DDPG: the actor head on the newest observation only.
 enum class Algorithm : std::uint8_t { kArc = 1, kDdpg = 2 };
 // Its name on command lines, in JSON and logs: "arc" or "ddpg".
-constexpr const char* algorithm_name(Algorithm a) { return a == Algorithm::kDdpg ? "ddpg" : "arc"; }
+inline constexpr fw::Named<Algorithm> kAlgorithmNames[] = {{Algorithm::kArc, "arc"}, {Algorithm::kDdpg, "ddpg"}};
+constexpr const char* algorithm_name(Algorithm a) { return fw::name_of(kAlgorithmNames, a); }
 constexpr bool parse_algorithm(std::string_view name, Algorithm& out) {
-  if (name == "arc")
-    out = Algorithm::kArc;
-  else if (name == "ddpg")
-    out = Algorithm::kDdpg;
-  else
-    return false;
-  return true;
+  return fw::parse_named(kAlgorithmNames, name, out);
 }
 
 // Policy tensors, in blob order. Matrices are row-major [rows = outputs][cols = inputs];
