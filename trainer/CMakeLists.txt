@@ -25,9 +25,12 @@ target_link_libraries(arcpilot_trainer
   PUBLIC Eigen3::Eigen arcpilot_world arcpilot_firmware arcpilot_sil
   PRIVATE arcpilot_host_io arcpilot_warnings arcpilot_trainer_opt)
 
-# These two include firmware headers: their inline float code must round as the
-# firmware's own objects do, whichever copy the linker keeps.
-set_source_files_properties(src/evaluate.cpp cli/train_cmd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# These define firmware functions (inline ones the compiler emitted): each copy
+# must round as the firmware's own objects do, whichever the linker keeps. None
+# does float work of the trainer's own. toolchain/check-fp-contract (ctest
+# trainer.ContractedObjectsDefineNoFirmwareCode) fails when another file needs to
+# be here, so the list cannot drift.
+set_source_files_properties(src/evaluate.cpp src/export.cpp cli/train_cmd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 add_library(arcpilot_cli_train STATIC cli/train_cmd.cpp)
 target_include_directories(arcpilot_cli_train PUBLIC cli/include)
