@@ -4,7 +4,7 @@ include(ExternalProject)
 
 # The checker's input handling, no QEMU needed.
 add_executable(target_budget_tests budget_test.cpp)
-target_link_libraries(target_budget_tests PRIVATE arcpilot_cli_budget GTest::gtest_main arcpilot_warnings)
+target_link_libraries(target_budget_tests PRIVATE arcpilot_cli_budget GTest::gmock GTest::gtest_main arcpilot_warnings)
 target_compile_definitions(target_budget_tests PRIVATE
   ARCPILOT_BUDGETS_FILE="${PROJECT_SOURCE_DIR}/toolchain/budgets.json")
 gtest_discover_tests(target_budget_tests TEST_PREFIX target. PROPERTIES LABELS unit)
@@ -26,7 +26,7 @@ ExternalProject_Add(arcpilot_target_image
 
 add_executable(target_tests target_test.cpp)
 target_link_libraries(target_tests PRIVATE arcpilot_target_harness arcpilot_image_flash arcpilot_blob_tools
-  arcpilot_cli_budget GTest::gtest_main arcpilot_warnings)
+  arcpilot_cli_budget GTest::gmock GTest::gtest_main arcpilot_warnings)
 target_compile_definitions(target_tests PRIVATE
   ARCPILOT_TARGET_IMAGE="${ARCPILOT_TARGET_IMAGE}"
   ARCPILOT_TARGET_MAP="${ARCPILOT_TARGET_BINARY_DIR}/bin/arcpilot-fw-mps2-an386.map"

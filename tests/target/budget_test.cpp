@@ -1,5 +1,6 @@
 // The budget checker's and self-test parser's handling of their inputs: each bad
 // input gets its own error, good input gives exact figures.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,12 +11,15 @@
 #include "arcpilot/target/qemu_run.hpp"
 #include "arcpilot/target/selftest_log.hpp"
 #include "arcpilot/tools/elf_image.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "support/temp_dir.hpp"
 
 namespace arcpilot::target {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::HasSubstr;
+using testing::ThrowsMessage;
 using tools::ElfImage;
 
 // One scratch folder for the file's tests, removed when the test program ends.
@@ -41,9 +45,7 @@ TEST(SelftestLogTest, ParsesEveryLineKind) {
       "CYCLES steps=2 total=100 max=60\n"
       "STACK used=512 size=4096\n"
       "[warn] something\n";
-  SelftestLog log;
-  std::string error;
-  ASSERT_TRUE(parse_selftest_log(text, log, error)) << error;
+  const SelftestLog log = parse_selftest_log(text);
   EXPECT_EQ(log.boot_blob, "ok");
   EXPECT_EQ(log.boot_crc, 0xdeadbeefu);
   EXPECT_EQ(log.boot_state, "STANDBY");
@@ -57,34 +59,25 @@ TEST(SelftestLogTest, ParsesEveryLineKind) {
   EXPECT_EQ(*log.stack_used, 512u);
   ASSERT_EQ(log.other.size(), 1u);
 
-  SelftestFigures f;
-  ASSERT_TRUE(selftest_figures(log, f, error)) << error;
+  const SelftestFigures f = selftest_figures(log);
   EXPECT_DOUBLE_EQ(f.max_step_instructions, 60 * kInstructionsPerSysTickCount);
   EXPECT_DOUBLE_EQ(f.mean_step_instructions, 50 * kInstructionsPerSysTickCount);
 }
 
 TEST(SelftestLogTest, MalformedLineIsNamedWithItsNumber) {
-  SelftestLog log;
-  std::string error;
-  EXPECT_FALSE(parse_selftest_log("ARCPILOT x\nT 1 zz 0 2 0\n", log, error));
-  EXPECT_NE(error.find("line 2"), std::string::npos) << error;
-  EXPECT_FALSE(parse_selftest_log("BOOT blob=ok crc=0 state=BOOT\n", log, error));
-  EXPECT_NE(error.find("no ARCPILOT banner"), std::string::npos) << error;
+  EXPECT_THAT([] { (void)parse_selftest_log("ARCPILOT x\nT 1 zz 0 2 0\n"); },
+              ThrowsMessage<tools::Error>(HasSubstr("line 2")));
+  EXPECT_THAT([] { (void)parse_selftest_log("BOOT blob=ok crc=0 state=BOOT\n"); },
+              ThrowsMessage<tools::Error>(HasSubstr("no ARCPILOT banner")));
 }
 
 TEST(SelftestLogTest, FiguresNeedTheCyclesAndStackLines) {
-  SelftestLog log;
-  std::string error;
-  ASSERT_TRUE(parse_selftest_log("ARCPILOT x\n", log, error));
-  SelftestFigures f;
-  EXPECT_FALSE(selftest_figures(log, f, error));
-  EXPECT_NE(error.find("CYCLES"), std::string::npos) << error;
+  const SelftestLog log = parse_selftest_log("ARCPILOT x\n");
+  EXPECT_THAT([&] { (void)selftest_figures(log); }, ThrowsMessage<tools::Error>(HasSubstr("CYCLES")));
 }
 
 TEST(BudgetFileTest, TheShippedFileDeclaresEverySpecBudget) {
-  BudgetFile b;
-  std::string error;
-  ASSERT_TRUE(load_budgets(ARCPILOT_BUDGETS_FILE, b, error)) << error;
+  const BudgetFile b = load_budgets(ARCPILOT_BUDGETS_FILE);
   EXPECT_EQ(b.target_clock_hz, 168e6);
   for (const char* id : {"host.control_step.f32", "host.control_step.fixed", "m4.flash.f32", "m4.flash.fixed",
                          "m4.static_ram", "m4.stack", "m4.heap", "m4.control_step", "trainer.updates_per_s",
@@ -97,23 +90,20 @@ TEST(BudgetFileTest, TheShippedFileDeclaresEverySpecBudget) {
 }
 
 TEST(BudgetFileTest, BadFilesAreRejectedWithTheReason) {
-  BudgetFile b;
-  std::string error;
-  EXPECT_FALSE(load_budgets("/nonexistent/budgets.json", b, error));
-  EXPECT_NE(error.find("cannot open"), std::string::npos);
+  const auto rejects = [](const fs::path& p, const char* why) {
+    EXPECT_THAT([&] { (void)load_budgets(p); }, ThrowsMessage<tools::Error>(HasSubstr(why))) << p;
+  };
+  rejects("/nonexistent/budgets.json", "cannot open");
   const auto dup = write_temp("dup.json",
                               R"({"format":"arcpilot-budgets","version":1,"target_clock_hz":1,"budgets":[
       {"id":"a","what":"x","unit":"s","max":1},{"id":"a","what":"y","unit":"s","max":2}]})");
-  EXPECT_FALSE(load_budgets(dup, b, error));
-  EXPECT_NE(error.find("declared twice"), std::string::npos) << error;
+  rejects(dup, "declared twice");
   const auto nolimit = write_temp("nolimit.json",
                                   R"({"format":"arcpilot-budgets","version":1,"target_clock_hz":1,"budgets":[
       {"id":"a","what":"x","unit":"s"}]})");
-  EXPECT_FALSE(load_budgets(nolimit, b, error));
-  EXPECT_NE(error.find("neither max nor min"), std::string::npos) << error;
+  rejects(nolimit, "neither max nor min");
   const auto wrong = write_temp("wrong.json", R"({"format":"other","version":1})");
-  EXPECT_FALSE(load_budgets(wrong, b, error));
-  EXPECT_NE(error.find("not an arcpilot-budgets"), std::string::npos) << error;
+  rejects(wrong, "not an arcpilot-budgets");
   for (const auto& p : {dup, nolimit, wrong}) fs::remove(p);
 }
 
@@ -122,14 +112,11 @@ TEST(BenchmarkJsonTest, PrefersTheMedianAndConvertsUnits) {
     {"name":"ControlStep/f32","run_name":"ControlStep/f32","run_type":"iteration","cpu_time":2100,"time_unit":"ns"},
     {"name":"ControlStep/f32_median","run_name":"ControlStep/f32","run_type":"aggregate","aggregate_name":"median","cpu_time":2000,"time_unit":"ns"},
     {"name":"ControlStep/fixed","run_type":"iteration","cpu_time":4.5,"time_unit":"us"}]})");
-  std::map<std::string, double> us;
-  std::string error;
-  ASSERT_TRUE(read_benchmark_json(p, us, error)) << error;
+  const std::map<std::string, double> us = read_benchmark_json(p);
   EXPECT_DOUBLE_EQ(us.at("ControlStep/f32"), 2.0);
   EXPECT_DOUBLE_EQ(us.at("ControlStep/fixed"), 4.5);
   const auto bad = write_temp("bad.json", R"({"benchmarks":[{"name":"x","cpu_time":1,"time_unit":"fortnight"}]})");
-  EXPECT_FALSE(read_benchmark_json(bad, us, error));
-  EXPECT_NE(error.find("fortnight"), std::string::npos) << error;
+  EXPECT_THAT([&] { (void)read_benchmark_json(bad); }, ThrowsMessage<tools::Error>(HasSubstr("fortnight")));
   fs::remove(p);
   fs::remove(bad);
 }
@@ -141,28 +128,22 @@ TEST(BudgetTest, BenchmarkCountersAreReadPerRun) {
     {"name":"SilTicks/ode_loopback/real_time","run_name":"SilTicks/ode_loopback/real_time","run_type":"iteration","iterations":3,"cpu_time":80,"time_unit":"ms","ticks_per_second":15000},
     {"name":"SilTicks/ode_loopback/real_time_median","run_name":"SilTicks/ode_loopback/real_time","run_type":"aggregate","aggregate_name":"median","cpu_time":81,"time_unit":"ms","ticks_per_second":16000},
     {"name":"SilTicks/ode_loopback/real_time_stddev","run_name":"SilTicks/ode_loopback/real_time","run_type":"aggregate","aggregate_name":"stddev","cpu_time":1,"time_unit":"ms","ticks_per_second":10}]})");
-  std::map<std::string, double> c;
-  std::string error;
-  ASSERT_TRUE(read_benchmark_counters(p, c, error)) << error;
+  const std::map<std::string, double> c = read_benchmark_counters(p);
   EXPECT_DOUBLE_EQ(c.at("Update/arc/updates_per_s"), 2100.5);
   EXPECT_DOUBLE_EQ(c.at("SilTicks/ode_loopback/real_time/ticks_per_second"), 16000);
   EXPECT_FALSE(c.contains("Update/arc/cpu_time"));
   EXPECT_FALSE(c.contains("SilTicks/ode_loopback/real_time/iterations"));
   const auto bad = write_temp("bad-counters.json", "{not json");
-  EXPECT_FALSE(read_benchmark_counters(bad, c, error));
+  EXPECT_THROW((void)read_benchmark_counters(bad), tools::Error);
   fs::remove(p);
   fs::remove(bad);
 }
 
 TEST(ElfImageTest, RejectsWhatIsNotAnArmElf) {
-  ElfImage image;
-  std::string error;
   const auto text = write_temp("notelf", "hello");
-  EXPECT_FALSE(image.load(text, error));
-  EXPECT_NE(error.find("not an ELF"), std::string::npos) << error;
+  EXPECT_THAT([&] { (void)ElfImage::load(text); }, ThrowsMessage<tools::Error>(HasSubstr("not an ELF")));
   // The host's own test binary: an ELF, but not ARM and not 32-bit.
-  EXPECT_FALSE(image.load("/proc/self/exe", error));
-  EXPECT_NE(error.find("32-bit"), std::string::npos) << error;
+  EXPECT_THAT([] { (void)ElfImage::load("/proc/self/exe"); }, ThrowsMessage<tools::Error>(HasSubstr("32-bit")));
   fs::remove(text);
 }
 

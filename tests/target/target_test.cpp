@@ -2,6 +2,7 @@
 // the same golden sensor sequence through both, bit-exact in both number types
 // (the f32 kernels fix every rounding, kernels/scalar_f32.hpp); blobs swapped in by
 // patching the image, a corrupt blob never arms.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -24,6 +25,7 @@
 #include "arcpilot/target/selftest_log.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/elf_image.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/tools/image_flash.hpp"
 #include "support/temp_dir.hpp"
 
@@ -32,6 +34,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using fw::NumberType;
+using testing::HasSubstr;
+using testing::ThrowsMessage;
 using tools::ElfImage;
 
 constexpr std::size_t kTicks = 300;
@@ -44,10 +48,9 @@ class TargetTest : public ::testing::Test {
   // Image with `blob` flashed (validated) and `golden` patched in.
   fs::path flashed(const std::string& name, const std::vector<std::uint8_t>& blob,
                    const std::vector<std::uint8_t>& golden, const fs::path& base = ARCPILOT_TARGET_IMAGE) {
-    std::string error;
     const auto out = path(name);
-    EXPECT_TRUE(tools::flash_blob_into_image(base, blob, out, error)) << error;
-    EXPECT_TRUE(tools::patch_image_section(out, ".golden", "__golden_window_size", golden, out, error)) << error;
+    EXPECT_NO_THROW(tools::flash_blob_into_image(base, blob, out));
+    EXPECT_NO_THROW(tools::patch_image_section(out, ".golden", "__golden_window_size", golden, out));
     return out;
   }
 
@@ -55,11 +58,10 @@ class TargetTest : public ::testing::Test {
     QemuOptions opt;
     opt.qemu = ARCPILOT_QEMU;
     QemuResult r;
-    std::string error;
-    EXPECT_TRUE(run_image(elf, opt, r, error)) << error;
+    EXPECT_NO_THROW(r = run_image(elf, opt));
     EXPECT_EQ(r.exit_code, expected_exit) << r.output << r.diagnostics;
     SelftestLog log;
-    EXPECT_TRUE(parse_selftest_log(r.output, log, error)) << error << "\n" << r.output;
+    EXPECT_NO_THROW(log = parse_selftest_log(r.output)) << r.output;
     return log;
   }
 
@@ -157,17 +159,14 @@ TEST_F(TargetTest, CorruptBlobFlashedRawNeverArms) {
   const auto recs = make_flight_sequence(9, 40);
   auto blob = tools::make_random_blob(303, NumberType::kF32, arch::Algorithm::kArc);
   blob[blob.size() / 2] ^= 0x01;  // one payload bit: only the CRC can see it
-  std::string error;
   // The checked flasher refuses it and leaves no output behind...
-  EXPECT_FALSE(tools::flash_blob_into_image(ARCPILOT_TARGET_IMAGE, blob, path("refused.elf"), error));
-  EXPECT_NE(error.find("CRC"), std::string::npos) << error;
+  EXPECT_THAT([&] { tools::flash_blob_into_image(ARCPILOT_TARGET_IMAGE, blob, path("refused.elf")); },
+              ThrowsMessage<tools::Error>(HasSubstr("CRC")));
   EXPECT_FALSE(fs::exists(path("refused.elf")));
   // ...so write it raw, as a failing flash part would leave it.
   const auto img = path("bad.elf");
-  ASSERT_TRUE(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".weights", "__weights_window_size", blob, img, error))
-      << error;
-  ASSERT_TRUE(tools::patch_image_section(img, ".golden", "__golden_window_size", serialise_golden(recs), img, error))
-      << error;
+  ASSERT_NO_THROW(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".weights", "__weights_window_size", blob, img));
+  ASSERT_NO_THROW(tools::patch_image_section(img, ".golden", "__golden_window_size", serialise_golden(recs), img));
   const auto log = run(img, golden::kExitBlobRejected);
   EXPECT_EQ(log.boot_blob, fw::blob_error_name(fw::BlobError::kBadCrc));
   EXPECT_EQ(log.boot_state, "BOOT");
@@ -198,11 +197,7 @@ TEST_F(TargetTest, MalformedGoldenVectorsAreReported) {
 }
 
 TEST_F(TargetTest, ImageLinksNoHeap) {
-  ElfImage image;
-  std::string error;
-  ASSERT_TRUE(image.load(ARCPILOT_TARGET_IMAGE, error)) << error;
-  ImageFigures f;
-  ASSERT_TRUE(measure_image(image, f, error)) << error;
+  const ImageFigures f = measure_image(ElfImage::load(ARCPILOT_TARGET_IMAGE));
   EXPECT_TRUE(f.heap_symbols.empty()) << f.heap_symbols.front();
   // The link map names every archive member pulled in: no allocator among them.
   std::ifstream map(ARCPILOT_TARGET_MAP);
@@ -216,9 +211,7 @@ TEST_F(TargetTest, ImageLinksNoHeap) {
 }
 
 TEST_F(TargetTest, WeightsSectionAtItsFixedSectorAlignedAddress) {
-  ElfImage image;
-  std::string error;
-  ASSERT_TRUE(image.load(ARCPILOT_TARGET_IMAGE, error)) << error;
+  const auto image = ElfImage::load(ARCPILOT_TARGET_IMAGE);
   const auto* w = image.section(".weights");
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->addr, image.symbol_value("__weights_window_start").value());
@@ -228,27 +221,25 @@ TEST_F(TargetTest, WeightsSectionAtItsFixedSectorAlignedAddress) {
 }
 
 TEST_F(TargetTest, FlasherRejectsBadInputAndKeepsTheOutput) {
-  std::string error;
   const auto blob = tools::make_random_blob(5, NumberType::kFixed, arch::Algorithm::kArc);
   const auto out = path("out.elf");
   {
     std::ofstream keep(out);
     keep << "previous";
   }
-  EXPECT_FALSE(tools::flash_blob_into_image(path("missing.elf"), blob, out, error));
-  EXPECT_NE(error.find("cannot open"), std::string::npos) << error;
-  EXPECT_FALSE(tools::flash_blob_into_image(out, blob, out, error));
-  EXPECT_NE(error.find("not an ELF"), std::string::npos) << error;
-  EXPECT_FALSE(tools::flash_blob_into_image(ARCPILOT_TARGET_IMAGE, {}, out, error));
-  EXPECT_NE(error.find("too_small"), std::string::npos) << error;
-  EXPECT_FALSE(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".golden", "__golden_window_size", {}, out, error));
-  EXPECT_NE(error.find("0 bytes"), std::string::npos) << error;
-  EXPECT_FALSE(tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".nosuch", "__golden_window_size", blob, out, error));
-  EXPECT_NE(error.find("no .nosuch section"), std::string::npos) << error;
+  const auto refused = [](const auto& f, const char* why) {
+    EXPECT_THAT(f, ThrowsMessage<tools::Error>(HasSubstr(why)));
+  };
+  refused([&] { tools::flash_blob_into_image(path("missing.elf"), blob, out); }, "cannot open");
+  refused([&] { tools::flash_blob_into_image(out, blob, out); }, "not an ELF");
+  refused([&] { tools::flash_blob_into_image(ARCPILOT_TARGET_IMAGE, {}, out); }, "too_small");
+  refused([&] { tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".golden", "__golden_window_size", {}, out); },
+          "0 bytes");
+  refused([&] { tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".nosuch", "__golden_window_size", blob, out); },
+          "no .nosuch section");
   const std::vector<std::uint8_t> huge(512 * 1024, 0);
-  EXPECT_FALSE(
-      tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".weights", "__weights_window_size", huge, out, error));
-  EXPECT_NE(error.find("do not fit"), std::string::npos) << error;
+  refused([&] { tools::patch_image_section(ARCPILOT_TARGET_IMAGE, ".weights", "__weights_window_size", huge, out); },
+          "do not fit");
   std::ifstream in(out);
   std::string content;
   in >> content;
@@ -257,12 +248,10 @@ TEST_F(TargetTest, FlasherRejectsBadInputAndKeepsTheOutput) {
 
 TEST_F(TargetTest, FlashedSectionReadsBackExactly) {
   const auto blob = tools::make_random_blob(8, NumberType::kF32, arch::Algorithm::kArc);
-  std::string error;
   const auto out = path("f.elf");
-  ASSERT_TRUE(tools::flash_blob_into_image(ARCPILOT_TARGET_IMAGE, blob, out, error)) << error;
-  ElfImage image, original;
-  ASSERT_TRUE(image.load(out, error)) << error;
-  ASSERT_TRUE(original.load(ARCPILOT_TARGET_IMAGE, error)) << error;
+  ASSERT_NO_THROW(tools::flash_blob_into_image(ARCPILOT_TARGET_IMAGE, blob, out));
+  const auto image = ElfImage::load(out);
+  const auto original = ElfImage::load(ARCPILOT_TARGET_IMAGE);
   const auto back = image.section_bytes(".weights");
   ASSERT_EQ(back.size(), blob.size());
   EXPECT_TRUE(std::equal(back.begin(), back.end(), blob.begin()));

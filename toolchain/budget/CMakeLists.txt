@@ -4,7 +4,7 @@
 add_library(arcpilot_target_harness STATIC src/golden_writer.cpp src/qemu_run.cpp src/selftest_log.cpp)
 target_include_directories(arcpilot_target_harness PUBLIC include)
 target_link_libraries(arcpilot_target_harness
-  PUBLIC arcpilot_firmware arcpilot_target_format arcpilot_image_flash
+  PUBLIC arcpilot_firmware arcpilot_target_format arcpilot_image_flash arcpilot_host_error
   PRIVATE arcpilot_rng arcpilot_host_io arcpilot_warnings)
 
 add_library(arcpilot_cli_budget STATIC src/budget.cpp src/budget_cmd.cpp)

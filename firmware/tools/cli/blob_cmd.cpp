@@ -7,6 +7,7 @@
 
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/cli_int.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/tools/files.hpp"
 #include "arcpilot/tools/image_flash.hpp"
 #include "arcpilot/tools/stop.hpp"
@@ -21,14 +22,14 @@ using fw::BlobError;
   throw CLI::RuntimeError(code);
 }
 
-// Runs `step`; its std::runtime_error becomes a one-line failure with `code`.
+// Runs `step`; its tools::Error becomes a one-line failure with `code`.
 template <typename F>
 auto checked(int code, F&& step) {
   try {
     return step();
   } catch (const tools::Stopped& e) {
     fail(std::string(e.what()) + "; nothing written", tools::stopped_exit_code(e.sig));
-  } catch (const std::runtime_error& e) {
+  } catch (const tools::Error& e) {
     fail(e.what(), code);
   }
 }
@@ -207,8 +208,7 @@ void add_blob_commands(CLI::App& app) {
       tools::check_output_file(fopt->out);
     });
     commit_point();
-    std::string err;
-    if (!tools::flash_blob_into_image(fopt->image, b, fopt->out, err)) fail(err, 1);
+    checked(1, [&] { tools::flash_blob_into_image(fopt->image, b, fopt->out); });
     std::printf("%s: %s %s blob, crc32 %s, flashed and read back\n", fopt->out.c_str(), type_name(info.number_type),
                 arch::algorithm_name(info.algorithm), hex32(info.crc32).c_str());
   });

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
-#include <stdexcept>
 
 #include "arcpilot/fw/fixed_point.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/tools/files.hpp"
 #include "arcpilot/tools/rng.hpp"
 
@@ -35,7 +35,7 @@ Bytes make_f32_blob(arch::Algorithm algorithm, const F32Tensors& tensors, const 
   for (std::size_t i = 0; i < arch::kTensorCount; ++i) c.f32[i] = tensors[i];
   Bytes out(fw::blob::blob_size(c.number_type, algorithm));
   const auto r = fw::write_blob(c, out);
-  if (r.error != fw::BlobError::kOk) throw std::invalid_argument(fw::blob_error_message(r.error));
+  if (r.error != fw::BlobError::kOk) throw Error(fw::blob_error_message(r.error));
   return out;
 }
 
@@ -62,7 +62,7 @@ Bytes make_random_blob(std::uint64_t seed, fw::NumberType type, arch::Algorithm 
   QuantizeOptions opt;
   opt.random_seed = seed;
   auto q = quantize_blob(f32, {}, opt);
-  if (q.error != fw::BlobError::kOk) throw std::runtime_error(fw::blob_error_message(q.error));
+  if (q.error != fw::BlobError::kOk) throw Error(fw::blob_error_message(q.error));
   return q.blob;
 }
 
@@ -168,13 +168,13 @@ std::vector<fw::ObsWindow> read_calibration_file(const std::string& path) {
         used = 0;
       }
       if (used != tok.size() || !std::isfinite(d)) {
-        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": not a finite number: '" + tok + "'");
+        throw Error(path + ":" + std::to_string(lineno) + ": not a finite number: '" + tok + "'");
       }
       v.push_back(d);
     }
     if (v.size() != kValues) {
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": expected " + std::to_string(kValues) +
-                               " values, got " + std::to_string(v.size()));
+      throw Error(path + ":" + std::to_string(lineno) + ": expected " + std::to_string(kValues) + " values, got " +
+                  std::to_string(v.size()));
     }
     fw::ObsWindow w{};
     for (std::size_t k = 0; k < kValues; ++k) w[k / arch::kObsDim][k % arch::kObsDim] = static_cast<float>(v[k]);

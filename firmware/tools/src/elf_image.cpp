@@ -1,9 +1,9 @@
 #include "arcpilot/tools/elf_image.hpp"
 
 #include <array>
-#include <stdexcept>
 
 #include "arcpilot/fw/byte_order.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/tools/files.hpp"
 
 namespace arcpilot::tools {
@@ -38,31 +38,27 @@ struct Segment {
 // Larger files are not a firmware image (one is well under 1 MiB with its symbols).
 constexpr std::size_t kMaxImageBytes = std::size_t{64} << 20;
 
-bool ElfImage::load(const std::filesystem::path& path, std::string& error) {
-  try {
-    bytes_ = tools::read_input_file(path, "ELF image", kMaxImageBytes);
-  } catch (const std::runtime_error& e) {
-    error = e.what();
-    return false;
-  }
-  sections_.clear();
-  symbols_.clear();
+ElfImage ElfImage::load(const std::filesystem::path& path) {
+  ElfImage image;
+  image.read(path);
+  return image;
+}
+
+void ElfImage::read(const std::filesystem::path& path) {
+  bytes_ = tools::read_input_file(path, "ELF image", kMaxImageBytes);
   const Reader r{bytes_};
-  const auto fail = [&](const std::string& what) {
-    error = path.string() + ": " + what;
-    return false;
-  };
+  const auto fail = [&path](const std::string& what) { throw Error(path.string() + ": " + what); };
   if (!r.ok(0, 52) || bytes_[0] != 0x7F || bytes_[1] != 'E' || bytes_[2] != 'L' || bytes_[3] != 'F')
-    return fail("not an ELF file");
-  if (bytes_[4] != 1 || bytes_[5] != 1) return fail("not a 32-bit little-endian ELF");
-  if (r.u16(18) != kEmArm) return fail("not an ARM ELF (e_machine " + std::to_string(r.u16(18)) + ")");
+    fail("not an ELF file");
+  if (bytes_[4] != 1 || bytes_[5] != 1) fail("not a 32-bit little-endian ELF");
+  if (r.u16(18) != kEmArm) fail("not an ARM ELF (e_machine " + std::to_string(r.u16(18)) + ")");
   const std::uint32_t phoff = r.u32(28), shoff = r.u32(32);
   const std::uint16_t phentsize = r.u16(42), phnum = r.u16(44);
   const std::uint16_t shentsize = r.u16(46), shnum = r.u16(48), shstrndx = r.u16(50);
   if (shentsize != 40 || !r.ok(shoff, std::uint64_t{shnum} * 40) || shstrndx >= shnum)
-    return fail("section header table out of bounds");
+    fail("section header table out of bounds");
   if (phnum > 0 && (phentsize != 32 || !r.ok(phoff, std::uint64_t{phnum} * 32)))
-    return fail("program header table out of bounds");
+    fail("program header table out of bounds");
 
   std::vector<Segment> segments;
   for (std::uint16_t i = 0; i < phnum; ++i) {
@@ -72,7 +68,7 @@ bool ElfImage::load(const std::filesystem::path& path, std::string& error) {
 
   const std::uint64_t strhdr = shoff + std::uint64_t{shstrndx} * 40;
   const std::uint32_t stroff = r.u32(strhdr + 16), strsize = r.u32(strhdr + 20);
-  if (!r.ok(stroff, strsize)) return fail("section name table out of bounds");
+  if (!r.ok(stroff, strsize)) fail("section name table out of bounds");
   std::uint32_t symtab_index = 0;
   for (std::uint16_t i = 0; i < shnum; ++i) {
     const std::uint64_t h = shoff + std::uint64_t{i} * 40;
@@ -85,7 +81,7 @@ bool ElfImage::load(const std::filesystem::path& path, std::string& error) {
     s.size = r.u32(h + 20);
     s.load_addr = s.addr;
     if (s.type != kShtNobits && s.size > 0 && !r.ok(s.offset, s.size))
-      return fail("section " + s.name + " runs past the end of the file");
+      fail("section " + s.name + " runs past the end of the file");
     for (const auto& seg : segments) {
       if (s.addr >= seg.vaddr && std::uint64_t{s.addr} + s.size <= std::uint64_t{seg.vaddr} + seg.memsz &&
           (s.flags & kShfAlloc) != 0) {
@@ -100,7 +96,7 @@ bool ElfImage::load(const std::filesystem::path& path, std::string& error) {
     const auto& st = sections_[symtab_index];
     const std::uint64_t link_hdr = shoff + std::uint64_t{symtab_index} * 40 + 24;
     const std::uint32_t link = r.u32(link_hdr);
-    if (link >= shnum) return fail("symbol table has no string table");
+    if (link >= shnum) fail("symbol table has no string table");
     const auto& names = sections_[link];
     for (std::uint64_t off = st.offset; off + 16 <= std::uint64_t{st.offset} + st.size; off += 16) {
       ElfSymbol sym;
@@ -112,7 +108,6 @@ bool ElfImage::load(const std::filesystem::path& path, std::string& error) {
       if (!sym.name.empty()) symbols_.push_back(std::move(sym));
     }
   }
-  return true;
 }
 
 const ElfSection* ElfImage::section(std::string_view name) const {

@@ -10,15 +10,15 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "arcpilot/tools/error.hpp"
+
 namespace arcpilot::tools {
 
 namespace fs = std::filesystem;
 
 namespace {
 
-[[noreturn]] void fail(const fs::path& p, const std::string& what) {
-  throw std::runtime_error(p.string() + ": " + what);
-}
+[[noreturn]] void fail(const fs::path& p, const std::string& what) { throw Error(p.string() + ": " + what); }
 
 // A hidden sibling of `dest`, unique in this process, that ends like `dest`.
 fs::path temp_sibling(const fs::path& dest) {
@@ -132,7 +132,7 @@ void write_file_atomically(const fs::path& path, std::string_view text) {
 
 void check_output_file(const fs::path& path) {
   std::error_code ec;
-  if (path.empty()) throw std::runtime_error("an output file name is empty");
+  if (path.empty()) throw Error("an output file name is empty");
   if (fs::is_directory(path, ec)) fail(path, "is a directory, not a file to write");
   const fs::path parent = path.parent_path().empty() ? fs::path(".") : path.parent_path();
   if (!fs::is_directory(parent, ec)) fail(path, "cannot write: folder " + parent.string() + " does not exist");
@@ -140,7 +140,7 @@ void check_output_file(const fs::path& path) {
 
 OutputDir::OutputDir(fs::path dir) : dir_(std::move(dir)) {
   std::error_code ec;
-  if (dir_.empty()) throw std::runtime_error("the output folder name is empty");
+  if (dir_.empty()) throw Error("the output folder name is empty");
   if (fs::exists(dir_, ec)) {
     if (!fs::is_directory(dir_, ec)) fail(dir_, "exists and is not a folder");
   } else {

@@ -17,6 +17,7 @@
 #include "arcpilot/fw/crc32.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/elf_image.hpp"
+#include "arcpilot/tools/error.hpp"
 
 extern char** environ;
 
@@ -82,29 +83,17 @@ fw::BlobError check_blob(std::span<const std::uint8_t> bytes, fw::BlobInfo& info
 
 }  // namespace
 
-bool patch_image_section(const std::filesystem::path& in_elf, std::string_view section, std::string_view window_symbol,
-                         std::span<const std::uint8_t> bytes, const std::filesystem::path& out_elf,
-                         std::string& error) {
+void patch_image_section(const std::filesystem::path& in_elf, std::string_view section, std::string_view window_symbol,
+                         std::span<const std::uint8_t> bytes, const std::filesystem::path& out_elf) {
   const std::string sec{section};
-  tools::ElfImage image;
-  if (!image.load(in_elf, error)) return false;
-  if (image.section(sec) == nullptr) {
-    error = in_elf.string() + ": no " + sec + " section (not an arcpilot image?)";
-    return false;
-  }
+  const auto image = tools::ElfImage::load(in_elf);
+  if (image.section(sec) == nullptr) throw Error(in_elf.string() + ": no " + sec + " section (not an arcpilot image?)");
   const auto window = image.symbol_value(window_symbol);
-  if (!window) {
-    error = in_elf.string() + ": no " + std::string{window_symbol} + " symbol for the size of " + sec;
-    return false;
-  }
-  if (bytes.empty()) {
-    error = "nothing to write into " + sec + " (0 bytes)";
-    return false;
-  }
+  if (!window) throw Error(in_elf.string() + ": no " + std::string{window_symbol} + " symbol for the size of " + sec);
+  if (bytes.empty()) throw Error("nothing to write into " + sec + " (0 bytes)");
   if (bytes.size() > *window) {
-    error = std::to_string(bytes.size()) + " bytes do not fit the " + std::to_string(*window) + "-byte " + sec +
-            " window of " + in_elf.string();
-    return false;
+    throw Error(std::to_string(bytes.size()) + " bytes do not fit the " + std::to_string(*window) + "-byte " + sec +
+                " window of " + in_elf.string());
   }
 
   // Scratch files live beside the output so that the final rename stays on one file system.
@@ -112,65 +101,49 @@ bool patch_image_section(const std::filesystem::path& in_elf, std::string_view s
   std::string stem{"."};
   stem.append(out_elf.filename().string()).append(".").append(std::to_string(::getpid()));
   Scratch scratch{dir / (stem + ".bin"), dir / (stem + ".err"), dir / (stem + ".elf")};
-  if (!write_file(scratch.data, bytes)) {
-    error = "cannot write scratch file " + scratch.data.string();
-    return false;
-  }
+  if (!write_file(scratch.data, bytes)) throw Error("cannot write scratch file " + scratch.data.string());
   std::string update{sec};
   update.append("=").append(scratch.data.string());
   const int rc =
       run({ARCPILOT_OBJCOPY, "--update-section", update, in_elf.string(), scratch.elf.string()}, scratch.err);
   if (rc != 0) {
     const std::string why = read_text(scratch.err);
-    error = std::string{ARCPILOT_OBJCOPY} + (rc < 0 ? " could not be run" : " failed") +
-            (why.empty() ? std::string{} : ": " + why);
-    return false;
+    throw Error(std::string{ARCPILOT_OBJCOPY} + (rc < 0 ? " could not be run" : " failed") +
+                (why.empty() ? std::string{} : ": " + why));
   }
 
   // Read back what was written: the exact bytes, and the same CRC.
-  tools::ElfImage written;
-  if (!written.load(scratch.elf, error)) return false;
+  const auto written = tools::ElfImage::load(scratch.elf);
   const auto* ws = written.section(sec);
   const auto back = written.section_bytes(sec);
   const auto* orig = image.section(sec);
-  if (ws == nullptr || ws->addr != orig->addr) {
-    error = "read-back: " + sec + " moved or vanished in the patched image";
-    return false;
-  }
+  if (ws == nullptr || ws->addr != orig->addr)
+    throw Error("read-back: " + sec + " moved or vanished in the patched image");
   const std::uint32_t want = fw::crc32(bytes), got = fw::crc32(back);
   if (back.size() != bytes.size() || !std::equal(back.begin(), back.end(), bytes.begin()) || want != got) {
-    error = "read-back of " + sec + " differs: CRC " + hex32(got) + ", expected " + hex32(want);
-    return false;
+    throw Error("read-back of " + sec + " differs: CRC " + hex32(got) + ", expected " + hex32(want));
   }
   std::error_code ec;
   std::filesystem::rename(scratch.elf, out_elf, ec);
-  if (ec) {
-    error = "cannot write " + out_elf.string() + ": " + ec.message();
-    return false;
-  }
-  return true;
+  if (ec) throw Error("cannot write " + out_elf.string() + ": " + ec.message());
 }
 
-bool flash_blob_into_image(const std::filesystem::path& in_elf, std::span<const std::uint8_t> blob,
-                           const std::filesystem::path& out_elf, std::string& error) {
+void flash_blob_into_image(const std::filesystem::path& in_elf, std::span<const std::uint8_t> blob,
+                           const std::filesystem::path& out_elf) {
   fw::BlobInfo info;
   if (const auto e = check_blob(blob, info); e != fw::BlobError::kOk) {
-    error = std::string{"blob rejected, image not written: "} + fw::blob_error_message(e) + " (" +
-            fw::blob_error_name(e) + ")";
-    return false;
+    throw Error(std::string{"blob rejected, image not written: "} + fw::blob_error_message(e) + " (" +
+                fw::blob_error_name(e) + ")");
   }
   // The blob's own CRC-32 must survive the round trip through the image too; the
   // patch already compared the section byte for byte before publishing it.
-  if (!patch_image_section(in_elf, ".weights", "__weights_window_size", blob, out_elf, error)) return false;
-  tools::ElfImage written;
+  patch_image_section(in_elf, ".weights", "__weights_window_size", blob, out_elf);
+  const auto written = tools::ElfImage::load(out_elf);
   fw::BlobInfo back;
-  if (!written.load(out_elf, error)) return false;
   if (const auto e = check_blob(written.section_bytes(".weights"), back);
       e != fw::BlobError::kOk || back.crc32 != info.crc32) {
-    error = "read-back of the flashed blob failed: " + std::string{fw::blob_error_message(e)};
-    return false;
+    throw Error("read-back of the flashed blob failed: " + std::string{fw::blob_error_message(e)});
   }
-  return true;
 }
 
 }  // namespace arcpilot::tools

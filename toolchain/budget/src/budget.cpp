@@ -4,7 +4,6 @@
 
 #include <nlohmann/json.hpp>
 #include <set>
-#include <stdexcept>
 
 #include "arcpilot/tools/files.hpp"
 
@@ -31,29 +30,23 @@ const Budget* BudgetFile::find(const std::string& id) const {
 namespace {
 
 // A JSON input read whole through the shared checks ("PATH: is a directory, not ...").
-bool read_json_text(const std::filesystem::path& path, std::string_view kind, std::string& text, std::string& error) {
-  try {
-    text = tools::read_input_text(path, kind, std::size_t{64} << 20);
-    return true;
-  } catch (const std::runtime_error& e) {
-    error = e.what();
-    return false;
-  }
+std::string read_json_text(const std::filesystem::path& path, std::string_view kind) {
+  return tools::read_input_text(path, kind, std::size_t{64} << 20);
+}
+
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
+  throw tools::Error(path.string() + ": " + what);
 }
 
 }  // namespace
 
-bool load_budgets(const std::filesystem::path& path, BudgetFile& out, std::string& error) {
-  std::string in;
-  if (!read_json_text(path, "budgets file", in, error)) return false;
-  nlohmann::json j;
+BudgetFile load_budgets(const std::filesystem::path& path) {
+  const std::string in = read_json_text(path, "budgets file");
+  BudgetFile out;
   try {
-    j = nlohmann::json::parse(in);
-    if (j.at("format") != "arcpilot-budgets" || j.at("version") != 1) {
-      error = path.string() + ": not an arcpilot-budgets version 1 file";
-      return false;
-    }
-    out = BudgetFile{};
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.at("format") != "arcpilot-budgets" || j.at("version") != 1)
+      fail(path, "not an arcpilot-budgets version 1 file");
     out.target_clock_hz = j.at("target_clock_hz").get<double>();
     for (const auto& e : j.at("budgets")) {
       Budget b;
@@ -64,21 +57,14 @@ bool load_budgets(const std::filesystem::path& path, BudgetFile& out, std::strin
       if (e.contains("min")) b.min = e["min"].get<double>();
       if (e.contains("benchmark")) b.benchmark = e["benchmark"].get<std::string>();
       if (e.contains("counter")) b.counter = e["counter"].get<std::string>();
-      if (!b.max && !b.min) {
-        error = path.string() + ": budget " + b.id + " has neither max nor min";
-        return false;
-      }
-      if (out.find(b.id) != nullptr) {
-        error = path.string() + ": budget " + b.id + " declared twice";
-        return false;
-      }
+      if (!b.max && !b.min) fail(path, "budget " + b.id + " has neither max nor min");
+      if (out.find(b.id) != nullptr) fail(path, "budget " + b.id + " declared twice");
       out.budgets.push_back(std::move(b));
     }
   } catch (const nlohmann::json::exception& e) {
-    error = path.string() + ": " + e.what();
-    return false;
+    fail(path, e.what());
   }
-  return true;
+  return out;
 }
 
 const std::vector<std::string>& heap_symbol_names() {
@@ -105,19 +91,18 @@ const std::vector<std::string>& heap_symbol_names() {
   return names;
 }
 
-bool measure_image(const tools::ElfImage& image, ImageFigures& out, std::string& error) {
+ImageFigures measure_image(const tools::ElfImage& image) {
   const auto flash_start = image.symbol_value("__flash_start");
   const auto flash_size = image.symbol_value("__flash_size");
   const auto stack_size = image.symbol_value("__stack_size");
   if (!flash_start || !flash_size || !stack_size) {
-    error = "image lacks the __flash_start/__flash_size/__stack_size symbols of toolchain/mps2-an386.ld";
-    return false;
+    throw tools::Error("image lacks the __flash_start/__flash_size/__stack_size symbols of toolchain/mps2-an386.ld");
   }
   const Windows w{*flash_start, *flash_size};
   const auto in = [](std::uint32_t a, std::uint32_t start, std::uint32_t size) {
     return a >= start && std::uint64_t{a} < std::uint64_t{start} + size;
   };
-  out = ImageFigures{};
+  ImageFigures out;
   out.stack_reserved_bytes = *stack_size;
   for (const auto& s : image.sections()) {
     if ((s.flags & kShfAlloc) == 0 || s.size == 0) continue;
@@ -132,20 +117,19 @@ bool measure_image(const tools::ElfImage& image, ImageFigures& out, std::string&
   }
   for (const auto& name : heap_symbol_names())
     if (image.has_defined_symbol(name)) out.heap_symbols.push_back(name);
-  return true;
+  return out;
 }
 
 namespace {
 
 // The rows of a Google Benchmark JSON file: `values(row, run, add)` calls
-// add(key, value) for what a row gives, or returns false with `error` set. The
-// median of repetitions wins over the first plain run; other aggregates (mean,
-// stddev, cv) are read but kept out.
+// add(key, value) for what a row gives (or throws). The median of repetitions
+// wins over the first plain run; other aggregates (mean, stddev, cv) are read
+// but kept out.
 template <typename Values>
-bool read_benchmark_rows(const std::filesystem::path& path, std::map<std::string, double>& out, std::string& error,
-                         Values values) {
-  std::string in;
-  if (!read_json_text(path, "benchmark JSON file", in, error)) return false;
+std::map<std::string, double> read_benchmark_rows(const std::filesystem::path& path, Values values) {
+  const std::string in = read_json_text(path, "benchmark JSON file");
+  std::map<std::string, double> out;
   try {
     const auto j = nlohmann::json::parse(in);
     std::map<std::string, double> plain, median;
@@ -160,58 +144,50 @@ bool read_benchmark_rows(const std::filesystem::path& path, std::map<std::string
           plain[key] = v;
         }
       };
-      if (!values(b, run, add)) return false;
+      values(b, run, add);
     }
     out = plain;
     for (const auto& [k, v] : median) out[k] = v;
   } catch (const nlohmann::json::exception& e) {
-    error = path.string() + ": " + e.what();
-    return false;
+    fail(path, e.what());
   }
-  return true;
+  return out;
 }
 
 }  // namespace
 
-bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us, std::string& error) {
-  return read_benchmark_rows(
-      path, out_us, error, [&](const nlohmann::json& b, const std::string& run, const auto& add) {
-        const std::string unit = b.value("time_unit", "ns");
-        const double scale = unit == "ns" ? 1e-3 : unit == "us" ? 1.0 : unit == "ms" ? 1e3 : unit == "s" ? 1e6 : -1;
-        if (scale < 0) {
-          error = path.string() + ": unknown time_unit " + unit;
-          return false;
-        }
-        add(run, b.at("cpu_time").get<double>() * scale);
-        return true;
-      });
+std::map<std::string, double> read_benchmark_json(const std::filesystem::path& path) {
+  return read_benchmark_rows(path, [&](const nlohmann::json& b, const std::string& run, const auto& add) {
+    const std::string unit = b.value("time_unit", "ns");
+    const double scale = unit == "ns" ? 1e-3 : unit == "us" ? 1.0 : unit == "ms" ? 1e3 : unit == "s" ? 1e6 : -1;
+    if (scale < 0) fail(path, "unknown time_unit " + unit);
+    add(run, b.at("cpu_time").get<double>() * scale);
+  });
 }
 
-bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out,
-                             std::string& error) {
+std::map<std::string, double> read_benchmark_counters(const std::filesystem::path& path) {
   static const std::set<std::string> kNotCounters{
       "name",           "run_name",      "run_type", "repetitions", "repetition_index", "threads",
       "iterations",     "real_time",     "cpu_time", "time_unit",   "family_index",     "per_family_instance_index",
       "aggregate_name", "aggregate_unit"};
-  return read_benchmark_rows(path, out, error, [](const nlohmann::json& b, const std::string& run, const auto& add) {
+  return read_benchmark_rows(path, [](const nlohmann::json& b, const std::string& run, const auto& add) {
     for (const auto& [key, value] : b.items()) {
       if (!kNotCounters.contains(key) && value.is_number()) add(run + "/" + key, value.template get<double>());
     }
-    return true;
   });
 }
 
-bool selftest_figures(const SelftestLog& log, SelftestFigures& out, std::string& error) {
+SelftestFigures selftest_figures(const SelftestLog& log) {
   if (!log.steps || !log.max_cycles || !log.stack_used) {
-    error = "self-test output has no CYCLES/STACK lines (no golden vectors, or the run stopped early)";
-    return false;
+    throw tools::Error("self-test output has no CYCLES/STACK lines (no golden vectors, or the run stopped early)");
   }
+  SelftestFigures out;
   out.max_step_instructions = static_cast<double>(*log.max_cycles) * kInstructionsPerSysTickCount;
   out.mean_step_instructions = *log.steps == 0 ? 0.0
                                                : static_cast<double>(*log.total_cycles) * kInstructionsPerSysTickCount /
                                                      static_cast<double>(*log.steps);
   out.stack_used_bytes = *log.stack_used;
-  return true;
+  return out;
 }
 
 }  // namespace arcpilot::target

@@ -21,6 +21,7 @@
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/cli_int.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/tools/files.hpp"
 #include "arcpilot/tools/image_flash.hpp"
 #include "arcpilot/tools/stop.hpp"
@@ -57,20 +58,8 @@ constexpr double kKiB = 1024.0;
 // Input files, through the checks every command uses ("PATH: is a directory, not ...").
 constexpr std::size_t kMaxTextInputBytes = std::size_t{64} << 20;
 
-std::vector<std::uint8_t> read_bytes(const std::string& path) {
-  try {
-    return tools::read_blob_file(path);
-  } catch (const std::runtime_error& e) {
-    fail(e.what());
-  }
-}
-
 std::string read_text(const std::string& path, std::string_view kind) {
-  try {
-    return tools::read_input_text(path, kind, kMaxTextInputBytes);
-  } catch (const std::runtime_error& e) {
-    fail(e.what());
-  }
+  return tools::read_input_text(path, kind, kMaxTextInputBytes);
 }
 
 // Between the steps that run other programs (objcopy, QEMU).
@@ -96,9 +85,7 @@ void print_table(const std::vector<CheckRow>& rows) {
 }
 
 void run(const Options& o) {
-  target::BudgetFile budgets;
-  std::string error;
-  if (!target::load_budgets(o.budgets, budgets, error)) fail(error);
+  const target::BudgetFile budgets = target::load_budgets(o.budgets);
   std::vector<CheckRow> rows;
   for (const auto& b : budgets.budgets) rows.push_back({b, std::nullopt, "not measured here"});
   const auto row = [&](const std::string& id) -> CheckRow& {
@@ -116,8 +103,7 @@ void run(const Options& o) {
   nlohmann::json details = nlohmann::json::object();
 
   if (!o.image.empty()) {
-    tools::ElfImage image;
-    if (!image.load(o.image, error)) fail(error);
+    const auto image = tools::ElfImage::load(o.image);
     // Scratch images for the self-test runs: one private folder, removed however the run ends.
     std::optional<std::filesystem::path> scratch;
     struct RemoveScratch {
@@ -133,8 +119,7 @@ void run(const Options& o) {
         fail("cannot create a scratch folder " + tmpl + ": " + std::strerror(errno));
       scratch = tmpl;
     }
-    target::ImageFigures f;
-    if (!target::measure_image(image, f, error)) fail(error);
+    const target::ImageFigures f = target::measure_image(image);
     details["image"] = {{"path", o.image},
                         {"code_flash_bytes", f.code_flash_bytes},
                         {"weights_bytes", f.weights_bytes},
@@ -150,7 +135,7 @@ void run(const Options& o) {
 
     // Flash per blob type: the image's code plus the blob that .weights would hold.
     std::vector<std::pair<std::string, std::vector<std::uint8_t>>> blobs;
-    for (const auto& path : o.blobs) blobs.emplace_back(path, read_bytes(path));
+    for (const auto& path : o.blobs) blobs.emplace_back(path, tools::read_blob_file(path));
     if (blobs.empty()) {
       // The image's own blob if it holds one; otherwise random-weight blobs of
       // both types (sizes and step cost do not depend on the weights' values).
@@ -181,20 +166,16 @@ void run(const Options& o) {
       if (o.qemu.empty()) continue;
       const auto flashed = *scratch / (f32 ? "f32.elf" : "fixed.elf");
       const auto golden = target::serialise_golden(target::make_flight_sequence(o.seed, o.ticks));
-      if (!tools::flash_blob_into_image(o.image, bytes, flashed, error) ||
-          !tools::patch_image_section(flashed, ".golden", "__golden_window_size", golden, flashed, error))
-        fail(error);
+      tools::flash_blob_into_image(o.image, bytes, flashed);
+      tools::patch_image_section(flashed, ".golden", "__golden_window_size", golden, flashed);
       check_stop();
-      target::QemuResult qr;
       target::QemuOptions qo;
       qo.qemu = o.qemu;
-      if (!target::run_image(flashed, qo, qr, error)) fail(error);
+      const target::QemuResult qr = target::run_image(flashed, qo);
       check_stop();
-      target::SelftestLog log;
-      if (!target::parse_selftest_log(qr.output, log, error)) fail(error);
+      const target::SelftestLog log = target::parse_selftest_log(qr.output);
       if (qr.exit_code != 0) fail("self-test with blob " + name + " exited " + std::to_string(qr.exit_code));
-      target::SelftestFigures sf;
-      if (!target::selftest_figures(log, sf, error)) fail(error);
+      const target::SelftestFigures sf = target::selftest_figures(log);
       const double ms = sf.max_step_instructions / budgets.target_clock_hz * 1e3;
       set_max("m4.control_step", ms,
               std::to_string(static_cast<long long>(sf.max_step_instructions)) + " instructions max (" +
@@ -213,19 +194,20 @@ void run(const Options& o) {
 
   for (const auto& path : o.selftest_logs) {
     const std::string text = read_text(path, "self-test log");
-    target::SelftestLog log;
     target::SelftestFigures sf;
-    if (!target::parse_selftest_log(text, log, error) || !target::selftest_figures(log, sf, error))
-      fail(path + ": " + error);
+    try {
+      sf = target::selftest_figures(target::parse_selftest_log(text));
+    } catch (const tools::Error& e) {
+      fail(path + ": " + e.what());
+    }
     set_max("m4.control_step", sf.max_step_instructions / budgets.target_clock_hz * 1e3,
             std::to_string(static_cast<long long>(sf.max_step_instructions)) + " instructions max (" + path + ")");
     set_max("m4.stack", static_cast<double>(sf.stack_used_bytes) / kKiB, "painted high-water mark (" + path + ")");
   }
 
   for (const auto& file : o.bench_json) {
-    std::map<std::string, double> us, counters;
-    if (!target::read_benchmark_json(file, us, error) || !target::read_benchmark_counters(file, counters, error))
-      fail(error);
+    const std::map<std::string, double> us = target::read_benchmark_json(file);
+    const std::map<std::string, double> counters = target::read_benchmark_counters(file);
     for (auto& r : rows) {
       if (r.budget.benchmark.empty()) continue;
       if (r.budget.counter.empty()) {
@@ -303,7 +285,14 @@ void add_budget_commands(CLI::App& app) {
   cmd->add_option("--ticks", opt->ticks, "length of the self-test sensor sequence")
       ->transform(tools::integer_in(std::size_t{1}, std::size_t{target::golden::kMaxRecords}))
       ->capture_default_str();
-  cmd->callback([opt] { run(*opt); });
+  // Bad input anywhere in the run (tools::Error): one line, exit 2.
+  cmd->callback([opt] {
+    try {
+      run(*opt);
+    } catch (const tools::Error& e) {
+      fail(e.what());
+    }
+  });
 }
 
 }  // namespace arcpilot::cli

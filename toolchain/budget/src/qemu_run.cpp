@@ -12,15 +12,14 @@
 #include <iterator>
 #include <vector>
 
+#include "arcpilot/tools/error.hpp"
+
 extern char** environ;
 
 namespace arcpilot::target {
 
-bool run_image(const std::filesystem::path& elf, const QemuOptions& opt, QemuResult& out, std::string& error) {
-  if (!std::filesystem::exists(elf)) {
-    error = "image not found: " + elf.string();
-    return false;
-  }
+QemuResult run_image(const std::filesystem::path& elf, const QemuOptions& opt) {
+  if (!std::filesystem::exists(elf)) throw tools::Error("image not found: " + elf.string());
   std::vector<std::string> args = {opt.qemu.string(),
                                    "-M",
                                    "mps2-an386",
@@ -41,10 +40,7 @@ bool run_image(const std::filesystem::path& elf, const QemuOptions& opt, QemuRes
   argv.push_back(nullptr);
 
   int outp[2], errp[2];
-  if (pipe(outp) != 0 || pipe(errp) != 0) {
-    error = "pipe failed";
-    return false;
-  }
+  if (pipe(outp) != 0 || pipe(errp) != 0) throw tools::Error("pipe failed");
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
@@ -60,11 +56,10 @@ bool run_image(const std::filesystem::path& elf, const QemuOptions& opt, QemuRes
   if (rc != 0) {
     close(outp[0]);
     close(errp[0]);
-    error = "cannot run " + opt.qemu.string();
-    return false;
+    throw tools::Error("cannot run " + opt.qemu.string());
   }
 
-  out = QemuResult{};
+  QemuResult out;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(opt.timeout_s);
   pollfd fds[2] = {{outp[0], POLLIN, 0}, {errp[0], POLLIN, 0}};
   std::string* sinks[2] = {&out.output, &out.diagnostics};
@@ -96,16 +91,11 @@ bool run_image(const std::filesystem::path& elf, const QemuOptions& opt, QemuRes
     if (f.fd >= 0) close(f.fd);
   int status = 0;
   waitpid(pid, &status, 0);
-  if (timed_out) {
-    error = "qemu timed out after " + std::to_string(opt.timeout_s) + " s running " + elf.string();
-    return false;
-  }
-  if (!WIFEXITED(status)) {
-    error = "qemu died by a signal running " + elf.string();
-    return false;
-  }
+  if (timed_out)
+    throw tools::Error("qemu timed out after " + std::to_string(opt.timeout_s) + " s running " + elf.string());
+  if (!WIFEXITED(status)) throw tools::Error("qemu died by a signal running " + elf.string());
   out.exit_code = WEXITSTATUS(status);
-  return true;
+  return out;
 }
 
 }  // namespace arcpilot::target

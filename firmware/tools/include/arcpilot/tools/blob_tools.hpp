@@ -24,8 +24,8 @@ struct Provenance {
   std::string tag;  // at most 32 bytes are kept
 };
 
-// Writes an f32 blob (the trainer's export). Throws std::invalid_argument with
-// the blob error message when the contents are wrong.
+// Writes an f32 blob (the trainer's export). Throws tools::Error with the blob
+// error message when the contents are wrong.
 Bytes make_f32_blob(arch::Algorithm algorithm, const F32Tensors& tensors, const fw::FlightParams& params,
                     const Provenance& provenance);
 
@@ -61,7 +61,7 @@ QuantizeResult quantize_blob(std::span<const std::uint8_t> f32_blob, std::span<c
 // Largest fraction in [0, 15] with max_abs * 2^frac <= 32767.
 int frac_bits_for(double max_abs);
 
-// Files (arcpilot/tools/files.hpp). Throw std::runtime_error("<path>: <what>").
+// Files (arcpilot/tools/files.hpp). Throw tools::Error("<path>: <what>").
 // A larger file is not a weight blob (the flash partition holds 256 KiB).
 inline constexpr std::size_t kMaxBlobFileBytes = std::size_t{1} << 20;
 inline constexpr std::size_t kMaxCalibrationFileBytes = std::size_t{64} << 20;

@@ -39,8 +39,8 @@ struct ElfSymbol {
 
 class ElfImage {
  public:
-  // Loads and validates `path`. False with a one-line reason in `error`.
-  bool load(const std::filesystem::path& path, std::string& error);
+  // Loads and validates `path`; throws tools::Error ("PATH: what").
+  [[nodiscard]] static ElfImage load(const std::filesystem::path& path);
 
   const std::vector<ElfSection>& sections() const { return sections_; }
   const std::vector<ElfSymbol>& symbols() const { return symbols_; }
@@ -51,6 +51,7 @@ class ElfImage {
   std::span<const std::uint8_t> section_bytes(std::string_view name) const;
 
  private:
+  void read(const std::filesystem::path& path);
   std::vector<std::uint8_t> bytes_;
   std::vector<ElfSection> sections_;
   std::vector<ElfSymbol> symbols_;

@@ -4,7 +4,7 @@
 //   should have been: "PATH: is a directory, not a weight blob";
 // - an output is written under a temporary name in its destination folder and
 //   renamed into place when complete; one that is never committed is removed.
-// Errors are std::runtime_error with a one-line "PATH: what" message.
+// Errors are tools::Error (arcpilot/tools/error.hpp): "PATH: what".
 #pragma once
 
 #include <cstddef>

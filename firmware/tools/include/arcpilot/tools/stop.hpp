@@ -21,7 +21,8 @@ std::string signal_name(int sig);
 // The exit status of a command stopped by `sig`: 128 + sig, as the shell reports it.
 inline int stopped_exit_code(int sig) { return 128 + sig; }
 
-// Thrown by code that notices the request between steps.
+// Thrown by code that notices the request between steps. Not a tools::Error:
+// a stop is what the user asked for, and commands report it with its own exit code.
 struct Stopped : std::runtime_error {
   explicit Stopped(int s) : std::runtime_error("stopped by " + signal_name(s)), sig(s) {}
   int sig;

@@ -1,6 +1,7 @@
 // The budget checker behind `arcpilot budget`: SPEC §6 budgets from
 // toolchain/budgets.json, figures measured from the image (ELF sections and
 // symbols), from self-test runs under QEMU, and from Google Benchmark JSON.
+// Bad input throws tools::Error with a one-line message.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +13,7 @@
 
 #include "arcpilot/target/selftest_log.hpp"
 #include "arcpilot/tools/elf_image.hpp"
+#include "arcpilot/tools/error.hpp"
 
 namespace arcpilot::target {
 
@@ -28,7 +30,7 @@ struct BudgetFile {
   const Budget* find(const std::string& id) const;
 };
 
-bool load_budgets(const std::filesystem::path& path, BudgetFile& out, std::string& error);
+BudgetFile load_budgets(const std::filesystem::path& path);
 
 // What the ELF says. Flash is every loaded byte in product flash (code, read-only
 // data, the .data load image, .weights); .golden is a test fixture outside it.
@@ -40,16 +42,16 @@ struct ImageFigures {
   std::vector<std::string> heap_symbols;  // allocator functions found in the symbol table
 };
 
-bool measure_image(const tools::ElfImage& image, ImageFigures& out, std::string& error);
+ImageFigures measure_image(const tools::ElfImage& image);
 
 // Symbols whose presence means a heap is linked.
 const std::vector<std::string>& heap_symbol_names();
 
 // Benchmark name -> per-iteration CPU time in microseconds (the median aggregate
 // when repetitions were run, else the single run).
-bool read_benchmark_json(const std::filesystem::path& path, std::map<std::string, double>& out_us, std::string& error);
+std::map<std::string, double> read_benchmark_json(const std::filesystem::path& path);
 // "run name/counter" -> the counter's value (the median aggregate when repetitions ran).
-bool read_benchmark_counters(const std::filesystem::path& path, std::map<std::string, double>& out, std::string& error);
+std::map<std::string, double> read_benchmark_counters(const std::filesystem::path& path);
 
 // Figures from one self-test run: worst step, stack high-water mark.
 struct SelftestFigures {
@@ -57,7 +59,7 @@ struct SelftestFigures {
   double mean_step_instructions = 0;
   std::uint64_t stack_used_bytes = 0;
 };
-bool selftest_figures(const SelftestLog& log, SelftestFigures& out, std::string& error);
+SelftestFigures selftest_figures(const SelftestLog& log);
 
 struct CheckRow {
   Budget budget;

@@ -21,8 +21,8 @@ struct QemuOptions {
   int timeout_s = 60;
 };
 
-// False (with the reason) when QEMU cannot start, crashes or times out.
-bool run_image(const std::filesystem::path& elf, const QemuOptions& opt, QemuResult& out, std::string& error);
+// Throws tools::Error when QEMU cannot start, crashes or times out.
+QemuResult run_image(const std::filesystem::path& elf, const QemuOptions& opt);
 
 // ns of virtual time per SysTick count at the MPS2 core clock (25 MHz): with
 // -icount shift=0 that is instructions per count.

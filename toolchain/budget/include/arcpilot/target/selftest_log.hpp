@@ -31,6 +31,7 @@ struct SelftestLog {
   std::vector<std::string> other;  // log lines, GOLDEN/FAULT lines
 };
 
-bool parse_selftest_log(std::string_view text, SelftestLog& out, std::string& error);
+// Throws tools::Error naming the malformed line.
+SelftestLog parse_selftest_log(std::string_view text);
 
 }  // namespace arcpilot::target
