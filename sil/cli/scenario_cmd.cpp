@@ -11,10 +11,10 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/tools/files.hpp"
 #include "arcpilot/tools/stop.hpp"
 #include "arcpilot/world/generator.hpp"
@@ -37,10 +37,14 @@ using nlohmann::json;
   throw CLI::RuntimeError(sig != 0 ? tools::stopped_exit_code(sig) : 1);
 }
 
-w::Layout load_or_die(const std::string& name_or_path) {
-  w::LoadResult r = w::resolve_scenario(name_or_path);
-  if (!r) die(r.error);
-  return std::move(*r.layout);
+// Every subcommand's failures (tools::Error) end here.
+template <typename F>
+void guarded(F&& step) {
+  try {
+    step();
+  } catch (const tools::Error& e) {
+    die(e.what());
+  }
 }
 
 json layout_json(const w::Layout& l) {
@@ -84,17 +88,13 @@ std::string summary_line(const w::Layout& l) {
 
 // Runs the plot script on a JSON description (through a pipe: no temporary
 // file); the PNG is written under a temporary name and renamed into place.
-// Every failure is one clear line.
+// Every failure is one clear line (tools::Error).
 void render_png(const w::Layout& l, const fs::path& png) {
   const std::string python = ARCPILOT_PYTHON;
   const std::string script = std::string(ARCPILOT_SOURCE_DIR) + "/sil/plot/plot_layout.py";
-  if (access(python.c_str(), X_OK) != 0) die("cannot plot: " + python + " not found (install python3)");
-  if (access(script.c_str(), R_OK) != 0) die("cannot plot: plot tool " + script + " not found");
-  try {
-    tools::check_output_file(png);
-  } catch (const std::runtime_error& e) {
-    die(e.what());
-  }
+  if (access(python.c_str(), X_OK) != 0) throw tools::Error("cannot plot: " + python + " not found (install python3)");
+  if (access(script.c_str(), R_OK) != 0) throw tools::Error("cannot plot: plot tool " + script + " not found");
+  tools::check_output_file(png);
   json j = layout_json(l);
   const w::StartMask m = w::start_mask(l);
   json rows = json::array();
@@ -113,13 +113,13 @@ void render_png(const w::Layout& l, const fs::path& png) {
   tools::StagedFile out(png);
   const std::string tmp_s = out.temp_path().string();
   int pipe_fd[2];
-  if (pipe2(pipe_fd, O_CLOEXEC) != 0) die("cannot start " + python);
+  if (pipe2(pipe_fd, O_CLOEXEC) != 0) throw tools::Error("cannot start " + python);
   std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid < 0) {
     close(pipe_fd[0]);
     close(pipe_fd[1]);
-    die("cannot start " + python);
+    throw tools::Error("cannot start " + python);
   }
   if (pid == 0) {
     dup2(pipe_fd[0], STDIN_FILENO);
@@ -145,15 +145,13 @@ void render_png(const w::Layout& l, const fs::path& png) {
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (tools::stop_signal().load() != 0) die(png.string() + " not written");
-  if (code == 3)
-    die("cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)");
-  if (code != 0) die("plot tool failed (exit " + std::to_string(code) + ") writing " + png.string());
-  try {
-    out.commit();
-  } catch (const std::runtime_error& e) {
-    die(e.what());
+  if (tools::stop_signal().load() != 0) throw tools::Error(png.string() + " not written");
+  if (code == 3) {
+    throw tools::Error("cannot plot: matplotlib is not importable by " + python +
+                       " (apt-get install python3-matplotlib)");
   }
+  if (code != 0) throw tools::Error("plot tool failed (exit " + std::to_string(code) + ") writing " + png.string());
+  out.commit();
 }
 
 struct ShowOpts {
@@ -169,14 +167,8 @@ struct RenderOpts {
 };
 
 void show(const ShowOpts& o) {
-  const w::Layout l = load_or_die(o.scenario);
-  if (!o.png.empty()) {
-    try {
-      tools::check_output_file(o.png);
-    } catch (const std::runtime_error& e) {
-      die(e.what());
-    }
-  }
+  const w::Layout l = w::resolve_scenario(o.scenario);
+  if (!o.png.empty()) tools::check_output_file(o.png);
   if (o.json) {
     std::printf("%s\n", layout_json(l).dump().c_str());
   } else {
@@ -206,9 +198,8 @@ void list() {
   const auto names = w::shipped_scenarios();
   if (names.empty()) die("no scenario files in " + w::scenario_dir().string());
   for (const std::string& n : names) {
-    const w::LoadResult r = w::resolve_scenario(n);
-    if (!r) die(r.error);
-    std::printf("%s  %s\n", summary_line(*r.layout).c_str(), r.layout->description.c_str());
+    const w::Layout l = w::resolve_scenario(n);
+    std::printf("%s  %s\n", summary_line(l).c_str(), l.description.c_str());
   }
 }
 
@@ -221,17 +212,12 @@ void render(const RenderOpts& o) {
   if (names.empty()) die("render: name scenarios or pass --all");
   // Every scenario loads before the first PNG is drawn.
   std::vector<w::Layout> layouts;
-  for (const std::string& n : names) layouts.push_back(load_or_die(n));
-  std::optional<tools::OutputDir> dir;
-  try {
-    dir.emplace(o.out);
-  } catch (const std::runtime_error& e) {
-    die(e.what());
-  }
+  for (const std::string& n : names) layouts.push_back(w::resolve_scenario(n));
+  tools::OutputDir dir(o.out);
   for (std::size_t i = 0; i < names.size(); ++i) {
-    const fs::path png = *dir / (fs::path(names[i]).stem().string() + ".png");
+    const fs::path png = dir / (fs::path(names[i]).stem().string() + ".png");
     render_png(layouts[i], png);
-    dir->keep();
+    dir.keep();
     std::printf("wrote %s  (%s)\n", png.string().c_str(), summary_line(layouts[i]).c_str());
   }
 }
@@ -247,17 +233,17 @@ void add_scenario_commands(CLI::App& app) {
   s->add_option("scenario", so->scenario, "Shipped name (env1..env8) or a .toml path")->required();
   s->add_flag("--json", so->json, "Print one JSON object (name, obstacles, coverage, target, geometry)");
   s->add_option("--png", so->png, "Render arena, obstacles, target and start region to this PNG");
-  s->callback([so] { show(*so); });
+  s->callback([so] { guarded([&] { show(*so); }); });
 
   CLI::App* l = sc->add_subcommand("list", "List the shipped scenarios with a one-line summary");
-  l->callback([] { list(); });
+  l->callback([] { guarded(list); });
 
   auto ro = std::make_shared<RenderOpts>();
   CLI::App* r = sc->add_subcommand("render", "Render scenarios to DIR/<name>.png");
   r->add_option("scenarios", ro->names, "Names or paths");
   r->add_flag("--all", ro->all, "Every shipped scenario");
   r->add_option("--out", ro->out, "Output folder")->required();
-  r->callback([ro] { render(*ro); });
+  r->callback([ro] { guarded([&] { render(*ro); }); });
 }
 
 }  // namespace arcpilot::cli

@@ -14,7 +14,7 @@ add_library(arcpilot_sil STATIC
   src/campaign.cpp)
 target_include_directories(arcpilot_sil PUBLIC include)
 target_link_libraries(arcpilot_sil
-  PUBLIC arcpilot_world arcpilot_firmware arcpilot_blob_tools arcpilot_hal_api arcpilot_hal_linux PkgConfig::ODE
+  PUBLIC arcpilot_host_error arcpilot_world arcpilot_firmware arcpilot_blob_tools arcpilot_hal_api arcpilot_hal_linux PkgConfig::ODE
          nlohmann_json::nlohmann_json
   PRIVATE arcpilot_host_io arcpilot_warnings)
 target_compile_definitions(arcpilot_sil PRIVATE

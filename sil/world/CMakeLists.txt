@@ -9,7 +9,7 @@ add_library(arcpilot_world STATIC
   src/scenario.cpp
   src/generator.cpp)
 target_include_directories(arcpilot_world PUBLIC include)
-target_link_libraries(arcpilot_world PUBLIC arcpilot_firmware arcpilot_rng PRIVATE PkgConfig::TOMLPP arcpilot_warnings)
+target_link_libraries(arcpilot_world PUBLIC arcpilot_firmware arcpilot_rng arcpilot_host_error PRIVATE PkgConfig::TOMLPP arcpilot_warnings)
 target_compile_definitions(arcpilot_world PRIVATE
   ARCPILOT_SCENARIO_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/sil/scenarios")
 

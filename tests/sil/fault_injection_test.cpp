@@ -282,11 +282,13 @@ class ProcessFirmware final : public FirmwareUnderTest {
     if (raw_fd_ >= 0) ::close(raw_fd_);
   }
 
+  // False with the bus's reason; a firmware that cannot start throws tools::Error.
   bool start(std::string& error) {
     const std::string spec = "unix:" + (dir_ / "bus.sock").string();
     bus_ = host::open_bus(spec, error);
     if (!bus_) return false;
-    return fw_.start(ARCPILOT_FW_BINARY, spec, blob_, dir_ / "fw.log", error);
+    fw_.start(ARCPILOT_FW_BINARY, spec, blob_, dir_ / "fw.log");
+    return true;
   }
   bool open_raw(std::string& error) {
     raw_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);

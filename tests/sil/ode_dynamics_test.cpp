@@ -12,11 +12,7 @@ namespace {
 
 using world::Vec2;
 
-world::Layout load(const std::string& name) {
-  auto r = world::resolve_scenario(name);
-  EXPECT_TRUE(r.ok()) << r.error;
-  return r.ok() ? *r.layout : world::Layout{};
-}
+world::Layout load(const std::string& name) { return world::resolve_scenario(name); }
 
 // ODE's ray geoms must read what the world model's analytic casts read, to within
 // half of the CAN range field's 1 mm resolution (the firmware cannot tell them

@@ -60,16 +60,15 @@ TEST(SilCampaign, KinematicLoopbackEqualsInProcessController) {
   const CampaignResult bus = run_campaign(options(blob, "loopback"), nullptr);
   EXPECT_EQ(bus.missed_deadlines, 0u);
 
-  const auto r = world::resolve_scenario("env7");
-  ASSERT_TRUE(r.ok());
+  const world::Layout layout = world::resolve_scenario("env7");
   const auto bytes = tools::read_blob_file(blob.string());
   InProcessFirmware fc(bytes);
   ASSERT_EQ(fc.error(), fw::BlobError::kOk);
-  KinematicDynamics dyn(*r.layout, fw::FlightParams{});
+  KinematicDynamics dyn(layout, fw::FlightParams{});
   EpisodeOptions eo;
   eo.seed = 11;
   CampaignResult direct;
-  for (std::uint64_t ep = 0; ep < 8; ++ep) direct.episodes.push_back(run_episode(*r.layout, dyn, fc, ep, eo));
+  for (std::uint64_t ep = 0; ep < 8; ++ep) direct.episodes.push_back(run_episode(layout, dyn, fc, ep, eo));
   expect_same_episodes(bus, direct);
   std::uint32_t ticks = 0;
   for (const auto& e : direct.episodes) ticks += e.steps;

@@ -2,7 +2,7 @@ arcpilot_no_coverage()  # outside the coverage report (toolchain/coverage)
 add_executable(trainer-tests
   test_nets.cpp
   test_export.cpp)
-target_link_libraries(trainer-tests PRIVATE arcpilot_trainer GTest::gtest_main arcpilot_warnings arcpilot_trainer_opt)
+target_link_libraries(trainer-tests PRIVATE arcpilot_trainer GTest::gmock GTest::gtest_main arcpilot_warnings arcpilot_trainer_opt)
 # They call firmware code (blob checks, names): no contraction, as in the trainer's
 # own list (trainer/CMakeLists.txt).
 set_source_files_properties(test_nets.cpp test_export.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -1,5 +1,6 @@
 // Export -> fw::Policy::load -> act equals the trainer's own forward pass, and
 // a short training run is deterministic.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 
 #include "arcpilot/fw/policy.hpp"
 #include "arcpilot/sil/summary.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/trainer/evaluate.hpp"
 #include "arcpilot/trainer/export.hpp"
 #include "arcpilot/trainer/replay.hpp"
@@ -118,15 +120,14 @@ TEST(TrainerEval, CountsAddUpAndRepeat) {
   const auto hp = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
   at::Agent<float> ag(arcpilot::arch::Algorithm::kArc, hp, rng);
   const std::vector<std::uint8_t> blob = at::export_f32_blob(ag, {1, 0, "eval"});
-  const auto layout = arcpilot::world::resolve_scenario("env2");
-  ASSERT_TRUE(layout.ok()) << layout.error;
+  const arcpilot::world::Layout layout = arcpilot::world::resolve_scenario("env2");
   at::EvalOptions opt;
   opt.episodes = 20;
   opt.seed = 3;
   std::ostringstream csv;
   opt.trajectories = &csv;
   opt.trajectory_episodes = 2;
-  const arcpilot::sil::Summary a = at::evaluate(blob, *layout.layout, opt).summary;
+  const arcpilot::sil::Summary a = at::evaluate(blob, layout, opt).summary;
   EXPECT_EQ(a.episodes, 20u);
   EXPECT_EQ(a.successes + a.collisions + a.timeouts, 20u);
   EXPECT_GT(a.ticks, 20u);
@@ -142,10 +143,11 @@ TEST(TrainerEval, CountsAddUpAndRepeat) {
   }
   EXPECT_GT(n, 1u);
   opt.trajectories = nullptr;
-  const arcpilot::sil::Summary b = at::evaluate(blob, *layout.layout, opt).summary;
+  const arcpilot::sil::Summary b = at::evaluate(blob, layout, opt).summary;
   EXPECT_EQ(a.successes, b.successes);
   EXPECT_EQ(a.ticks, b.ticks);
   std::vector<std::uint8_t> bad = blob;
   bad[bad.size() / 2] ^= 1;  // CRC no longer matches
-  EXPECT_THROW(at::evaluate(bad, *layout.layout, opt), std::runtime_error);
+  EXPECT_THAT([&] { (void)at::evaluate(bad, layout, opt); },
+              testing::ThrowsMessage<arcpilot::tools::Error>(testing::HasSubstr("blob rejected")));
 }

@@ -7,7 +7,7 @@ add_executable(world_tests
   scenario_test.cpp
   generator_test.cpp
   envs_test.cpp)
-target_link_libraries(world_tests PRIVATE arcpilot_world PkgConfig::TOMLPP GTest::gtest_main arcpilot_warnings)
+target_link_libraries(world_tests PRIVATE arcpilot_world PkgConfig::TOMLPP GTest::gmock GTest::gtest_main arcpilot_warnings)
 target_compile_definitions(world_tests PRIVATE ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(world_tests PROPERTIES LABELS unit)
 

@@ -12,11 +12,7 @@
 namespace arcpilot::world {
 namespace {
 
-Layout env(const std::string& name) {
-  LoadResult r = resolve_scenario(name);
-  EXPECT_TRUE(r.ok()) << r.error;
-  return r.ok() ? *r.layout : Layout{};
-}
+Layout env(const std::string& name) { return resolve_scenario(name); }
 
 TEST(Envs, AllEightShipped) {
   const auto names = shipped_scenarios();

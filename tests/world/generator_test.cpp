@@ -66,9 +66,7 @@ TEST(Generator, EveryFamilyKeepsItsPromises) {
       }
       // A generated layout is a valid scenario file and reads back the same.
       const std::string text = scenario_to_toml(l);
-      const LoadResult back = load_scenario_text(text, "generated");
-      ASSERT_TRUE(back.ok()) << back.error;
-      EXPECT_EQ(scenario_to_toml(*back.layout), text);
+      EXPECT_EQ(scenario_to_toml(load_scenario_text(text, "generated")), text);
       (void)episode_start(l, seed, 0);  // starts exist
     }
   }

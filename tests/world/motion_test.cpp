@@ -101,14 +101,13 @@ TEST(Target, ReflectsOffObstacles) {
 
 TEST(Target, NeverEntersAnObstacleOverLongRuns) {
   for (const char* env : {"env6", "env8"}) {
-    const LoadResult r = resolve_scenario(env);
-    ASSERT_TRUE(r.ok()) << r.error;
+    const Layout layout = resolve_scenario(env);
     for (double h0 : {0.1, 1.3, 2.9, -2.2}) {
-      TargetState s{r.layout->target.start, h0, 5.0};  // fast, to meet many surfaces
+      TargetState s{layout.target.start, h0, 5.0};  // fast, to meet many surfaces
       for (int i = 0; i < 5000; ++i) {
-        s = step_target(*r.layout, s, 1.0);
-        ASSERT_FALSE(inside_obstacle(*r.layout, s.p)) << env << " tick " << i;
-        ASSERT_GT(clearance(*r.layout, s.p) + 1e-9, 0) << env;
+        s = step_target(layout, s, 1.0);
+        ASSERT_FALSE(inside_obstacle(layout, s.p)) << env << " tick " << i;
+        ASSERT_GT(clearance(layout, s.p) + 1e-9, 0) << env;
         ASSERT_TRUE(s.p.x > 0 && s.p.x < 500 && s.p.y > 0 && s.p.y < 500) << env << " tick " << i;
       }
     }

@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <toml++/toml.h>
@@ -13,6 +14,12 @@
 
 namespace arcpilot::world {
 namespace {
+
+using testing::AllOf;
+using testing::Eq;
+using testing::HasSubstr;
+using testing::StartsWith;
+using testing::ThrowsMessage;
 
 // Line numbers matter: the error tests below name them.
 const std::string kBase =
@@ -48,21 +55,24 @@ std::string replaced(const std::string& from, const std::string& to) {
   return s;
 }
 
-// Loads `text`, expects failure with exactly "t.toml:line: ..." containing `what`,
-// and nothing half-loaded.
+// Loads `text`, expects it refused with exactly "t.toml:line: ..." containing `what`.
 void expect_error(const std::string& text, int line, const std::string& what) {
-  const LoadResult r = load_scenario_text(text, "t.toml");
-  EXPECT_FALSE(r.ok());
-  EXPECT_FALSE(r.layout.has_value());
   const std::string prefix = "t.toml:" + std::to_string(line) + ": ";
-  EXPECT_EQ(r.error.rfind(prefix, 0), 0u) << r.error;
-  EXPECT_NE(r.error.find(what), std::string::npos) << r.error;
+  EXPECT_THAT([&] { (void)load_scenario_text(text, "t.toml"); },
+              ThrowsMessage<tools::Error>(AllOf(StartsWith(prefix), HasSubstr(what))));
+}
+
+bool loads(const std::string& text) {
+  try {
+    (void)load_scenario_text(text, "m.toml");
+    return true;
+  } catch (const tools::Error&) {
+    return false;
+  }
 }
 
 TEST(Scenario, BaseLoads) {
-  const LoadResult r = load_scenario_text(kBase, "t.toml");
-  ASSERT_TRUE(r.ok()) << r.error;
-  const Layout& l = *r.layout;
+  const Layout l = load_scenario_text(kBase, "t.toml");
   EXPECT_EQ(l.name, "t");
   EXPECT_EQ(l.seed, 1u);
   EXPECT_EQ(l.circles.size(), 1u);
@@ -73,11 +83,10 @@ TEST(Scenario, BaseLoads) {
 }
 
 TEST(Scenario, ClockwisePolygonIsStoredCounterClockwise) {
-  const LoadResult r = load_scenario_text(replaced("[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]",
-                                                   "[[200.0, 200.0], [200.0, 240.0], [240.0, 240.0], [240.0, 200.0]]"),
-                                          "t.toml");
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_GT(polygon_area(r.layout->polygons[0]), 0);
+  const Layout l = load_scenario_text(replaced("[[200.0, 200.0], [240.0, 200.0], [240.0, 240.0], [200.0, 240.0]]",
+                                               "[[200.0, 200.0], [200.0, 240.0], [240.0, 240.0], [240.0, 200.0]]"),
+                                      "t.toml");
+  EXPECT_GT(polygon_area(l.polygons[0]), 0);
 }
 
 TEST(ScenarioErrors, Syntax) { expect_error(replaced("size = 500.0", "size = = 500"), 7, "TOML syntax error"); }
@@ -153,35 +162,29 @@ TEST(ScenarioErrors, StartRegion) {
                17, "inside the arena");
   expect_error(replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [10, 10]\n"), 17,
                "[x_min, y_min, x_max, y_max]");
-  const LoadResult ok = load_scenario_text(
+  const Layout ok = load_scenario_text(
       replaced("min_target_distance = 100.0\n", "min_target_distance = 100.0\nregion = [10, 20, 30, 40]\n"), "t.toml");
-  ASSERT_TRUE(ok.ok()) << ok.error;
-  EXPECT_EQ(ok.layout->start_rule.region_min, (Vec2{10, 20}));
-  EXPECT_EQ(ok.layout->start_rule.region_max, (Vec2{30, 40}));
+  EXPECT_EQ(ok.start_rule.region_min, (Vec2{10, 20}));
+  EXPECT_EQ(ok.start_rule.region_max, (Vec2{30, 40}));
 }
 
 TEST(ScenarioErrors, UnreadableFile) {
-  const LoadResult r = load_scenario("/nonexistent/dir/x.toml");
-  EXPECT_FALSE(r.ok());
-  EXPECT_EQ(r.error.rfind("/nonexistent/dir/x.toml: cannot open scenario file", 0), 0u) << r.error;
-  const LoadResult u = resolve_scenario("env99");
-  EXPECT_FALSE(u.ok());
-  EXPECT_NE(u.error.find("no shipped scenario"), std::string::npos) << u.error;
+  EXPECT_THAT([] { (void)load_scenario("/nonexistent/dir/x.toml"); },
+              ThrowsMessage<tools::Error>(StartsWith("/nonexistent/dir/x.toml: cannot open scenario file")));
+  EXPECT_THAT([] { (void)resolve_scenario("env99"); }, ThrowsMessage<tools::Error>(HasSubstr("no shipped scenario")));
 }
 
 TEST(Scenario, WriteThenReadGivesTheSameLayout) {
   for (const std::string& name : shipped_scenarios()) {
-    const LoadResult a = resolve_scenario(name);
-    ASSERT_TRUE(a.ok()) << a.error;
-    const std::string text = scenario_to_toml(*a.layout);
-    const LoadResult b = load_scenario_text(text, name + "-rewritten");
-    ASSERT_TRUE(b.ok()) << b.error;
-    EXPECT_EQ(scenario_to_toml(*b.layout), text);
-    ASSERT_EQ(b.layout->polygons.size(), a.layout->polygons.size());
-    for (std::size_t i = 0; i < a.layout->polygons.size(); ++i) {
-      ASSERT_EQ(b.layout->polygons[i].v.size(), a.layout->polygons[i].v.size());
-      for (std::size_t k = 0; k < a.layout->polygons[i].v.size(); ++k) {
-        EXPECT_EQ(b.layout->polygons[i].v[k], a.layout->polygons[i].v[k]);
+    const Layout a = resolve_scenario(name);
+    const std::string text = scenario_to_toml(a);
+    const Layout b = load_scenario_text(text, name + "-rewritten");
+    EXPECT_EQ(scenario_to_toml(b), text);
+    ASSERT_EQ(b.polygons.size(), a.polygons.size());
+    for (std::size_t i = 0; i < a.polygons.size(); ++i) {
+      ASSERT_EQ(b.polygons[i].v.size(), a.polygons[i].v.size());
+      for (std::size_t k = 0; k < a.polygons[i].v.size(); ++k) {
+        EXPECT_EQ(b.polygons[i].v[k], a.polygons[i].v[k]);
       }
     }
   }
@@ -201,10 +204,8 @@ TEST(ScenarioErrors, ControlCharactersInNameOrDescription) {
   expect_error(replaced("name = \"t\"", "name = \"t\"\ndescription = \"\"\"\nx\ny\"\"\""), 4,
                "description must not contain control characters (U+000A at byte 2)");
   // Printable text of any script is fine.
-  const LoadResult ok =
-      load_scenario_text(replaced("name = \"t\"", "name = \"Zürich \\\"☃\\\" \\\\ 'q' $x$\""), "t.toml");
-  ASSERT_TRUE(ok.ok()) << ok.error;
-  EXPECT_EQ(ok.layout->name, "Zürich \"☃\" \\ 'q' $x$");
+  const Layout ok = load_scenario_text(replaced("name = \"t\"", "name = \"Zürich \\\"☃\\\" \\\\ 'q' $x$\""), "t.toml");
+  EXPECT_EQ(ok.name, "Zürich \"☃\" \\ 'q' $x$");
 }
 
 // Every number has a range (docs/SCENARIO_FORMAT.md, "Valid ranges"); a value
@@ -243,32 +244,29 @@ TEST(ScenarioErrors, NumbersOutOfRange) {
   for (std::size_t i = 2; i <= kScenarioMaxObstacles + 1; ++i) {
     circles += "\n[[circle]]\ncenter = [400.0, 400.0]\nradius = 1.0\n";
   }
-  const LoadResult r = load_scenario_text(circles, "t.toml");
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(r.error.find("too many obstacles (at most 256 circles and polygons)"), std::string::npos) << r.error;
+  EXPECT_THAT([&] { (void)load_scenario_text(circles, "t.toml"); },
+              ThrowsMessage<tools::Error>(HasSubstr("too many obstacles (at most 256 circles and polygons)")));
   // The bounds themselves are valid.
   std::string edge = replaced("size = 500.0", "size = 1000");
   edge.replace(edge.find("speed = 0.0"), 11, "speed = 10");
   edge.replace(edge.find("heading = 0.0"), 13, "heading = -6.283185307179586");
-  const LoadResult e = load_scenario_text(edge, "t.toml");
-  ASSERT_TRUE(e.ok()) << e.error;
-  EXPECT_EQ(e.layout->size, kArenaSizeMax);
-  const LoadResult small = load_scenario_text(
+  EXPECT_EQ(load_scenario_text(edge, "t.toml").size, kArenaSizeMax);
+  EXPECT_NO_THROW((void)load_scenario_text(
       "format = \"arcpilot-scenario\"\nversion = 1\nname = \"s\"\nseed = 0\n[arena]\nsize = 50\n[target]\n"
       "position = [25.0, 25.0]\nspeed = 0\nheading = 0\n[start]\nmin_clearance = 25\nmin_target_distance = 70.7\n",
-      "s.toml");
-  EXPECT_TRUE(small.ok()) << small.error;
+      "s.toml"));
 }
 
 TEST(ScenarioErrors, FileThatIsNotAScenario) {
   const std::string dir = std::string(ARCPILOT_SOURCE_DIR) + "/sil/scenarios";
-  EXPECT_EQ(load_scenario(dir).error, dir + ": is a directory, not a scenario file");
-  EXPECT_EQ(resolve_scenario(dir).error, dir + ": is a directory, not a scenario file");
+  EXPECT_THAT([&] { (void)load_scenario(dir); },
+              ThrowsMessage<tools::Error>(Eq(dir + ": is a directory, not a scenario file")));
+  EXPECT_THAT([&] { (void)resolve_scenario(dir); },
+              ThrowsMessage<tools::Error>(Eq(dir + ": is a directory, not a scenario file")));
   const std::string huge = kBase + std::string(kScenarioMaxFileBytes, '#') + "\n";
-  const LoadResult h = load_scenario_text(huge, "big.toml");
-  EXPECT_FALSE(h.ok());
-  EXPECT_EQ(h.error, "big.toml: " + std::to_string(huge.size()) +
-                         " bytes is larger than a scenario file may be (at most 1048576)");
+  EXPECT_THAT([&] { (void)load_scenario_text(huge, "big.toml"); },
+              ThrowsMessage<tools::Error>(Eq("big.toml: " + std::to_string(huge.size()) +
+                                             " bytes is larger than a scenario file may be (at most 1048576)")));
 }
 
 // The writer escapes what TOML requires, whatever a layout built in code holds;
@@ -289,12 +287,10 @@ TEST(Scenario, WriterEscapesEveryString) {
   EXPECT_EQ(t["name"].value<std::string>(), l.name);
   EXPECT_EQ(t["description"].value<std::string>(), l.description);
   // The loader's verdict on it is about the name, not about the syntax.
-  EXPECT_EQ(load_scenario_text(text, "w.toml").error,
-            "w.toml:3: name must not contain control characters (U+0008 at byte 2)");
+  EXPECT_THAT([&] { (void)load_scenario_text(text, "w.toml"); },
+              ThrowsMessage<tools::Error>(Eq("w.toml:3: name must not contain control characters (U+0008 at byte 2)")));
   l.name = "Zürich \"☃\" \\ 'q' $x$";
-  const LoadResult ok = load_scenario_text(scenario_to_toml(l), "w.toml");
-  ASSERT_TRUE(ok.ok()) << ok.error;
-  EXPECT_TRUE(*ok.layout == l);
+  EXPECT_TRUE(load_scenario_text(scenario_to_toml(l), "w.toml") == l);
 }
 
 // load -> write -> load gives the same layout: the shipped files, generated
@@ -334,8 +330,7 @@ TEST(Scenario, RoundTripHoldsForEveryLoadableFile) {
                            "min_target_distance = 0.1\nregion = [0.1, 0.2, 0.30000000000000004, 499.99]\n"));
   for (std::size_t i = 0; i < texts.size(); ++i) {
     SCOPED_TRACE("text " + std::to_string(i) + ":\n" + texts[i]);
-    const LoadResult r = load_scenario_text(texts[i], "t.toml");
-    ASSERT_TRUE(r.ok()) << r.error;
+    ASSERT_NO_THROW((void)load_scenario_text(texts[i], "t.toml"));
     EXPECT_EQ(scenario_round_trip_error(texts[i]), "");
   }
   // Random byte edits of the shipped files: every mutant that loads round-trips.
@@ -348,7 +343,7 @@ TEST(Scenario, RoundTripHoldsForEveryLoadableFile) {
       const auto at = static_cast<std::size_t>(mutate.uniform_int(0, static_cast<std::int64_t>(t.size()) - 1));
       t[at] = alphabet[static_cast<std::size_t>(mutate.uniform_int(0, static_cast<std::int64_t>(alphabet.size()) - 1))];
     }
-    if (load_scenario_text(t, "m.toml").ok()) ++loaded;
+    if (loads(t)) ++loaded;
     ASSERT_EQ(scenario_round_trip_error(t), "") << t;
   }
   EXPECT_GT(loaded, 100);
@@ -366,9 +361,7 @@ TEST(ScenarioDoc, ExampleLoads) {
   ASSERT_NE(end, std::string::npos);
   const auto from = begin + std::string("<!-- example:begin -->\n```toml\n").size();
   const std::string text = doc.substr(from, end - from);
-  const LoadResult r = load_scenario_text(text, "SCENARIO_FORMAT.md example");
-  ASSERT_TRUE(r.ok()) << r.error;
-  const Layout& l = *r.layout;
+  const Layout l = load_scenario_text(text, "SCENARIO_FORMAT.md example");
   EXPECT_EQ(l.name, "example");
   EXPECT_EQ(l.seed, 42u);
   EXPECT_EQ(l.circles.size(), 1u);

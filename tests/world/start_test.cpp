@@ -13,11 +13,7 @@ namespace {
 // rho = 0.5 V dt cot(a_max / 2) with V = 3, dt = 1, a_max = pi / 20.
 constexpr double kRho = 19.0593;
 
-Layout env(const char* name) {
-  LoadResult r = resolve_scenario(name);
-  EXPECT_TRUE(r.ok()) << r.error;
-  return r.ok() ? *r.layout : Layout{};
-}
+Layout env(const char* name) { return resolve_scenario(name); }
 
 TEST(Start, TurnRadiusMatchesEq17) { EXPECT_NEAR(turn_radius(), kRho, 1e-4); }
 
@@ -118,7 +114,7 @@ TEST(Start, ImpossibleRuleFailsClearly) {
   try {
     (void)sample_start(l, rng);
     FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
+  } catch (const tools::Error& e) {
     EXPECT_NE(std::string(e.what()).find("layout 'walled': no start state"), std::string::npos) << e.what();
   }
 }

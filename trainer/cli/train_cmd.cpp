@@ -19,6 +19,7 @@
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/cli_int.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/tools/files.hpp"
 #include "arcpilot/tools/stop.hpp"
 #include "arcpilot/trainer/evaluate.hpp"
@@ -40,12 +41,12 @@ namespace {
   throw CLI::RuntimeError(code);
 }
 
-// Runs `step`; its std::runtime_error becomes a one-line failure with `code`.
+// Runs `step`; its tools::Error becomes a one-line failure with `code`.
 template <typename F>
 auto checked(const char* sub, int code, F&& step) {
   try {
     return step();
-  } catch (const std::runtime_error& e) {
+  } catch (const tools::Error& e) {
     fail(sub, e.what(), code);
   }
 }
@@ -208,13 +209,16 @@ void run_train(const TrainArgs& a) {
     keep_log();
   });
   tools::StagedFile curves(out / "curves.png");
-  std::string err;
-  if (arcpilot::sil::run_python_script(fs::path(ARCPILOT_TRAINER_PLOT_DIR) / "curves.py",
-                                       {csv_file.path().string(), curves.temp_path().string(), a.algo}, err)) {
-    checked("train", 1, [&] { curves.commit(); });
-  } else {
-    std::fprintf(stderr, "arcpilot train: warning: curves.png not written: %s\n", err.c_str());
+  bool plotted = false;
+  try {
+    arcpilot::sil::run_python_script(fs::path(ARCPILOT_TRAINER_PLOT_DIR) / "curves.py",
+                                     {csv_file.path().string(), curves.temp_path().string(), a.algo});
+    plotted = true;
+  } catch (const tools::Error& e) {
+    // A missing plot only warns: the trained policy is the result.
+    std::fprintf(stderr, "arcpilot train: warning: curves.png not written: %s\n", e.what());
   }
+  if (plotted) checked("train", 1, [&] { curves.commit(); });
   if (a.json) {
     nlohmann::json j;
     j["algo"] = a.algo;
@@ -251,8 +255,8 @@ void run_eval(const EvalArgs& a) {
   tr::EvalOptions opt;
   if (!arcpilot::sil::parse_mode(a.mode, opt.mode)) fail("eval", "unknown --mode '" + a.mode + "' (capture, tracking)");
   // Inputs first: nothing is created unless they are all good.
-  const auto loaded = arcpilot::world::resolve_scenario(a.scenario);
-  if (!loaded) fail("eval", loaded.error);
+  const arcpilot::world::Layout layout =
+      checked("eval", 2, [&] { return arcpilot::world::resolve_scenario(a.scenario); });
   const std::vector<std::uint8_t> blob = checked("eval", 2, [&] { return tools::read_blob_file(a.blob); });
   arcpilot::fw::BlobInfo info;
   const auto e = arcpilot::fw::parse_blob(arcpilot::tools::AlignedBlob(blob).bytes(), info);
@@ -286,7 +290,7 @@ void run_eval(const EvalArgs& a) {
   opt.stop = &tools::stop_signal();
   tr::EvalResult r;
   try {
-    r = tr::evaluate(blob, *loaded.layout, opt);
+    r = tr::evaluate(blob, layout, opt);
   } catch (const std::exception& ex) {
     fail("eval", std::string(ex.what()) + "; nothing written", 1);
   }
@@ -306,7 +310,7 @@ void run_eval(const EvalArgs& a) {
     traj.close();
     if (!traj) fail("eval", "cannot write " + traj_file.path().string(), 1);
     std::ofstream lay(lay_file.temp_path(), std::ios::trunc);
-    lay << arcpilot::world::scenario_to_toml(*loaded.layout);
+    lay << arcpilot::world::scenario_to_toml(layout);
     lay.close();
     if (!lay) fail("eval", "cannot write " + lay_file.path().string(), 1);
   }
@@ -317,9 +321,12 @@ void run_eval(const EvalArgs& a) {
   });
   if (tdir) {
     tdir->keep();
-    std::string err;
-    if (!arcpilot::sil::plot_run_into(lay_file.path(), traj_file.path(), tdir->path(), err))
-      std::fprintf(stderr, "arcpilot eval: warning: trajectory plots not written: %s\n", err.c_str());
+    try {
+      arcpilot::sil::plot_run_into(lay_file.path(), traj_file.path(), tdir->path());
+    } catch (const tools::Error& ex) {
+      // The evaluation is complete and written; a missing plot only warns.
+      std::fprintf(stderr, "arcpilot eval: warning: trajectory plots not written: %s\n", ex.what());
+    }
   }
   const arcpilot::sil::Summary& s = r.summary;
   nlohmann::json j = s.to_json();

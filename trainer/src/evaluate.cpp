@@ -1,18 +1,18 @@
 #include "arcpilot/trainer/evaluate.hpp"
 
 #include <chrono>
-#include <stdexcept>
 #include <string>
 
 #include "arcpilot/sil/flight_computer.hpp"
 #include "arcpilot/sil/kinematic_dynamics.hpp"
+#include "arcpilot/tools/error.hpp"
 
 namespace arcpilot::trainer {
 
 EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& layout, const EvalOptions& opt) {
   sil::InProcessFirmware fc(blob);
   if (fc.error() != fw::BlobError::kOk) {
-    throw std::runtime_error(std::string("blob rejected: ") + fw::blob_error_message(fc.error()));
+    throw tools::Error(std::string("blob rejected: ") + fw::blob_error_message(fc.error()));
   }
   sil::KinematicDynamics dyn(layout, fw::FlightParams{});
   sil::EpisodeOptions eo;

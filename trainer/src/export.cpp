@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
-#include <stdexcept>
 
 #include "arcpilot/fw/blob.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/tools/files.hpp"
 
 namespace arcpilot::trainer {
@@ -54,7 +54,7 @@ std::vector<std::uint8_t> export_f32_blob(const Agent<float>& agent, const Prove
   std::vector<std::uint8_t> out(fw::blob::blob_size(c.number_type, c.algorithm));
   const fw::WriteResult r = fw::write_blob(c, out);
   if (r.error != fw::BlobError::kOk) {
-    throw std::runtime_error(std::string("blob export failed: ") + fw::blob_error_message(r.error));
+    throw tools::Error(std::string("blob export failed: ") + fw::blob_error_message(r.error));
   }
   out.resize(r.size);
   return out;

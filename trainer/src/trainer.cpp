@@ -54,6 +54,7 @@ fw::Observation observe(const world::Layout& layout, const world::UavState& u, w
   sensed = world::sense(layout, u, target);
   fw::Observation o{};
   const fw::ObsStatus st = fw::build_observation(sensor_set_on_bus(sensed, u, tick), p, o);
+  // Not input: the world model and the firmware disagree, a bug in one of them.
   if (st != fw::ObsStatus::kOk)
     throw std::logic_error(std::string("world model sensed what the firmware refuses: ") + fw::obs_status_message(st));
   return o;

@@ -37,13 +37,21 @@ nlohmann::json CampaignResult::to_json() const {
 
 namespace {
 
-std::vector<std::uint8_t> read_blob(const fs::path& p) {
-  std::vector<std::uint8_t> bytes;
+// Runs `step`; a tools::Error of its input or environment becomes the
+// campaign's own error, with the same message.
+template <typename F>
+auto campaign_step(F&& step) {
   try {
-    bytes = tools::read_blob_file(p.string());
-  } catch (const std::runtime_error& e) {
+    return step();
+  } catch (const CampaignError&) {
+    throw;
+  } catch (const tools::Error& e) {
     throw CampaignError(e.what());
   }
+}
+
+std::vector<std::uint8_t> read_blob(const fs::path& p) {
+  const std::vector<std::uint8_t> bytes = campaign_step([&] { return tools::read_blob_file(p.string()); });
   // Checked here too, so that a bad blob is reported before any bus is opened.
   fw::BlobInfo info;
   const fw::BlobError e = fw::parse_blob(tools::AlignedBlob(bytes).bytes(), info);
@@ -94,10 +102,12 @@ struct RunFiles {
     jsonl.open(episodes.temp_path());
     traj.open(trajectories.temp_path());
     std::ofstream(scenario.temp_path()) << world::scenario_to_toml(layout);
-    std::string err;
-    if (!jsonl || !traj || !fs::exists(scenario.temp_path()) ||
-        !candump.open(bus_log.temp_path(), log_iface(bus), err)) {
-      throw CampaignError("cannot write into " + dir.path().string());
+    const auto cannot_write = [this] { throw CampaignError("cannot write into " + dir.path().string()); };
+    if (!jsonl || !traj || !fs::exists(scenario.temp_path())) cannot_write();
+    try {
+      candump.open(bus_log.temp_path(), log_iface(bus));
+    } catch (const tools::Error&) {
+      cannot_write();
     }
     traj << trajectory_header() << '\n';
   }
@@ -161,9 +171,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   // 1. Everything that can be wrong with the input is found before anything is
   // opened or created.
   if (opt.episodes == 0) throw CampaignError("--episodes must be at least 1");
-  const world::LoadResult lr = world::resolve_scenario(opt.scenario);
-  if (!lr.ok()) throw CampaignError(lr.error);
-  const world::Layout& layout = *lr.layout;
+  const world::Layout layout = campaign_step([&] { return world::resolve_scenario(opt.scenario); });
   const std::vector<std::uint8_t> blob = read_blob(opt.blob);
   const bool child_fw = opt.bus != "loopback" && !opt.external_fw;
   const fs::path fw_bin = opt.fw_binary.empty() ? default_firmware_binary() : opt.fw_binary;
@@ -174,11 +182,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   // 2. The output folder and files (temporary names), the bus, the firmware.
   std::optional<RunFiles> files;
   if (opt.out_dir) {
-    try {
-      files.emplace(*opt.out_dir);
-    } catch (const std::runtime_error& e) {
-      throw CampaignError(e.what());
-    }
+    campaign_step([&] { files.emplace(*opt.out_dir); });
     files->open(layout, opt.bus);
   }
   std::string err;
@@ -204,7 +208,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     pump = [&local] { local.app->poll(); };
   } else if (child_fw) {
     const fs::path fw_log = files ? files->firmware_log.temp_path() : fs::path{};
-    if (!child.start(fw_bin, opt.bus, blob, fw_log, err)) throw CampaignError(err);
+    campaign_step([&] { child.start(fw_bin, opt.bus, blob, fw_log); });
   }
 
   LockstepOptions lo;
@@ -306,14 +310,10 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   // 4. A complete run: logs, then the summary, then the plots.
   if (files) {
     files->commit_logs();
-    try {
+    campaign_step([&] {
       tools::write_file_atomically(files->summary.path(), res.to_json().dump(2) + "\n");
-    } catch (const std::runtime_error& e) {
-      throw CampaignError(e.what());
-    }
-    if (opt.plots && !plot_run_into(files->scenario.path(), files->trajectories.path(), files->dir.path(), err)) {
-      throw CampaignError(err);
-    }
+      if (opt.plots) plot_run_into(files->scenario.path(), files->trajectories.path(), files->dir.path());
+    });
   }
   return res;
 }

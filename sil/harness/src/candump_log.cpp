@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "arcpilot/tools/error.hpp"
+
 namespace arcpilot::sil {
 
 std::string candump_line(const hal::CanFrame& f, std::uint64_t time_us, const std::string& iface) {
@@ -25,14 +27,10 @@ std::string candump_line(const hal::CanFrame& f, std::uint64_t time_us, const st
   return line;
 }
 
-bool CandumpLog::open(const std::filesystem::path& path, std::string iface, std::string& error) {
+void CandumpLog::open(const std::filesystem::path& path, std::string iface) {
   out_.open(path, std::ios::out | std::ios::trunc);
-  if (!out_) {
-    error = "cannot write " + path.string();
-    return false;
-  }
+  if (!out_) throw tools::Error("cannot write " + path.string());
   iface_ = std::move(iface);
-  return true;
 }
 
 void CandumpLog::write(const hal::CanFrame& f, std::uint64_t time_us) {

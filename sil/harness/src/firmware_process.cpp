@@ -13,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include "arcpilot/tools/error.hpp"
+
 namespace arcpilot::sil {
 
 std::filesystem::path default_firmware_binary() {
@@ -34,25 +36,21 @@ std::string firmware_binary_problem(const std::filesystem::path& binary) {
 namespace {
 
 // The blob in an anonymous file: a memfd, else a temporary file unlinked at once.
-// -1 with `error` set when neither can be made.
-int flash_fd(std::span<const std::uint8_t> blob, std::string& error) {
+int flash_fd(std::span<const std::uint8_t> blob) {
   int fd = memfd_create("arcpilot-fw-flash", MFD_CLOEXEC);
   if (fd < 0) {
     std::string tmpl = (std::filesystem::temp_directory_path() / "arcpilot-fw-flash-XXXXXX").string();
     fd = mkostemp(tmpl.data(), O_CLOEXEC);
     if (fd >= 0) unlink(tmpl.c_str());
   }
-  if (fd < 0) {
-    error = std::string("cannot create the firmware's flash file: ") + std::strerror(errno);
-    return -1;
-  }
+  if (fd < 0) throw tools::Error(std::string("cannot create the firmware's flash file: ") + std::strerror(errno));
   for (std::size_t done = 0; done < blob.size();) {
     const ssize_t n = write(fd, blob.data() + done, blob.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      error = std::string("cannot write the firmware's flash file: ") + std::strerror(errno);
+      const std::string why = std::strerror(errno);
       close(fd);
-      return -1;
+      throw tools::Error("cannot write the firmware's flash file: " + why);
     }
     done += static_cast<std::size_t>(n);
   }
@@ -61,15 +59,10 @@ int flash_fd(std::span<const std::uint8_t> blob, std::string& error) {
 
 }  // namespace
 
-bool FirmwareProcess::start(const std::filesystem::path& binary, const std::string& bus,
-                            std::span<const std::uint8_t> flash, const std::filesystem::path& stderr_log,
-                            std::string& error) {
-  if (std::string why = firmware_binary_problem(binary); !why.empty()) {
-    error = why;
-    return false;
-  }
-  const int fd = flash_fd(flash, error);
-  if (fd < 0) return false;
+void FirmwareProcess::start(const std::filesystem::path& binary, const std::string& bus,
+                            std::span<const std::uint8_t> flash, const std::filesystem::path& stderr_log) {
+  if (std::string why = firmware_binary_problem(binary); !why.empty()) throw tools::Error(why);
+  const int fd = flash_fd(flash);
   // Its info lines go to the run's firmware.log; on a terminal only warnings.
   std::vector<std::string> args{binary.string(),
                                 "--bus",
@@ -84,9 +77,9 @@ bool FirmwareProcess::start(const std::filesystem::path& binary, const std::stri
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
-    error = std::string("fork failed: ") + std::strerror(errno);
+    const std::string why = std::strerror(errno);
     close(fd);
-    return false;
+    throw tools::Error("fork failed: " + why);
   }
   if (pid == 0) {
     // Ends with the SIL, even when the SIL is killed (SIGKILL runs no cleanup).
@@ -103,7 +96,6 @@ bool FirmwareProcess::start(const std::filesystem::path& binary, const std::stri
   close(fd);
   pid_ = pid;
   reaped_ = false;
-  return true;
 }
 
 namespace {

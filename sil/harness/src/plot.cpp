@@ -14,12 +14,12 @@ std::filesystem::path plot_dir() {
   return std::filesystem::path(ARCPILOT_SOURCE_DIR) / "sil" / "plot";
 }
 
-bool run_plot(const std::string& script, const std::vector<std::string>& args, std::string& error) {
-  return run_python_script(plot_dir() / script, args, error);
+void run_plot(const std::string& script, const std::vector<std::string>& args) {
+  run_python_script(plot_dir() / script, args);
 }
 
-bool plot_run_into(const std::filesystem::path& scenario_toml, const std::filesystem::path& trajectories_csv,
-                   const std::filesystem::path& out_dir, std::string& error) {
+void plot_run_into(const std::filesystem::path& scenario_toml, const std::filesystem::path& trajectories_csv,
+                   const std::filesystem::path& out_dir) {
   namespace fs = std::filesystem;
   const fs::path tmp = out_dir / (".partial-" + std::to_string(getpid()) + "-plots");
   struct Remove {
@@ -31,42 +31,28 @@ bool plot_run_into(const std::filesystem::path& scenario_toml, const std::filesy
   } remove{tmp};
   std::error_code ec;
   fs::remove_all(tmp, ec);
-  if (!fs::create_directory(tmp, ec)) {
-    error = "cannot plot: cannot create " + tmp.string() + ": " + ec.message();
-    return false;
-  }
-  if (!run_plot("plot_run.py", {scenario_toml.string(), trajectories_csv.string(), tmp.string()}, error)) return false;
+  if (!fs::create_directory(tmp, ec))
+    throw tools::Error("cannot plot: cannot create " + tmp.string() + ": " + ec.message());
+  run_plot("plot_run.py", {scenario_toml.string(), trajectories_csv.string(), tmp.string()});
   for (const char* png : {"trajectories.png", "tracking.png"}) {
     fs::rename(tmp / png, out_dir / png, ec);
-    if (ec) {
-      error = "cannot plot: " + (out_dir / png).string() + ": " + ec.message();
-      return false;
-    }
+    if (ec) throw tools::Error("cannot plot: " + (out_dir / png).string() + ": " + ec.message());
   }
-  return true;
 }
 
-bool run_python_script(const std::filesystem::path& script, const std::vector<std::string>& args, std::string& error) {
+void run_python_script(const std::filesystem::path& script, const std::vector<std::string>& args) {
   const std::string python = ARCPILOT_PYTHON;
   const std::string path = script.string();
-  if (access(python.c_str(), X_OK) != 0) {
-    error = "cannot plot: " + python + " not found (apt-get install python3)";
-    return false;
-  }
-  if (access(path.c_str(), R_OK) != 0) {
-    error = "cannot plot: plot script " + path + " not found";
-    return false;
-  }
+  if (access(python.c_str(), X_OK) != 0)
+    throw tools::Error("cannot plot: " + python + " not found (apt-get install python3)");
+  if (access(path.c_str(), R_OK) != 0) throw tools::Error("cannot plot: plot script " + path + " not found");
   std::vector<std::string> argv_s{python, path};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
   const pid_t pid = fork();
-  if (pid < 0) {
-    error = "cannot start " + python;
-    return false;
-  }
+  if (pid < 0) throw tools::Error("cannot start " + python);
   if (pid == 0) {
     execv(python.c_str(), argv.data());
     _exit(127);
@@ -75,12 +61,11 @@ bool run_python_script(const std::filesystem::path& script, const std::vector<st
   while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
   }
   const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
-  if (code == 0) return true;
   if (code == 3)
-    error = "cannot plot: matplotlib is not importable by " + python + " (apt-get install python3-matplotlib)";
-  else
-    error = "plot script " + script.filename().string() + " failed (exit " + std::to_string(code) + ")";
-  return false;
+    throw tools::Error("cannot plot: matplotlib is not importable by " + python +
+                       " (apt-get install python3-matplotlib)");
+  if (code != 0)
+    throw tools::Error("plot script " + script.filename().string() + " failed (exit " + std::to_string(code) + ")");
 }
 
 }  // namespace arcpilot::sil

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <stdexcept>
 #include <string>
 
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/world/geometry.hpp"
 #include "arcpilot/world/start.hpp"
 
@@ -204,8 +204,8 @@ Layout generate_layout(Family family, bool moving_target, Rng& rng) {
     if (!target_reachable(l)) continue;
     return l;
   }
-  throw std::runtime_error("layout generator: no valid '" + std::string(family_name(family)) + "' layout after " +
-                           std::to_string(kGeneratorMaxAttempts) + " attempts");
+  throw tools::Error("layout generator: no valid '" + std::string(family_name(family)) + "' layout after " +
+                     std::to_string(kGeneratorMaxAttempts) + " attempts");
 }
 
 Layout random_training_layout(Rng& rng) {

@@ -24,21 +24,22 @@ namespace {
 
 constexpr std::string_view kFormat = "arcpilot-scenario";
 
-// Thrown inside the loader only; becomes "name:line: what".
-struct LoadError {
+// Thrown inside the loader only, which does not know the file's name; leaves it
+// as tools::Error("name:line: what").
+struct LoadError : tools::Error {
+  LoadError(std::uint32_t at, const std::string& what) : tools::Error(what), line(at) {}
   std::uint32_t line;
-  std::string what;
 };
 
 std::uint32_t line_of(const toml::node& n) { return std::max<std::uint32_t>(1, n.source().begin.line); }
 
-[[noreturn]] void fail(const toml::node& at, std::string what) { throw LoadError{line_of(at), std::move(what)}; }
+[[noreturn]] void fail(const toml::node& at, const std::string& what) { throw LoadError(line_of(at), what); }
 
 void check_keys(const toml::table& t, std::initializer_list<std::string_view> allowed, std::string_view where) {
   for (auto&& [key, node] : t) {
     if (std::find(allowed.begin(), allowed.end(), key.str()) == allowed.end()) {
       const std::uint32_t line = key.source().begin.line ? key.source().begin.line : line_of(node);
-      throw LoadError{line, "unknown key '" + std::string(key.str()) + "' in " + std::string(where)};
+      throw LoadError(line, "unknown key '" + std::string(key.str()) + "' in " + std::string(where));
     }
   }
 }
@@ -284,62 +285,56 @@ std::string toml_string(std::string_view s) {
 
 }  // namespace
 
-LoadResult load_scenario_text(std::string_view text, std::string_view name) {
-  LoadResult result;
+Layout load_scenario_text(std::string_view text, std::string_view name) {
+  const std::string at(name);
   if (text.size() > kScenarioMaxFileBytes) {
-    result.error = std::string(name) + ": " + std::to_string(text.size()) +
-                   " bytes is larger than a scenario file may be (at most " + std::to_string(kScenarioMaxFileBytes) +
-                   ")";
-    return result;
+    throw tools::Error(at + ": " + std::to_string(text.size()) +
+                       " bytes is larger than a scenario file may be (at most " +
+                       std::to_string(kScenarioMaxFileBytes) + ")");
   }
   try {
-    const toml::table root = toml::parse(text, std::string(name));
-    result.layout = parse(root);
+    const toml::table root = toml::parse(text, at);
+    return parse(root);
   } catch (const toml::parse_error& e) {
-    result.error = std::string(name) + ":" + std::to_string(std::max<std::uint32_t>(1, e.source().begin.line)) +
-                   ": TOML syntax error: " + std::string(e.description());
+    throw tools::Error(at + ":" + std::to_string(std::max<std::uint32_t>(1, e.source().begin.line)) +
+                       ": TOML syntax error: " + std::string(e.description()));
   } catch (const LoadError& e) {
-    result.error = std::string(name) + ":" + std::to_string(e.line) + ": " + e.what;
+    throw tools::Error(at + ":" + std::to_string(e.line) + ": " + e.what());
   }
-  return result;
 }
 
-LoadResult load_scenario(const std::filesystem::path& file) {
-  LoadResult r;
+Layout load_scenario(const std::filesystem::path& file) {
+  const auto fail_on = [&file](const std::string& what) { throw tools::Error(file.string() + ": " + what); };
   std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) {
-    r.error = file.string() + ": is a directory, not a scenario file";
-    return r;
-  }
+  if (std::filesystem::is_directory(file, ec)) fail_on("is a directory, not a scenario file");
   std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    r.error = file.string() + ": cannot open scenario file (" + std::strerror(errno) + ")";
-    return r;
-  }
+  if (!in) fail_on(std::string("cannot open scenario file (") + std::strerror(errno) + ")");
   // Read at most one byte more than a scenario may have (a FIFO or device need not end).
   std::string text(kScenarioMaxFileBytes + 1, '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (in.bad()) {
-    r.error = file.string() + ": cannot read scenario file (" + std::strerror(errno) + ")";
-    return r;
-  }
+  if (in.bad()) fail_on(std::string("cannot read scenario file (") + std::strerror(errno) + ")");
   text.resize(static_cast<std::size_t>(in.gcount()));
   if (text.size() > kScenarioMaxFileBytes) {
-    r.error = file.string() + ": more than " + std::to_string(kScenarioMaxFileBytes) +
-              " bytes, larger than a scenario file may be";
-    return r;
+    fail_on("more than " + std::to_string(kScenarioMaxFileBytes) + " bytes, larger than a scenario file may be");
   }
   return load_scenario_text(text, file.string());
 }
 
 std::string scenario_round_trip_error(std::string_view text) {
-  const LoadResult a = load_scenario_text(text, "input");
-  if (!a.ok()) return {};
-  const std::string written = scenario_to_toml(*a.layout);
-  const LoadResult b = load_scenario_text(written, "written");
-  if (!b.ok()) return "the written form does not load: " + b.error;
-  if (!(*b.layout == *a.layout)) return "the written form loads to a different layout";
-  if (scenario_to_toml(*b.layout) != written) return "writing the reloaded layout gives different text";
+  Layout a, b;
+  try {
+    a = load_scenario_text(text, "input");
+  } catch (const tools::Error&) {
+    return {};
+  }
+  const std::string written = scenario_to_toml(a);
+  try {
+    b = load_scenario_text(written, "written");
+  } catch (const tools::Error& e) {
+    return std::string("the written form does not load: ") + e.what();
+  }
+  if (!(b == a)) return "the written form loads to a different layout";
+  if (scenario_to_toml(b) != written) return "writing the reloaded layout gives different text";
   return {};
 }
 
@@ -401,12 +396,10 @@ std::optional<std::filesystem::path> find_scenario(std::string_view name_or_path
   return std::nullopt;
 }
 
-LoadResult resolve_scenario(std::string_view name_or_path) {
+Layout resolve_scenario(std::string_view name_or_path) {
   if (const auto path = find_scenario(name_or_path)) return load_scenario(*path);
-  LoadResult r;
-  r.error = std::string(name_or_path) + ": no such scenario file and no shipped scenario of that name in " +
-            scenario_dir().string();
-  return r;
+  throw tools::Error(std::string(name_or_path) + ": no such scenario file and no shipped scenario of that name in " +
+                     scenario_dir().string());
 }
 
 }  // namespace arcpilot::world

@@ -1,9 +1,9 @@
 #include "arcpilot/world/start.hpp"
 
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/world/geometry.hpp"
 
 namespace arcpilot::world {
@@ -52,10 +52,9 @@ UavState sample_start(const Layout& l, Rng& rng) {
     s.psi = wrap_angle(rng.uniform(-cfg::kPi, cfg::kPi));
     if (start_allowed(l, s)) return s;
   }
-  throw std::runtime_error(
-      "layout '" + l.name + "': no start state satisfies the start rule after " + std::to_string(kStartMaxAttempts) +
-      " draws (clearance >= " + std::to_string(r.min_clearance) +
-      " m, target distance >= " + std::to_string(r.min_target_distance) + " m, a clear turn circle)");
+  throw tools::Error("layout '" + l.name + "': no start state satisfies the start rule after " +
+                     std::to_string(kStartMaxAttempts) + " draws (clearance >= " + std::to_string(r.min_clearance) +
+                     " m, target distance >= " + std::to_string(r.min_target_distance) + " m, a clear turn circle)");
 }
 
 std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b) {

@@ -35,7 +35,7 @@ struct EvalResult {
   int stopped_by = 0;  // the signal that ended the evaluation early, 0 when complete
 };
 
-// A blob that fails a check throws std::runtime_error naming the blob error.
+// A blob that fails a check throws tools::Error naming the blob error.
 EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& layout, const EvalOptions& opt);
 
 }  // namespace arcpilot::trainer

@@ -24,12 +24,12 @@ struct Provenance {
   std::string tag;  // at most 32 bytes are kept
 };
 
-// An f32 blob; throws std::runtime_error with the writer's message on failure.
+// An f32 blob; throws tools::Error with the writer's message on failure.
 std::vector<std::uint8_t> export_f32_blob(const Agent<float>& agent, const Provenance& prov);
 
 // Writes a temporary sibling then renames it over `path` (tools/files.hpp), so a
 // reader never sees half a file and a failure leaves no temporary behind.
-// Throws std::runtime_error on failure.
+// Throws tools::Error on failure.
 void write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
 void write_file_atomic(const std::filesystem::path& path, const std::string& text);
 

@@ -8,21 +8,21 @@
 #include <filesystem>
 #include <optional>
 #include <ostream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "arcpilot/sil/dynamics.hpp"
 #include "arcpilot/sil/episode.hpp"
 #include "arcpilot/sil/summary.hpp"
+#include "arcpilot/tools/error.hpp"
 
 namespace arcpilot::sil {
 
 // Bad input or a failed run; the message is one line. Bad input is found before
 // any output is created; a run that fails after it started keeps its logs so far
 // in out_dir and writes no summary.json (docs/SIL.md, "Outputs and failures").
-struct CampaignError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+struct CampaignError : tools::Error {
+  using tools::Error::Error;
 };
 // The run was stopped by a signal (CampaignOptions::stop).
 struct CampaignInterrupted : CampaignError {

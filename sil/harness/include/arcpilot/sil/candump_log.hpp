@@ -17,8 +17,8 @@ std::string candump_line(const hal::CanFrame& f, std::uint64_t time_us, const st
 class CandumpLog {
  public:
   CandumpLog() = default;
-  // False (with a message) when the file cannot be created.
-  bool open(const std::filesystem::path& path, std::string iface, std::string& error);
+  // Throws tools::Error when the file cannot be created.
+  void open(const std::filesystem::path& path, std::string iface);
   bool is_open() const { return out_.is_open(); }
   void write(const hal::CanFrame& f, std::uint64_t time_us);
   void flush() { out_.flush(); }

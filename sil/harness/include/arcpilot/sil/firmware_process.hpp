@@ -26,10 +26,10 @@ class FirmwareProcess {
   FirmwareProcess(const FirmwareProcess&) = delete;
   FirmwareProcess& operator=(const FirmwareProcess&) = delete;
 
-  // False with a reason when the binary is missing or fork/exec fails. The
+  // Throws tools::Error when the binary is missing or fork/exec fails. The
   // child's stderr goes to `stderr_log` unless that is empty.
-  bool start(const std::filesystem::path& binary, const std::string& bus, std::span<const std::uint8_t> flash,
-             const std::filesystem::path& stderr_log, std::string& error);
+  void start(const std::filesystem::path& binary, const std::string& bus, std::span<const std::uint8_t> flash,
+             const std::filesystem::path& stderr_log);
   // The exit description when the child has ended ("exited with code 3", "killed by signal 11").
   std::optional<std::string> ended();
   // SIGTERM, then SIGKILL after a grace period; returns the exit code (or -signal).

@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -15,6 +14,7 @@
 #include "arcpilot/fw/types.hpp"
 #include "arcpilot/sil/lockstep.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
+#include "arcpilot/tools/error.hpp"
 
 namespace arcpilot::sil {
 
@@ -47,8 +47,8 @@ class InProcessFirmware final : public FlightComputer {
 };
 
 // The firmware stopped answering: this many deadlines missed in a row.
-struct FirmwareUnresponsive : std::runtime_error {
-  using std::runtime_error::runtime_error;
+struct FirmwareUnresponsive : tools::Error {
+  using tools::Error::Error;
 };
 
 // A firmware on the other end of a CAN bus. A single missed deadline holds the

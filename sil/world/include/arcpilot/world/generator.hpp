@@ -23,7 +23,7 @@ std::optional<Family> parse_family(std::string_view name);
 // dense: 25-35 at 20-25 % coverage with narrow passages, target at the centre.
 // Always >= kTargetKeepOut free around the target and target_reachable().
 // A moving target gets kTargetSpeed and a per-episode random heading.
-// Throws std::runtime_error if kGeneratorMaxAttempts candidates all fail.
+// Throws tools::Error if kGeneratorMaxAttempts candidates all fail.
 Layout generate_layout(Family family, bool moving_target, Rng& rng);
 // A random family and a random target motion.
 Layout random_training_layout(Rng& rng);

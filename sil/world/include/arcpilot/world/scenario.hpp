@@ -7,21 +7,15 @@
 #include <string_view>
 #include <vector>
 
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/world/layout.hpp"
 
 namespace arcpilot::world {
 
-// Either a fully checked layout or "file:line: what is wrong" (never both).
-struct LoadResult {
-  std::optional<Layout> layout;
-  std::string error;
-  bool ok() const { return layout.has_value(); }
-  explicit operator bool() const { return ok(); }
-};
-
-LoadResult load_scenario(const std::filesystem::path& file);
+// A fully checked layout; what is wrong throws tools::Error "file:line: what".
+Layout load_scenario(const std::filesystem::path& file);
 // `name` is what error messages call the text (usually its file name).
-LoadResult load_scenario_text(std::string_view text, std::string_view name);
+Layout load_scenario_text(std::string_view text, std::string_view name);
 
 // The layout as a version-1 scenario file; load_scenario_text reads it back equal.
 std::string scenario_to_toml(const Layout& layout);
@@ -41,6 +35,6 @@ std::vector<std::string> shipped_scenarios();
 // any other existing path (a directory, a FIFO) too, so that loading it says why.
 std::optional<std::filesystem::path> find_scenario(std::string_view name_or_path);
 // find_scenario then load_scenario; an unknown name is an error too.
-LoadResult resolve_scenario(std::string_view name_or_path);
+Layout resolve_scenario(std::string_view name_or_path);
 
 }  // namespace arcpilot::world

@@ -20,7 +20,7 @@ bool start_allowed(const Layout& layout, const UavState& s);
 bool start_position_allowed(const Layout& layout, Vec2 p, int headings = 32);
 
 // Uniform position in the region, uniform heading, redrawn (both) until allowed.
-// Throws std::runtime_error after kStartMaxAttempts draws.
+// Throws tools::Error after kStartMaxAttempts draws.
 UavState sample_start(const Layout& layout, Rng& rng);
 
 // Order-sensitive splitmix-style mix of two words.
