@@ -9,11 +9,12 @@ add_library(arcpilot_firmware STATIC
   src/blob_writer.cpp
   src/activation_tables.cpp
   src/policy.cpp
-  # control core: observation, history, limiter, state machine, controller
+  # control core: observation, history, limiter, state machine, orbit tracker, controller
   src/observation.cpp
   src/history.cpp
   src/limiter.cpp
   src/state_machine.cpp
+  src/orbit_tracker.cpp
   src/controller.cpp
   # CAN protocol: codec, bus decoder, and the main loop over the HAL
   src/can_codec.cpp

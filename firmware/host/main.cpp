@@ -1,5 +1,5 @@
 // arcpilot-fw: the firmware as a Linux process (SIL over a CAN transport).
-//   arcpilot-fw --bus SPEC --flash FILE [--status-period-ms N] [--log-level L]
+//   arcpilot-fw --bus SPEC --flash FILE [--status-period-ms N] [--log-level L] [--tracker orbit|policy]
 // Exit codes: 0 stopped by SIGINT/SIGTERM; 2 bad command line; 3 the bus cannot
 // be opened; 4 the flash file cannot be read or exceeds the partition. A flash
 // file whose blob is rejected is not an exit: the firmware stays in BOOT, says
@@ -60,6 +60,7 @@ int main(int argc, char** argv) try {
   // The level is read as text and mapped afterwards: a CLI11 transformer over the
   // uint8_t enum would print (and cut) its values as characters.
   std::string level_name = "info";
+  std::string tracker_name = "orbit";
   const std::map<std::string, LogLevel> levels{
       {"error", LogLevel::kError}, {"warn", LogLevel::kWarn}, {"info", LogLevel::kInfo}, {"debug", LogLevel::kDebug}};
   app.add_option("--bus", bus_spec, "CAN transport: socketcan:IFACE, unix:PATH or loopback")->required();
@@ -68,6 +69,9 @@ int main(int argc, char** argv) try {
       ->transform(arcpilot::tools::integer_in(0u, 60000u));
   app.add_option("--log-level", level_name, "error, warn, info or debug")
       ->check(CLI::IsMember({"error", "warn", "info", "debug"}))
+      ->capture_default_str();
+  app.add_option("--tracker", tracker_name, "who flies after capture: orbit (rule-based standoff) or policy")
+      ->check(CLI::IsMember({"orbit", "policy"}))
       ->capture_default_str();
   try {
     app.parse(argc, argv);
@@ -93,6 +97,9 @@ int main(int argc, char** argv) try {
 
   host::MonotonicClock clock;
   static fw::Controller controller(&clock);
+  fw::TrackerKind tracker = fw::TrackerKind::kOrbit;
+  (void)fw::parse_tracker(tracker_name, tracker);  // checked by IsMember above
+  controller.set_tracker(tracker);
   fw::FlightAppConfig config;
   config.status_period_us = status_period_ms * 1000u;
   fw::FlightApp flight(*bus, clock, log, controller, config);

@@ -21,7 +21,9 @@ BlobError Controller::init(std::span<const std::uint8_t> flash) {
   if (ok) {
     status_.blob_crc = policy_.info().crc32;
     limiter_.set_params(policy_.info().params);
+    orbit_.configure(policy_.info().params);
   }
+  mode_.reset();
   sm_.on_blob(ok);
   history_.reset();
   limiter_.reset();
@@ -36,9 +38,13 @@ void Controller::reset_episode() {
   sm_.rearm();
   history_.reset();
   limiter_.reset();
+  mode_.reset();
+  orbit_.reset();
   pending_faults_ = 0;
   status_.state = sm_.state();
   status_.stale_ticks = 0;
+  status_.flight_mode = FlightMode::kApproach;
+  status_.tracker_flew = false;
   status_.faults = sm_.state() == FwState::kBoot ? std::uint16_t{kFaultBlob} : std::uint16_t{0};
   status_.faults_latched = status_.faults;
 }
@@ -62,8 +68,20 @@ Command Controller::step(const SensorSet& s) {
   } else {
     if (sm_.needs_new_history()) history_.reset();
     history_.push(o);
-    const float a_n = policy_.act(history_.window());
+    float a_n = policy_.act(history_.window());
     status_.last_action = a_n;
+    const FlightMode before = mode_.mode();
+    status_.flight_mode = mode_.update(s.d0_m);
+    status_.tracker_flew = false;
+    if (status_.flight_mode == FlightMode::kTrack) {
+      if (before != FlightMode::kTrack) orbit_.reset();
+      // Every TRACK tick feeds the tracker's target-motion estimate, whoever flies.
+      const TrackCommand t = orbit_.act(s);
+      if (tracker_ == TrackerKind::kOrbit && t.safe) {
+        a_n = t.a_n;
+        status_.tracker_flew = true;
+      }
+    }
     const LimitResult r = limiter_.from_action(a_n);
     faults = r.faults;
     a_lat = r.a_lat_mps2;

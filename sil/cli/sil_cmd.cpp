@@ -20,6 +20,7 @@ struct SilArgs {
   sil::CampaignOptions opt;
   std::string dynamics = "kinematic";
   std::string mode = "capture";
+  std::string tracker = "orbit";
   std::string out;
   bool json = false;
   bool quiet = false;
@@ -34,6 +35,7 @@ struct SilArgs {
 void run(SilArgs& a) {
   if (!sil::parse_dynamics(a.dynamics, a.opt.dynamics)) fail("--dynamics must be kinematic or ode, not " + a.dynamics);
   if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
+  if (!fw::parse_tracker(a.tracker, a.opt.tracker)) fail("--tracker must be policy or orbit, not " + a.tracker);
   if (!a.out.empty()) a.opt.out_dir = a.out;
   a.opt.plots = !a.no_plots;
   a.opt.stop = &tools::stop_signal();
@@ -74,6 +76,8 @@ void add_sil_commands(CLI::App& app) {
       ->transform(tools::integer_in<std::uint64_t>());
   s->add_option("--dynamics", a->dynamics, "kinematic (paper eq. 14) or ode (Open Dynamics Engine)");
   s->add_option("--mode", a->mode, "capture (capture ends an episode) or tracking (500 ticks)");
+  s->add_option("--tracker", a->tracker, "who flies after capture: orbit (rule-based standoff) or policy")
+      ->capture_default_str();
   s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE");
   s->add_flag("--external-fw", a->opt.external_fw, "A firmware is already on the bus: do not start arcpilot-fw");
   s->add_option("--fw", a->opt.fw_binary, "arcpilot-fw binary (default: next to arcpilot)");

@@ -244,6 +244,7 @@ struct EvalArgs {
   std::uint32_t episodes = 1000;
   std::uint64_t seed = 0;
   std::string mode = "capture";
+  std::string tracker = "orbit";
   std::string algo;
   std::string trajectories;
   std::uint32_t trajectory_episodes = 10;
@@ -254,6 +255,8 @@ struct EvalArgs {
 void run_eval(const EvalArgs& a) {
   tr::EvalOptions opt;
   if (!arcpilot::sil::parse_mode(a.mode, opt.mode)) fail("eval", "unknown --mode '" + a.mode + "' (capture, tracking)");
+  if (!arcpilot::fw::parse_tracker(a.tracker, opt.tracker))
+    fail("eval", "unknown --tracker '" + a.tracker + "' (policy, orbit)");
   // Inputs first: nothing is created unless they are all good.
   const arcpilot::world::Layout layout =
       checked("eval", 2, [&] { return arcpilot::world::resolve_scenario(a.scenario); });
@@ -381,6 +384,8 @@ void add_train_commands(CLI::App& app) {
       ->capture_default_str()
       ->transform(tools::integer_in<std::uint64_t>());
   e->add_option("--mode", ea->mode, "capture or tracking")->capture_default_str();
+  e->add_option("--tracker", ea->tracker, "who flies after capture: orbit (rule-based standoff) or policy")
+      ->capture_default_str();
   e->add_option("--algo", ea->algo, "expected algorithm of the blob (arc, ddpg)");
   e->add_option("--trajectories", ea->trajectories, "folder for trajectory CSV and plots");
   e->add_option("--trajectory-episodes", ea->trajectory_episodes, "episodes logged to the CSV")

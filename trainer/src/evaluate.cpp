@@ -14,6 +14,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   if (fc.error() != fw::BlobError::kOk) {
     throw tools::Error(std::string("blob rejected: ") + fw::blob_error_message(fc.error()));
   }
+  fc.set_tracker(opt.tracker);
   sil::KinematicDynamics dyn(layout, fw::FlightParams{});
   sil::EpisodeOptions eo;
   eo.seed = opt.seed;
@@ -22,6 +23,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   EvalResult res;
   res.summary.scenario = layout.name;
   res.summary.mode = opt.mode;
+  res.summary.tracker = opt.tracker;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint32_t ep = 0; ep < opt.episodes; ++ep) {
     if (opt.stop != nullptr && (res.stopped_by = opt.stop->load()) != 0) break;

@@ -203,12 +203,13 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     cfg.status_period_us = 0;
     local.app = std::make_unique<fw::FlightApp>(*local.bus, local.clock, local.log, *local.ctrl, cfg);
     local.flash = std::make_unique<tools::AlignedBlob>(blob);
+    local.ctrl->set_tracker(opt.tracker);
     // A rejected blob shows in the firmware's Status frames, as from a process.
     (void)local.app->init(local.flash->bytes());
     pump = [&local] { local.app->poll(); };
   } else if (child_fw) {
     const fs::path fw_log = files ? files->firmware_log.temp_path() : fs::path{};
-    campaign_step([&] { child.start(fw_bin, opt.bus, blob, fw_log); });
+    campaign_step([&] { child.start(fw_bin, opt.bus, blob, fw_log, {"--tracker", fw::tracker_name(opt.tracker)}); });
   }
 
   LockstepOptions lo;
@@ -257,6 +258,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   res.dynamics = dynamics_name(opt.dynamics);
   res.summary.scenario = layout.name;
   res.summary.mode = opt.mode;
+  res.summary.tracker = opt.tracker;
   const auto t0 = std::chrono::steady_clock::now();
   std::uint32_t ep = 0;
   try {

@@ -5,11 +5,13 @@
 
 #include "arcpilot/fw/limiter.hpp"
 #include "arcpilot/fw/named.hpp"
+#include "arcpilot/world/world_config.hpp"
 
 namespace arcpilot::sil {
 
 namespace {
 constexpr fw::Named<EvalMode> kModeNames[] = {{EvalMode::kCapture, "capture"}, {EvalMode::kTracking, "tracking"}};
+static_assert(cfg::kCaptureRadius == world::kDMin2, "the firmware's TRACK entry is SPEC's capture distance");
 }  // namespace
 
 bool parse_mode(std::string_view name, EvalMode& out) { return fw::parse_named(kModeNames, name, out); }

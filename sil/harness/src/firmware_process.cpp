@@ -60,7 +60,8 @@ int flash_fd(std::span<const std::uint8_t> blob) {
 }  // namespace
 
 void FirmwareProcess::start(const std::filesystem::path& binary, const std::string& bus,
-                            std::span<const std::uint8_t> flash, const std::filesystem::path& stderr_log) {
+                            std::span<const std::uint8_t> flash, const std::filesystem::path& stderr_log,
+                            const std::vector<std::string>& extra) {
   if (std::string why = firmware_binary_problem(binary); !why.empty()) throw tools::Error(why);
   const int fd = flash_fd(flash);
   // Its info lines go to the run's firmware.log; on a terminal only warnings.
@@ -71,6 +72,7 @@ void FirmwareProcess::start(const std::filesystem::path& binary, const std::stri
                                 "/proc/self/fd/" + std::to_string(fd),
                                 "--log-level",
                                 stderr_log.empty() ? "warn" : "info"};
+  args.insert(args.end(), extra.begin(), extra.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

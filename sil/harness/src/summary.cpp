@@ -48,6 +48,7 @@ nlohmann::json Summary::to_json() const {
       {"ticks_per_second", wall_seconds > 0 ? static_cast<double>(ticks) / wall_seconds : 0.0},
   };
   if (mode == EvalMode::kTracking) {
+    j["tracker"] = fw::tracker_name(tracker);
     j["captured_episodes"] = captured_once;
     j["mean_time_to_first_capture"] =
         captured_once ? nlohmann::json(first_capture_tick_sum / static_cast<double>(captured_once)) : nlohmann::json();

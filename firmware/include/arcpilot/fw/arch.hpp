@@ -93,6 +93,11 @@ inline constexpr std::size_t policy_params(Algorithm a) {
 static_assert(policy_params(Algorithm::kArc) == kArcPolicyParams);
 static_assert(policy_params(Algorithm::kDdpg) == kDdpgPolicyParams);
 
+// Orbit tracker (orbit_tracker.hpp): remembered ray hits (8 bytes each) and the
+// fixed actions a_n = -1, -0.75, ..., +1 it falls back on.
+inline constexpr std::size_t kTrackHits = 64;
+inline constexpr std::size_t kTrackCandidates = 9;
+
 // Log and console lines (fw::TextLine), characters without the terminator.
 inline constexpr std::size_t kTextLineChars = 158;
 
@@ -115,6 +120,15 @@ inline constexpr double ray_angle(std::size_t i) { return -kPi / 2 + static_cast
 // and a full reversal 0.9444 m/s^2 per tick) so that they only act on faults.
 inline constexpr double kLatAccLimit = 0.5;   // m/s^2, airframe
 inline constexpr double kLatJerkLimit = 1.0;  // m/s^2 change per tick
+// Tracking (SPEC §7, docs/CONTROL.md "Tracking"): APPROACH -> TRACK at capture,
+// back only beyond the release distance; the orbit tracker's target-motion filter.
+inline constexpr double kCaptureRadius = 20.0;       // d_min2, m
+inline constexpr double kTrackRelease = 60.0;        // m: TRACK -> APPROACH beyond this
+inline constexpr double kTrackVelocityGain = 0.3;    // low-pass gain per tick on the target velocity estimate
+inline constexpr double kTrackTargetSpeedMax = 2.0;  // m/s: estimates beyond this are clipped (SPEC: 0.8)
+inline constexpr double kTrackLockError = 0.5;       // m: |d0 - R| within which the orbit locks on
+inline constexpr double kTrackChordClear = 3.0;      // m: the tick's chord keeps this from every hit
+inline constexpr double kTrackOrbitClear = 4.0;      // m: the escape orbit after it, likewise
 // State machine (SPEC §4).
 inline constexpr std::uint32_t kStaleTicks = 3;
 // Bus freshness (docs/PROTOCOL.md, "Freshness"). A SYNC is in sequence when its

@@ -10,6 +10,7 @@
 #include "arcpilot/fw/flight_params.hpp"
 #include "arcpilot/fw/history.hpp"
 #include "arcpilot/fw/limiter.hpp"
+#include "arcpilot/fw/orbit_tracker.hpp"
 #include "arcpilot/fw/policy.hpp"
 #include "arcpilot/fw/state_machine.hpp"
 #include "arcpilot/fw/types.hpp"
@@ -29,6 +30,8 @@ struct Status {
   std::uint32_t stale_ticks = 0;          // consecutive ticks without a fresh set
   std::uint32_t inference_us = 0;         // duration of the latest step()'s compute path
   float last_action = 0;                  // a_n of the latest inference (NaN if it was NaN)
+  FlightMode flight_mode = FlightMode::kApproach;
+  bool tracker_flew = false;  // the orbit tracker, not the policy, flew the latest step
 };
 
 class Controller {
@@ -59,6 +62,10 @@ class Controller {
   // command reference back to 0. The blob stays loaded.
   void reset_episode();
 
+  // Who flies TRACK (docs/CONTROL.md, "Tracking"). Takes effect at the next step.
+  void set_tracker(TrackerKind k) { tracker_ = k; }
+  TrackerKind tracker() const { return tracker_; }
+
   // Report-only faults seen outside the controller (kFaultBusDecode): shown by
   // the next step's status, no state change.
   void note_faults(std::uint16_t bits) { pending_faults_ = static_cast<std::uint16_t>(pending_faults_ | bits); }
@@ -78,6 +85,9 @@ class Controller {
   History history_{};
   Limiter limiter_{};
   StateMachine sm_{};
+  FlightModeSwitch mode_{};
+  OrbitTracker orbit_{};
+  TrackerKind tracker_ = TrackerKind::kOrbit;
   Status status_{};
   std::uint16_t pending_faults_ = 0;
 };

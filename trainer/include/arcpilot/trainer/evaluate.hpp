@@ -22,6 +22,7 @@ struct EvalOptions {
   std::uint32_t episodes = 1000;
   std::uint64_t seed = 0;
   EvalMode mode = EvalMode::kCapture;
+  fw::TrackerKind tracker = fw::TrackerKind::kOrbit;  // who flies TRACK
   std::uint32_t max_ticks = 500;
   std::ostream* trajectories = nullptr;    // CSV rows (header written by the caller)
   std::uint32_t trajectory_episodes = 10;  // the first episodes get rows

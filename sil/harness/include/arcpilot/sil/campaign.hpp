@@ -37,9 +37,10 @@ struct CampaignOptions {
   std::uint64_t seed = 0;
   DynamicsKind dynamics = DynamicsKind::kKinematic;
   EvalMode mode = EvalMode::kCapture;
-  std::string bus = "loopback";     // loopback | unix:PATH | socketcan:IFACE
-  bool external_fw = false;         // a firmware is already on the bus
-  std::filesystem::path fw_binary;  // arcpilot-fw, for socket buses
+  fw::TrackerKind tracker = fw::TrackerKind::kOrbit;  // who flies TRACK (arcpilot-fw --tracker)
+  std::string bus = "loopback";                       // loopback | unix:PATH | socketcan:IFACE
+  bool external_fw = false;                           // a firmware is already on the bus
+  std::filesystem::path fw_binary;                    // arcpilot-fw, for socket buses
   std::optional<std::filesystem::path> out_dir;
   std::uint32_t timeout_ms = 500;  // per tick, for the command
   std::uint32_t startup_timeout_ms = 5000;

@@ -16,6 +16,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace arcpilot::sil {
 
@@ -27,9 +28,10 @@ class FirmwareProcess {
   FirmwareProcess& operator=(const FirmwareProcess&) = delete;
 
   // Throws tools::Error when the binary is missing or fork/exec fails. The
-  // child's stderr goes to `stderr_log` unless that is empty.
+  // child's stderr goes to `stderr_log` unless that is empty; `extra` are more
+  // arcpilot-fw flags.
   void start(const std::filesystem::path& binary, const std::string& bus, std::span<const std::uint8_t> flash,
-             const std::filesystem::path& stderr_log);
+             const std::filesystem::path& stderr_log, const std::vector<std::string>& extra = {});
   // The exit description when the child has ended ("exited with code 3", "killed by signal 11").
   std::optional<std::string> ended();
   // SIGTERM, then SIGKILL after a grace period; returns the exit code (or -signal).

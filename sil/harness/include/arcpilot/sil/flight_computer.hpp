@@ -38,6 +38,7 @@ class InProcessFirmware final : public FlightComputer {
   explicit InProcessFirmware(std::span<const std::uint8_t> blob);
   fw::BlobError error() const { return error_; }
   const fw::Controller& controller() const { return *ctrl_; }
+  void set_tracker(fw::TrackerKind k) { ctrl_->set_tracker(k); }
   fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
 
  private:

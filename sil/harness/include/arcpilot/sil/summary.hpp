@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "arcpilot/fw/orbit_tracker.hpp"
 #include "arcpilot/sil/episode.hpp"
 
 namespace arcpilot::sil {
@@ -19,6 +20,7 @@ std::pair<double, double> wilson_interval(std::uint64_t k, std::uint64_t n, doub
 struct Summary {
   std::string scenario;
   EvalMode mode = EvalMode::kCapture;
+  fw::TrackerKind tracker = fw::TrackerKind::kOrbit;
   std::uint64_t episodes = 0;
   std::uint64_t successes = 0;
   std::uint64_t collisions = 0;

@@ -1,0 +1,111 @@
+// Standoff tracking after capture (docs/CONTROL.md, "Tracking"): the flight mode
+// (APPROACH until the first capture, then TRACK, with hysteresis on d0) and the
+// rule-based orbit tracker that can fly TRACK instead of the policy.
+//
+// The orbit law. A full turn of eq. 14 flies a regular polygon whose edges are
+// tangent to a circle of radius rho = (V dt / 2) cot(a_max / 2) (the apothem) and
+// whose vertices lie at R = V dt / (2 sin(a_max / 2)) < d_min2. So the tracker
+// steers each tick's move along the tangent to the rho-circle around where the
+// target will be at the end of the tick, on a fixed side:
+//
+//     psi_d = chi' - side * asin(min(1, rho / d')),   a = clamp(wrap(psi_d - psi))
+//
+// where (chi', d') is the predicted target seen from the UAV. Once on the polygon
+// the law commands the full turn (asin(rho / R) = pi/2 - a_max / 2). Within
+// cfg::kTrackLockError of R it locks instead: it picks the action whose full-turn
+// orbit is centred on the target, so a static target is orbited at R for good. The target's motion is estimated from
+// successive (chi, d0) and the dead-reckoned UAV move V dt u(psi): no world
+// position is used.
+//
+// Obstacles: the orbit law knows none, so each command must keep the tick's chord
+// and a full-turn escape orbit after it clear of the latest ray hits
+// (arch::kTrackHits of them, dead-reckoned); else the nearest fixed action
+// (arch::kTrackCandidates) that does, else the policy flies. This is a guard for
+// the tracker's own geometry, not the runtime-assurance monitor (SPEC §7).
+//
+// No heap; every loop is bounded by arch::kTrackHits, arch::kTrackCandidates or arch::kRays.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "arcpilot/fw/flight_params.hpp"
+#include "arcpilot/fw/named.hpp"
+#include "arcpilot/fw/types.hpp"
+
+namespace arcpilot::fw {
+
+enum class FlightMode : std::uint8_t { kApproach = 0, kTrack = 1 };
+// Who flies TRACK: the policy, or the orbit law below.
+enum class TrackerKind : std::uint8_t { kPolicy = 0, kOrbit = 1 };
+
+inline constexpr Named<TrackerKind> kTrackerNames[] = {{TrackerKind::kPolicy, "policy"}, {TrackerKind::kOrbit, "orbit"}};
+constexpr const char* tracker_name(TrackerKind k) { return name_of(kTrackerNames, k); }
+// False (and `out` untouched) for anything but "policy" or "orbit".
+constexpr bool parse_tracker(std::string_view name, TrackerKind& out) { return parse_named(kTrackerNames, name, out); }
+
+const char* flight_mode_name(FlightMode m);
+
+// APPROACH -> TRACK at d0 <= cfg::kCaptureRadius; TRACK -> APPROACH only beyond
+// cfg::kTrackRelease (the target is lost, and the policy is the one trained to
+// close in again).
+class FlightModeSwitch {
+ public:
+  void reset() { mode_ = FlightMode::kApproach; }
+  FlightMode update(float d0_m);
+  FlightMode mode() const { return mode_; }
+
+ private:
+  FlightMode mode_ = FlightMode::kApproach;
+};
+
+// safe = false: no action keeps an escape orbit clear of the remembered hits; the
+// controller lets the policy fly.
+struct TrackCommand {
+  float a_n = 0;
+  bool safe = false;
+};
+
+class OrbitTracker {
+ public:
+  void configure(const FlightParams& p);
+  // A new orbit: no side chosen, no target motion known.
+  void reset();
+  // a_n in [-1, 1] for this tick's sensor set (finite inputs; the controller
+  // checks them first).
+  TrackCommand act(const SensorSet& s);
+
+  // +1: the target is kept on the left (counter-clockwise), -1: right; 0 before the first act().
+  int side() const { return side_; }
+  float target_vx() const { return vx_; }
+  float target_vy() const { return vy_; }
+
+ private:
+  struct Hit {
+    float x = 0;  // relative to the UAV, world axes, m
+    float y = 0;
+  };
+  void remember_hits(const SensorSet& s, bool continuous);
+  // Whether heading change a keeps the tick's chord and one full-turn orbit after
+  // it clear of every remembered hit.
+  bool safe(float psi, float a) const;
+  float desired(float psi, float px, float py) const;
+
+  FlightParams p_{};
+  float step_m_ = 0;    // V dt
+  float apothem_m_ = 0;  // rho
+  float circum_m_ = 0;   // R
+  int side_ = 0;
+  bool have_prev_ = false;
+  std::uint32_t prev_tick_ = 0;
+  float prev_rx_ = 0;  // target relative to the UAV at the previous tick, m
+  float prev_ry_ = 0;
+  float vx_ = 0;  // estimated target velocity, m/s
+  float vy_ = 0;
+  std::array<Hit, arch::kTrackHits> hits_{};  // ring of the latest ray hits
+  std::size_t hits_n_ = 0;
+  std::size_t hits_next_ = 0;
+};
+
+}  // namespace arcpilot::fw

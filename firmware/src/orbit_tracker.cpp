@@ -1,0 +1,163 @@
+#include "arcpilot/fw/orbit_tracker.hpp"
+
+#include <cmath>
+
+namespace arcpilot::fw {
+namespace {
+
+constexpr float kPi = static_cast<float>(cfg::kPi);
+
+float wrap(float a) {
+  // One step each way suffices: both operands are within (-pi, pi] (+ a_max).
+  if (a > kPi) a -= 2.0f * kPi;
+  if (a <= -kPi) a += 2.0f * kPi;
+  if (a > kPi) a -= 2.0f * kPi;
+  if (a <= -kPi) a += 2.0f * kPi;
+  return a;
+}
+
+float clamp(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+}  // namespace
+
+const char* flight_mode_name(FlightMode m) { return m == FlightMode::kTrack ? "TRACK" : "APPROACH"; }
+
+FlightMode FlightModeSwitch::update(float d0_m) {
+  if (mode_ == FlightMode::kApproach && d0_m <= static_cast<float>(cfg::kCaptureRadius)) {
+    mode_ = FlightMode::kTrack;
+  } else if (mode_ == FlightMode::kTrack && d0_m > static_cast<float>(cfg::kTrackRelease)) {
+    mode_ = FlightMode::kApproach;
+  }
+  return mode_;
+}
+
+void OrbitTracker::configure(const FlightParams& p) {
+  p_ = p;
+  step_m_ = p.speed_mps * p.dt_s;
+  apothem_m_ = 0.5f * step_m_ / std::tan(0.5f * p.action_max_rad);
+  circum_m_ = 0.5f * step_m_ / std::sin(0.5f * p.action_max_rad);
+  reset();
+}
+
+void OrbitTracker::reset() {
+  side_ = 0;
+  hits_n_ = 0;
+  hits_next_ = 0;
+  have_prev_ = false;
+  vx_ = 0;
+  vy_ = 0;
+}
+
+void OrbitTracker::remember_hits(const SensorSet& s, bool continuous) {
+  if (!continuous) {
+    hits_n_ = 0;
+    hits_next_ = 0;
+  }
+  // The memory is kept relative to the UAV: this tick's move shifts it back.
+  const float mx = s.speed_mps * p_.dt_s * std::cos(s.psi_rad);
+  const float my = s.speed_mps * p_.dt_s * std::sin(s.psi_rad);
+  for (std::size_t i = 0; i < hits_n_; ++i) {
+    hits_[i].x -= mx;
+    hits_[i].y -= my;
+  }
+  for (std::size_t i = 0; i < arch::kRays; ++i) {
+    if (!(s.ranges_m[i] < p_.ray_range_m)) continue;
+    const float b = s.psi_rad + static_cast<float>(cfg::ray_angle(i));
+    hits_[hits_next_] = {s.ranges_m[i] * std::cos(b), s.ranges_m[i] * std::sin(b)};
+    hits_next_ = (hits_next_ + 1) % arch::kTrackHits;
+    if (hits_n_ < arch::kTrackHits) ++hits_n_;
+  }
+}
+
+bool OrbitTracker::safe(float psi, float a) const {
+  const float h = psi + a;
+  const float ux = std::cos(h);
+  const float uy = std::sin(h);
+  const float nx = p_.speed_mps * p_.dt_s;  // the tick's move: 0 -> (nx ux, nx uy)
+  const float need_chord = p_.dt_s > 0.0f ? static_cast<float>(cfg::kTrackChordClear) : 0.0f;
+  const float need_orbit = static_cast<float>(cfg::kTrackOrbitClear);
+  bool left = true;
+  bool right = true;
+  for (std::size_t i = 0; i < hits_n_; ++i) {
+    const Hit q = hits_[i];
+    // Chord: distance from q to the segment 0 -> end.
+    const float t = clamp(q.x * ux + q.y * uy, 0.0f, nx);
+    const float cx = q.x - t * ux;
+    const float cy = q.y - t * uy;
+    if (cx * cx + cy * cy < need_chord * need_chord) return false;
+    // Full-turn orbits from the state after the move (escape_geometry in SHIELD.md):
+    // centre (s/2) u' + side rho n' from here; the path lies in rho..R around it.
+    for (int side = -1; side <= 1; side += 2) {
+      const float sg = static_cast<float>(side);
+      const float ox = 0.5f * nx * ux - sg * apothem_m_ * uy;
+      const float oy = 0.5f * nx * uy + sg * apothem_m_ * ux;
+      const float dist = std::sqrt((q.x - ox) * (q.x - ox) + (q.y - oy) * (q.y - oy));
+      const bool clear = dist >= circum_m_ + need_orbit || dist <= apothem_m_ - need_orbit;
+      if (!clear) (side > 0 ? left : right) = false;
+    }
+  }
+  return left || right;
+}
+
+TrackCommand OrbitTracker::act(const SensorSet& s) {
+  const bool continuous = have_prev_ && s.tick == prev_tick_ + 1u;
+  remember_hits(s, continuous);
+  const float rx = s.d0_m * std::cos(s.chi_rad);
+  const float ry = s.d0_m * std::sin(s.chi_rad);
+  // Target motion: its displacement is the change of its relative position plus the
+  // UAV's own move since the previous tick (eq. 14: along this tick's heading).
+  if (continuous) {
+    const float moved = s.speed_mps * p_.dt_s;
+    const float wx = (rx - prev_rx_ + moved * std::cos(s.psi_rad)) / p_.dt_s;
+    const float wy = (ry - prev_ry_ + moved * std::sin(s.psi_rad)) / p_.dt_s;
+    const float g = static_cast<float>(cfg::kTrackVelocityGain);
+    vx_ += g * (wx - vx_);
+    vy_ += g * (wy - vy_);
+    const float v = std::sqrt(vx_ * vx_ + vy_ * vy_);
+    const float vmax = static_cast<float>(cfg::kTrackTargetSpeedMax);
+    if (v > vmax) {
+      vx_ *= vmax / v;
+      vy_ *= vmax / v;
+    }
+  }
+  have_prev_ = true;
+  prev_tick_ = s.tick;
+  prev_rx_ = rx;
+  prev_ry_ = ry;
+
+  if (side_ == 0) side_ = wrap(s.chi_rad - s.psi_rad) >= 0.0f ? 1 : -1;
+  const float want = desired(s.psi_rad, rx + vx_ * p_.dt_s, ry + vy_ * p_.dt_s);
+  // The wanted action if it keeps an escape orbit clear of the remembered hits,
+  // else the nearest of the fixed actions that does.
+  if (safe(s.psi_rad, want)) return {want / p_.action_max_rad, true};
+  TrackCommand best{0.0f, false};
+  float best_gap = 3.0f * p_.action_max_rad;
+  for (std::size_t k = 0; k < arch::kTrackCandidates; ++k) {
+    const float a_n = -1.0f + 2.0f * static_cast<float>(k) / static_cast<float>(arch::kTrackCandidates - 1);
+    const float a = a_n * p_.action_max_rad;
+    const float gap = std::fabs(a - want);
+    if (gap < best_gap && safe(s.psi_rad, a)) {
+      best = {a_n, true};
+      best_gap = gap;
+    }
+  }
+  return best;
+}
+
+float OrbitTracker::desired(float psi, float px, float py) const {
+  // (px, py): where the target will be at the end of this tick, from here.
+  const float d = std::sqrt(px * px + py * py);
+  const float bearing = std::atan2(py, px);
+  const float sg = static_cast<float>(side_);
+  // Lock: the action whose full-turn orbit (centre R away, at body angle
+  // a + side (pi/2 - a_max/2)) is centred on the target, when one is in range.
+  const float lock = wrap(bearing - psi - sg * (0.5f * kPi - 0.5f * p_.action_max_rad));
+  if (std::fabs(d - circum_m_) <= static_cast<float>(cfg::kTrackLockError) && std::fabs(lock) <= p_.action_max_rad) {
+    return lock;
+  }
+  const float off = d > apothem_m_ ? std::asin(apothem_m_ / d) : 0.5f * kPi;
+  const float want = wrap(bearing - sg * off);
+  return clamp(wrap(want - psi), -p_.action_max_rad, p_.action_max_rad);
+}
+
+}  // namespace arcpilot::fw
