@@ -18,6 +18,35 @@ float wrap(float a) {
 
 float clamp(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
+using Vec = OrbitTracker::Vec;
+Vec operator-(Vec a, Vec b) { return {a.x - b.x, a.y - b.y}; }
+Vec operator+(Vec a, Vec b) { return {a.x + b.x, a.y + b.y}; }
+Vec operator*(float k, Vec a) { return {k * a.x, k * a.y}; }
+float dot(Vec a, Vec b) { return a.x * b.x + a.y * b.y; }
+float cross(Vec a, Vec b) { return a.x * b.y - a.y * b.x; }
+float norm2(Vec a) { return dot(a, a); }
+
+float point_segment_distance(Vec p, Vec a, Vec b) {
+  const Vec ab = b - a;
+  const float len2 = norm2(ab);
+  const float t = len2 > 0.0f ? clamp(dot(p - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
+  return std::sqrt(norm2(p - (a + t * ab)));
+}
+
+// 0 when p-q and a-b cross; else the least of the four end-to-segment distances.
+float segment_distance(Vec p, Vec q, Vec a, Vec b) {
+  const float d1 = cross(q - p, a - p);
+  const float d2 = cross(q - p, b - p);
+  const float d3 = cross(b - a, p - a);
+  const float d4 = cross(b - a, q - a);
+  if (((d1 > 0.0f && d2 < 0.0f) || (d1 < 0.0f && d2 > 0.0f)) &&
+      ((d3 > 0.0f && d4 < 0.0f) || (d3 < 0.0f && d4 > 0.0f))) {
+    return 0.0f;
+  }
+  return std::fmin(std::fmin(point_segment_distance(p, a, b), point_segment_distance(q, a, b)),
+                   std::fmin(point_segment_distance(a, p, q), point_segment_distance(b, p, q)));
+}
+
 }  // namespace
 
 const char* flight_mode_name(FlightMode m) { return m == FlightMode::kTrack ? "TRACK" : "APPROACH"; }
@@ -54,49 +83,67 @@ void OrbitTracker::remember_hits(const SensorSet& s, bool continuous) {
     hits_next_ = 0;
   }
   // The memory is kept relative to the UAV: this tick's move shifts it back.
-  const float mx = s.speed_mps * p_.dt_s * std::cos(s.psi_rad);
-  const float my = s.speed_mps * p_.dt_s * std::sin(s.psi_rad);
+  const Vec move{s.speed_mps * p_.dt_s * std::cos(s.psi_rad), s.speed_mps * p_.dt_s * std::sin(s.psi_rad)};
   for (std::size_t i = 0; i < hits_n_; ++i) {
-    hits_[i].x -= mx;
-    hits_[i].y -= my;
+    hits_[i].a = hits_[i].a - move;
+    hits_[i].b = hits_[i].b - move;
   }
+  std::array<Vec, arch::kRays> at{};
+  std::array<bool, arch::kRays> hit{};
   for (std::size_t i = 0; i < arch::kRays; ++i) {
-    if (!(s.ranges_m[i] < p_.ray_range_m)) continue;
+    hit[i] = s.ranges_m[i] < p_.ray_range_m;
     const float b = s.psi_rad + static_cast<float>(cfg::ray_angle(i));
-    hits_[hits_next_] = {s.ranges_m[i] * std::cos(b), s.ranges_m[i] * std::sin(b)};
-    hits_next_ = (hits_next_ + 1) % arch::kTrackHits;
-    if (hits_n_ < arch::kTrackHits) ++hits_n_;
+    at[i] = {s.ranges_m[i] * std::cos(b), s.ranges_m[i] * std::sin(b)};
   }
+  // Two neighbouring hits close together are one surface (a wall, an obstacle's
+  // face): the segment between them stands for the part no ray sampled.
+  const float join2 = static_cast<float>(cfg::kTrackJoin * cfg::kTrackJoin);
+  std::array<bool, arch::kRays> used{};
+  for (std::size_t i = 0; i < arch::kRays; ++i) {
+    if (!hit[i]) continue;
+    const bool join = i + 1 < arch::kRays && hit[i + 1] && norm2(at[i + 1] - at[i]) <= join2;
+    if (join) {
+      push({at[i], at[i + 1]});
+      used[i] = used[i + 1] = true;
+    } else if (!used[i]) {
+      push({at[i], at[i]});
+    }
+  }
+}
+
+void OrbitTracker::push(const Seg& g) {
+  hits_[hits_next_] = g;
+  hits_next_ = (hits_next_ + 1) % arch::kTrackHits;
+  if (hits_n_ < arch::kTrackHits) ++hits_n_;
 }
 
 bool OrbitTracker::safe(float psi, float a) const {
   const float h = psi + a;
-  const float ux = std::cos(h);
-  const float uy = std::sin(h);
-  const float nx = p_.speed_mps * p_.dt_s;  // the tick's move: 0 -> (nx ux, nx uy)
-  const float need_chord = p_.dt_s > 0.0f ? static_cast<float>(cfg::kTrackChordClear) : 0.0f;
+  const Vec u{std::cos(h), std::sin(h)};
+  const Vec n{-u.y, u.x};
+  const float step = p_.speed_mps * p_.dt_s;
+  const Vec end = step * u;  // the tick's move: 0 -> end
+  const float need_chord = static_cast<float>(cfg::kTrackChordClear);
   const float need_orbit = static_cast<float>(cfg::kTrackOrbitClear);
-  bool left = true;
-  bool right = true;
+  // Full-turn orbits from the state after the move: centre (s/2) u' + side rho n'
+  // from here; the path lies in the annulus rho..R around it.
+  const Vec left = (0.5f * step) * u + apothem_m_ * n;
+  const Vec right = (0.5f * step) * u - apothem_m_ * n;
+  bool left_ok = true;
+  bool right_ok = true;
   for (std::size_t i = 0; i < hits_n_; ++i) {
-    const Hit q = hits_[i];
-    // Chord: distance from q to the segment 0 -> end.
-    const float t = clamp(q.x * ux + q.y * uy, 0.0f, nx);
-    const float cx = q.x - t * ux;
-    const float cy = q.y - t * uy;
-    if (cx * cx + cy * cy < need_chord * need_chord) return false;
-    // Full-turn orbits from the state after the move (escape_geometry in SHIELD.md):
-    // centre (s/2) u' + side rho n' from here; the path lies in rho..R around it.
-    for (int side = -1; side <= 1; side += 2) {
-      const float sg = static_cast<float>(side);
-      const float ox = 0.5f * nx * ux - sg * apothem_m_ * uy;
-      const float oy = 0.5f * nx * uy + sg * apothem_m_ * ux;
-      const float dist = std::sqrt((q.x - ox) * (q.x - ox) + (q.y - oy) * (q.y - oy));
-      const bool clear = dist >= circum_m_ + need_orbit || dist <= apothem_m_ - need_orbit;
-      if (!clear) (side > 0 ? left : right) = false;
-    }
+    const Seg& g = hits_[i];
+    if (segment_distance({0.0f, 0.0f}, end, g.a, g.b) < need_chord) return false;
+    left_ok = left_ok && annulus_clear(left, g, need_orbit);
+    right_ok = right_ok && annulus_clear(right, g, need_orbit);
   }
-  return left || right;
+  return left_ok || right_ok;
+}
+
+bool OrbitTracker::annulus_clear(Vec c, const Seg& g, float need) const {
+  const float near = point_segment_distance(c, g.a, g.b);
+  const float far = std::sqrt(std::fmax(norm2(g.a - c), norm2(g.b - c)));
+  return near >= circum_m_ + need || far <= apothem_m_ - need;
 }
 
 TrackCommand OrbitTracker::act(const SensorSet& s) {

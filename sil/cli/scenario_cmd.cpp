@@ -11,6 +11,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -160,6 +161,13 @@ struct ShowOpts {
   std::string png;
 };
 
+struct GenerateOpts {
+  std::string family;
+  std::uint64_t seed = 0;
+  bool moving = false;
+  std::string out;
+};
+
 struct RenderOpts {
   std::vector<std::string> names;
   bool all = false;
@@ -203,6 +211,28 @@ void list() {
   }
 }
 
+// A procedural layout as a scenario file: the generator's family at a seed, as
+// training draws them (a moving target's heading is drawn per episode).
+void generate(const GenerateOpts& o) {
+  const std::optional<w::Family> f = w::parse_family(o.family);
+  if (!f) die("generate: unknown family '" + o.family + "' (none, simple, complex, sparse, dense)");
+  tools::check_output_file(o.out);
+  w::Rng rng(o.seed);
+  w::Layout l = w::generate_layout(*f, o.moving, rng);
+  l.name = std::string(w::family_name(*f)) + (o.moving ? "-moving-" : "-") + std::to_string(o.seed);
+  l.description = "procedural " + std::string(w::family_name(*f)) + " layout, seed " + std::to_string(o.seed) +
+                  (o.moving ? ", target moving" : "");
+  l.seed = o.seed;
+  tools::StagedFile file(o.out);
+  {
+    std::ofstream out(file.temp_path(), std::ios::trunc);
+    out << w::scenario_to_toml(l);
+    if (!out) die("cannot write " + o.out);
+  }
+  file.commit();
+  std::printf("wrote %s  (%s)\n", o.out.c_str(), summary_line(l).c_str());
+}
+
 void render(const RenderOpts& o) {
   std::vector<std::string> names = o.names;
   if (o.all) {
@@ -237,6 +267,15 @@ void add_scenario_commands(CLI::App& app) {
 
   CLI::App* l = sc->add_subcommand("list", "List the shipped scenarios with a one-line summary");
   l->callback([] { guarded(list); });
+
+  auto go = std::make_shared<GenerateOpts>();
+  CLI::App* g =
+      sc->add_subcommand("generate", "Write a procedural layout (the generator's family at a seed) to a file");
+  g->add_option("family", go->family, "none, simple, complex, sparse or dense")->required();
+  g->add_option("--seed", go->seed, "layout seed")->required();
+  g->add_flag("--moving", go->moving, "a target moving at 0.8 m/s (heading drawn per episode)");
+  g->add_option("--out", go->out, "scenario file to write")->required();
+  g->callback([go] { guarded([&] { generate(*go); }); });
 
   auto ro = std::make_shared<RenderOpts>();
   CLI::App* r = sc->add_subcommand("render", "Render scenarios to DIR/<name>.png");

@@ -93,8 +93,7 @@ TEST(OrbitTracker, StaticTargetIsOrbitedWithinCaptureDistanceForGood) {
         const fw::TrackCommand c = t.act(f.sensors());
         ASSERT_TRUE(c.safe);
         f.fly(c.a_n);
-        if (settled < 0 && f.d0() <= kR + cfg::kTrackLockError && i > 0 &&
-            std::fabs(c.a_n) > 0.999f) {
+        if (settled < 0 && f.d0() <= kR + cfg::kTrackLockError && i > 0 && std::fabs(c.a_n) > 0.999f) {
           settled = i;
         }
         if (i >= 100) worst_after = std::max(worst_after, f.d0());

@@ -93,7 +93,7 @@ inline constexpr std::size_t policy_params(Algorithm a) {
 static_assert(policy_params(Algorithm::kArc) == kArcPolicyParams);
 static_assert(policy_params(Algorithm::kDdpg) == kDdpgPolicyParams);
 
-// Orbit tracker (orbit_tracker.hpp): remembered ray hits (8 bytes each) and the
+// Orbit tracker (orbit_tracker.hpp): remembered surfaces (16 bytes each) and the
 // fixed actions a_n = -1, -0.75, ..., +1 it falls back on.
 inline constexpr std::size_t kTrackHits = 64;
 inline constexpr std::size_t kTrackCandidates = 9;
@@ -128,6 +128,7 @@ inline constexpr double kTrackVelocityGain = 0.3;    // low-pass gain per tick o
 inline constexpr double kTrackTargetSpeedMax = 2.0;  // m/s: estimates beyond this are clipped (SPEC: 0.8)
 inline constexpr double kTrackLockError = 0.5;       // m: |d0 - R| within which the orbit locks on
 inline constexpr double kTrackChordClear = 3.0;      // m: the tick's chord keeps this from every hit
+inline constexpr double kTrackJoin = 25.0;           // m: neighbouring ray hits closer than this are one surface
 inline constexpr double kTrackOrbitClear = 4.0;      // m: the escape orbit after it, likewise
 // State machine (SPEC §4).
 inline constexpr std::uint32_t kStaleTicks = 3;

@@ -18,8 +18,9 @@
 // position is used.
 //
 // Obstacles: the orbit law knows none, so each command must keep the tick's chord
-// and a full-turn escape orbit after it clear of the latest ray hits
-// (arch::kTrackHits of them, dead-reckoned); else the nearest fixed action
+// and a full-turn escape orbit after it clear of the latest surfaces seen (ray
+// hits, neighbouring ones joined into segments; arch::kTrackHits of them,
+// dead-reckoned); else the nearest fixed action
 // (arch::kTrackCandidates) that does, else the policy flies. This is a guard for
 // the tracker's own geometry, not the runtime-assurance monitor (SPEC §7).
 //
@@ -40,7 +41,8 @@ enum class FlightMode : std::uint8_t { kApproach = 0, kTrack = 1 };
 // Who flies TRACK: the policy, or the orbit law below.
 enum class TrackerKind : std::uint8_t { kPolicy = 0, kOrbit = 1 };
 
-inline constexpr Named<TrackerKind> kTrackerNames[] = {{TrackerKind::kPolicy, "policy"}, {TrackerKind::kOrbit, "orbit"}};
+inline constexpr Named<TrackerKind> kTrackerNames[] = {{TrackerKind::kPolicy, "policy"},
+                                                       {TrackerKind::kOrbit, "orbit"}};
 constexpr const char* tracker_name(TrackerKind k) { return name_of(kTrackerNames, k); }
 // False (and `out` untouched) for anything but "policy" or "orbit".
 constexpr bool parse_tracker(std::string_view name, TrackerKind& out) { return parse_named(kTrackerNames, name, out); }
@@ -69,6 +71,11 @@ struct TrackCommand {
 
 class OrbitTracker {
  public:
+  struct Vec {
+    float x = 0;  // relative to the UAV, world axes, m
+    float y = 0;
+  };
+
   void configure(const FlightParams& p);
   // A new orbit: no side chosen, no target motion known.
   void reset();
@@ -82,18 +89,20 @@ class OrbitTracker {
   float target_vy() const { return vy_; }
 
  private:
-  struct Hit {
-    float x = 0;  // relative to the UAV, world axes, m
-    float y = 0;
+  struct Seg {
+    Vec a;
+    Vec b;  // == a: a lone hit
   };
   void remember_hits(const SensorSet& s, bool continuous);
+  void push(const Seg& g);
   // Whether heading change a keeps the tick's chord and one full-turn orbit after
-  // it clear of every remembered hit.
+  // it clear of every remembered surface.
   bool safe(float psi, float a) const;
+  bool annulus_clear(Vec c, const Seg& g, float need) const;
   float desired(float psi, float px, float py) const;
 
   FlightParams p_{};
-  float step_m_ = 0;    // V dt
+  float step_m_ = 0;     // V dt
   float apothem_m_ = 0;  // rho
   float circum_m_ = 0;   // R
   int side_ = 0;
@@ -103,7 +112,7 @@ class OrbitTracker {
   float prev_ry_ = 0;
   float vx_ = 0;  // estimated target velocity, m/s
   float vy_ = 0;
-  std::array<Hit, arch::kTrackHits> hits_{};  // ring of the latest ray hits
+  std::array<Seg, arch::kTrackHits> hits_{};  // ring of the latest surfaces seen
   std::size_t hits_n_ = 0;
   std::size_t hits_next_ = 0;
 };
