@@ -10,7 +10,7 @@ target_include_directories(arcpilot_rng INTERFACE include)
 add_library(arcpilot_host_error INTERFACE)
 target_include_directories(arcpilot_host_error INTERFACE include)
 
-add_library(arcpilot_host_io STATIC src/files.cpp src/stop.cpp)
+add_library(arcpilot_host_io STATIC src/files.cpp src/stop.cpp src/sha256.cpp)
 target_include_directories(arcpilot_host_io PUBLIC include)
 target_link_libraries(arcpilot_host_io PUBLIC CLI11::CLI11 arcpilot_host_error PRIVATE arcpilot_warnings)
 

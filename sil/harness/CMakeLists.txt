@@ -11,7 +11,10 @@ add_library(arcpilot_sil STATIC
   src/summary.cpp
   src/plot.cpp
   src/firmware_process.cpp
-  src/campaign.cpp)
+  src/campaign.cpp
+  src/campaign_file.cpp
+  src/campaign_shard.cpp
+  src/campaign_slurm.cpp)
 target_include_directories(arcpilot_sil PUBLIC include)
 target_link_libraries(arcpilot_sil
   PUBLIC arcpilot_host_error arcpilot_world arcpilot_firmware arcpilot_blob_tools arcpilot_hal_api arcpilot_hal_linux PkgConfig::ODE

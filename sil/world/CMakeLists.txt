@@ -7,9 +7,10 @@ add_library(arcpilot_world STATIC
   src/episode.cpp
   src/start.cpp
   src/scenario.cpp
+  src/toml_read.cpp
   src/generator.cpp)
 target_include_directories(arcpilot_world PUBLIC include)
-target_link_libraries(arcpilot_world PUBLIC arcpilot_firmware arcpilot_rng arcpilot_host_error PRIVATE PkgConfig::TOMLPP arcpilot_warnings)
+target_link_libraries(arcpilot_world PUBLIC arcpilot_firmware arcpilot_rng arcpilot_host_error PkgConfig::TOMLPP PRIVATE arcpilot_warnings)
 target_compile_definitions(arcpilot_world PRIVATE
   ARCPILOT_SCENARIO_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/sil/scenarios")
 

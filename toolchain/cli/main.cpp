@@ -7,6 +7,7 @@
 
 #include "arcpilot/cli/blob_cmd.hpp"
 #include "arcpilot/cli/budget_cmd.hpp"
+#include "arcpilot/cli/campaign_cmd.hpp"
 #include "arcpilot/cli/scenario_cmd.hpp"
 #include "arcpilot/cli/sil_cmd.hpp"
 #include "arcpilot/cli/train_cmd.hpp"
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   arcpilot::cli::add_blob_commands(app);
   arcpilot::cli::add_train_commands(app);
   arcpilot::cli::add_sil_commands(app);
+  arcpilot::cli::add_campaign_commands(app);
   arcpilot::cli::add_budget_commands(app);
   // Handlers print their own one-line error and throw CLI::RuntimeError(code).
   try {

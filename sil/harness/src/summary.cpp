@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "arcpilot/tools/error.hpp"
+
 namespace arcpilot::sil {
 
 std::pair<double, double> wilson_interval(std::uint64_t k, std::uint64_t n, double z) {
@@ -70,6 +72,47 @@ nlohmann::json episode_json(const EpisodeResult& r) {
                    {"reward", r.total_reward}};
   if (r.first_capture_tick >= 0) j["first_capture_tick"] = r.first_capture_tick;
   return j;
+}
+
+nlohmann::json episode_record(const EpisodeResult& r) {
+  nlohmann::json j = episode_json(r);
+  j["ticks_after_capture"] = r.ticks_after_capture;
+  j["near_ticks_after_capture"] = r.near_ticks_after_capture;
+  j["d0_sum_after_capture"] = r.d0_sum_after_capture;
+  j["d0_max_after_capture"] = r.d0_max_after_capture;
+  return j;
+}
+
+EpisodeResult episode_from_record(const nlohmann::json& j) {
+  const auto field = [&j](const char* key) -> const nlohmann::json& {
+    const auto it = j.find(key);
+    if (it == j.end()) throw tools::Error(std::string("episode record without '") + key + "'");
+    return *it;
+  };
+  try {
+    EpisodeResult r;
+    r.episode = field("episode").get<std::uint64_t>();
+    const std::string outcome = field("outcome").get<std::string>();
+    bool known = false;
+    for (world::Outcome o : {world::Outcome::kCollision, world::Outcome::kCapture, world::Outcome::kTimeout}) {
+      if (world::outcome_name(o) == outcome) {
+        r.outcome = o;
+        known = true;
+      }
+    }
+    if (!known) throw tools::Error("episode record with outcome '" + outcome + "'");
+    r.success = field("success").get<bool>();
+    r.steps = field("steps").get<std::uint32_t>();
+    r.total_reward = field("reward").get<double>();
+    r.first_capture_tick = j.contains("first_capture_tick") ? j["first_capture_tick"].get<std::int64_t>() : -1;
+    r.ticks_after_capture = field("ticks_after_capture").get<std::uint32_t>();
+    r.near_ticks_after_capture = field("near_ticks_after_capture").get<std::uint32_t>();
+    r.d0_sum_after_capture = field("d0_sum_after_capture").get<double>();
+    r.d0_max_after_capture = field("d0_max_after_capture").get<double>();
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw tools::Error(std::string("malformed episode record: ") + e.what());
+  }
 }
 
 }  // namespace arcpilot::sil

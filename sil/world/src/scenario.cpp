@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "arcpilot/world/geometry.hpp"
+#include "arcpilot/world/toml_read.hpp"
 
 #ifndef ARCPILOT_SCENARIO_DIR_DEFAULT
 #define ARCPILOT_SCENARIO_DIR_DEFAULT "sil/scenarios"
@@ -24,38 +25,11 @@ namespace {
 
 constexpr std::string_view kFormat = "arcpilot-scenario";
 
-// Thrown inside the loader only, which does not know the file's name; leaves it
-// as tools::Error("name:line: what").
-struct LoadError : tools::Error {
-  LoadError(std::uint32_t at, const std::string& what) : tools::Error(what), line(at) {}
-  std::uint32_t line;
-};
-
-std::uint32_t line_of(const toml::node& n) { return std::max<std::uint32_t>(1, n.source().begin.line); }
-
-[[noreturn]] void fail(const toml::node& at, const std::string& what) { throw LoadError(line_of(at), what); }
-
-void check_keys(const toml::table& t, std::initializer_list<std::string_view> allowed, std::string_view where) {
-  for (auto&& [key, node] : t) {
-    if (std::find(allowed.begin(), allowed.end(), key.str()) == allowed.end()) {
-      const std::uint32_t line = key.source().begin.line ? key.source().begin.line : line_of(node);
-      throw LoadError(line, "unknown key '" + std::string(key.str()) + "' in " + std::string(where));
-    }
-  }
-}
-
-const toml::node& require(const toml::table& t, std::string_view key, std::string_view where) {
-  const toml::node* n = t.get(key);
-  if (!n) fail(t, "missing key '" + std::string(key) + "' in " + std::string(where));
-  return *n;
-}
-
-const toml::table& require_table(const toml::table& root, std::string_view key) {
-  const toml::node* n = root.get(key);
-  if (!n) fail(root, "missing table [" + std::string(key) + "]");
-  if (!n->is_table()) fail(*n, "'" + std::string(key) + "' must be a table ([" + std::string(key) + "])");
-  return *n->as_table();
-}
+using toml_read::check_keys;
+using toml_read::fail;
+using toml_read::require;
+using toml_read::require_table;
+using toml_read::text_value;
 
 std::string fmt_g(double v) {
   std::ostringstream s;
@@ -92,54 +66,14 @@ double number_in(const toml::node& n, std::string_view what, double lo, double h
   return v;
 }
 
-// Names and descriptions end up in terminals, plots and JSON: one line of
-// printable text, bounded.
-std::string text_value(const toml::node& n, std::string_view what, std::size_t max_bytes, bool non_empty) {
-  if (!n.is_string() || (non_empty && n.as_string()->get().empty())) {
-    fail(n, std::string(what) + (non_empty ? " must be a non-empty string" : " must be a string"));
-  }
-  const std::string& s = n.as_string()->get();
-  if (s.size() > max_bytes) {
-    fail(n, std::string(what) + " is " + std::to_string(s.size()) + " bytes long (at most " +
-                std::to_string(max_bytes) + ")");
-  }
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    // C0, DEL, and C1 (U+0080..U+009F, UTF-8 C2 80..C2 9F): the toml++ parser has
-    // already checked that the text is valid UTF-8.
-    const bool c1 = c == 0xC2 && i + 1 < s.size() && static_cast<unsigned char>(s[i + 1]) <= 0x9F;
-    if (c < 0x20 || c == 0x7F || c1) {
-      char code[8];
-      std::snprintf(code, sizeof code, "U+%04X", c1 ? static_cast<unsigned>(static_cast<unsigned char>(s[i + 1])) : c);
-      fail(n, std::string(what) + " must not contain control characters (" + code + " at byte " +
-                  std::to_string(i + 1) + ")");
-    }
-  }
-  return s;
-}
-
 Vec2 point(const toml::node& n, std::string_view what) {
   const toml::array* a = n.as_array();
   if (!a || a->size() != 2) fail(n, std::string(what) + " must be a [x, y] pair of numbers");
   return {number(*a->get(0), what), number(*a->get(1), what)};
 }
 
-void check_header(const toml::table& root) {
-  const toml::node& format = require(root, "format", "the file");
-  if (format.value<std::string_view>() != kFormat) {
-    fail(format, "format must be \"" + std::string(kFormat) + "\"");
-  }
-  const toml::node& version = require(root, "version", "the file");
-  if (!version.is_integer()) fail(version, "version must be an integer");
-  const std::int64_t v = version.as_integer()->get();
-  if (v != kScenarioVersion) {
-    fail(version, "unsupported version " + std::to_string(v) + " (this build reads version " +
-                      std::to_string(kScenarioVersion) + ")");
-  }
-}
-
 Layout parse(const toml::table& root) {
-  check_header(root);
+  toml_read::check_header(root, kFormat, kScenarioVersion);
   check_keys(root,
              {"format", "version", "name", "description", "seed", "arena", "target", "start", "circle", "polygon"},
              "the file");
@@ -286,21 +220,7 @@ std::string toml_string(std::string_view s) {
 }  // namespace
 
 Layout load_scenario_text(std::string_view text, std::string_view name) {
-  const std::string at(name);
-  if (text.size() > kScenarioMaxFileBytes) {
-    throw tools::Error(at + ": " + std::to_string(text.size()) +
-                       " bytes is larger than a scenario file may be (at most " +
-                       std::to_string(kScenarioMaxFileBytes) + ")");
-  }
-  try {
-    const toml::table root = toml::parse(text, at);
-    return parse(root);
-  } catch (const toml::parse_error& e) {
-    throw tools::Error(at + ":" + std::to_string(std::max<std::uint32_t>(1, e.source().begin.line)) +
-                       ": TOML syntax error: " + std::string(e.description()));
-  } catch (const LoadError& e) {
-    throw tools::Error(at + ":" + std::to_string(e.line) + ": " + e.what());
-  }
+  return toml_read::parse_text(text, name, kScenarioMaxFileBytes, "scenario file", parse);
 }
 
 Layout load_scenario(const std::filesystem::path& file) {

@@ -40,5 +40,10 @@ struct Summary {
 };
 
 nlohmann::json episode_json(const EpisodeResult& r);
+// Every field of the result (episode_json plus the tracking sums), for files
+// that are added up again later (campaign shards); doubles round-trip exactly.
+nlohmann::json episode_record(const EpisodeResult& r);
+// The inverse; a malformed record throws tools::Error naming the missing field.
+EpisodeResult episode_from_record(const nlohmann::json& j);
 
 }  // namespace arcpilot::sil
