@@ -129,8 +129,9 @@ SlurmSubmission submit_campaign_slurm(const Campaign& c, const SlurmSubmitOption
       throw tools::Error(d.string() + ": holds shard " + st.shards.front().shard.text() + ", not " + std::to_string(k) +
                          "/" + std::to_string(opt.shards) + "; use another --out");
     }
-    if (st.shards.front().running) throw tools::Error(d.string() + ": a run is still working in it");
-    if (!st.complete()) sub.submitted.push_back(k);
+    const ShardState& have = st.shards.front();
+    if (have.running) throw tools::Error(d.string() + ": a run is still working in it");
+    if (have.units_done != have.units) sub.submitted.push_back(k);
   }
 
   tools::OutputDir sdir(out / "slurm");
