@@ -40,3 +40,17 @@ target_compile_definitions(sil_cli_tests PRIVATE
   ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(sil_cli_tests arcpilot arcpilot-fw)
 gtest_discover_tests(sil_cli_tests PROPERTIES LABELS integration)
+
+# Campaign files, seeds, shards, merge (in process: unit).
+add_executable(sil_campaign_file_tests campaign_file_test.cpp)
+target_link_libraries(sil_campaign_file_tests PRIVATE arcpilot_sil arcpilot_blob_tools arcpilot_host_io GTest::gmock
+  GTest::gtest_main arcpilot_warnings)
+target_compile_definitions(sil_campaign_file_tests PRIVATE ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(sil_campaign_file_tests PROPERTIES LABELS unit)
+
+# A 3-shard campaign merged equals the unsharded run byte for byte (summary.json,
+# episodes.jsonl), through the CLI; its refusals of bad shards, flags and files.
+add_test(NAME Campaign.ThreeShardsMergeToTheUnshardedRun
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/campaign_shards_cli.sh $<TARGET_FILE:arcpilot> ${PROJECT_SOURCE_DIR}
+    ${CMAKE_CURRENT_BINARY_DIR}/campaign-shards)
+set_tests_properties(Campaign.ThreeShardsMergeToTheUnshardedRun PROPERTIES LABELS integration)

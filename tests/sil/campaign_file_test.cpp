@@ -1,0 +1,391 @@
+// Campaign files (every refusal with its FILE:LINE message), the seeds of a
+// cell's episodes, shards, SHA-256, and that a result never depends on how the
+// work is split (unit size, shards, worker processes).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "arcpilot/sil/campaign_file.hpp"
+#include "arcpilot/sil/campaign_shard.hpp"
+#include "arcpilot/sil/flight_computer.hpp"
+#include "arcpilot/sil/summary.hpp"
+#include "arcpilot/tools/blob_tools.hpp"
+#include "arcpilot/tools/sha256.hpp"
+#include "arcpilot/world/scenario.hpp"
+#include "support/temp_dir.hpp"
+
+namespace arcpilot::sil {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::AllOf;
+using testing::HasSubstr;
+using testing::StartsWith;
+using testing::ThrowsMessage;
+
+const fs::path kWeights = fs::path(ARCPILOT_SOURCE_DIR) / "firmware" / "weights";
+
+// Line numbers matter: the error tests name them.
+const std::string kBase =
+    "format = \"arcpilot-campaign\"\n"        // 1
+    "version = 1\n"                           // 2
+    "name = \"t\"\n"                          // 3
+    "seed = 5\n"                              // 4
+    "episodes = 10\n"                         // 5
+    "unit_episodes = 4\n"                     // 6
+    "blobs = [\"arc-f32.bin\"]\n"             // 7
+    "scenarios = [\"env1\", \"env7\"]\n"      // 8
+    "dynamics = [\"kinematic\", \"ode\"]\n";  // 9
+
+std::string replaced(const std::string& from, const std::string& to) {
+  std::string s = kBase;
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+Campaign load(const std::string& text) { return load_campaign_text(text, "c.toml", kWeights); }
+
+void expect_error(const std::string& text, int line, const std::string& what) {
+  const std::string prefix = "c.toml:" + std::to_string(line) + ": ";
+  EXPECT_THAT([&] { (void)load(text); }, ThrowsMessage<tools::Error>(AllOf(StartsWith(prefix), HasSubstr(what))))
+      << text;
+}
+
+TEST(CampaignFile, BaseLoadsAsTheCrossProduct) {
+  const Campaign c = load(kBase);
+  EXPECT_EQ(c.name, "t");
+  EXPECT_EQ(c.seed, 5u);
+  ASSERT_EQ(c.cells.size(), 4u);  // 1 blob x 2 scenarios x 2 dynamics x 1 mode
+  EXPECT_EQ(c.cell_label(0), "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture");
+  EXPECT_EQ(c.cell_label(3), "blob=arc-f32.bin scenario=env7 dynamics=ode mode=capture");
+  EXPECT_EQ(c.blobs[0].path, kWeights / "arc-f32.bin");
+  EXPECT_EQ(c.total_episodes(), 40u);
+  // Units of 4, 4 and 2 episodes per cell, cell-major.
+  ASSERT_EQ(c.units.size(), 12u);
+  EXPECT_EQ(c.units[2].cell, 0u);
+  EXPECT_EQ(c.units[2].begin, 8u);
+  EXPECT_EQ(c.units[2].end, 10u);
+  EXPECT_EQ(c.units[3].cell, 1u);
+  EXPECT_EQ(c.sha256, tools::sha256_hex(kBase));
+}
+
+TEST(CampaignFile, SingleValuesModesAndFamilies) {
+  const Campaign c = load(replaced("dynamics = [\"kinematic\", \"ode\"]\n", "dynamics = \"ode\"\n") +
+                          "mode = [\"capture\", \"tracking\"]\n");
+  ASSERT_EQ(c.modes.size(), 2u);
+  EXPECT_EQ(c.cells.size(), 4u);
+  EXPECT_EQ(c.cells[1].mode, EvalMode::kTracking);
+
+  const Campaign f = load(replaced("[\"env1\", \"env7\"]", "[\"family:dense:3..5\", \"family:none:moving:0\"]"));
+  ASSERT_EQ(f.scenarios.size(), 4u);
+  EXPECT_EQ(f.scenarios[0].label, "family:dense:3");
+  EXPECT_EQ(f.scenarios[3].label, "family:none:moving:0");
+  EXPECT_GT(f.scenarios[3].layout.target.speed, 0);
+  EXPECT_GE(f.scenarios[0].layout.obstacle_count(), 25u);
+  // A family layout is a function of its seed alone.
+  const Campaign g = load(replaced("[\"env1\", \"env7\"]", "[\"family:dense:4\"]"));
+  EXPECT_EQ(g.scenarios[0].layout, f.scenarios[1].layout);
+}
+
+TEST(CampaignFile, ScenarioFilesResolveAgainstTheCampaignFolder) {
+  test::TempDir dir("campaign-file");
+  std::ofstream(dir / "mine.toml") << world::scenario_to_toml(world::resolve_scenario("env2"));
+  fs::copy_file(kWeights / "arc-f32.bin", dir / "b.bin");
+  std::ofstream(dir / "c.toml")
+      << replaced("[\"env1\", \"env7\"]", "[\"mine.toml\"]").replace(kBase.find("arc-f32.bin"), 11, "b.bin");
+  const Campaign c = load_campaign(dir / "c.toml");
+  EXPECT_EQ(c.scenarios[0].label, "mine.toml");
+  EXPECT_EQ(c.scenarios[0].layout.name, "env2");
+  EXPECT_EQ(c.blobs[0].path, dir / "b.bin");
+}
+
+TEST(CampaignFile, RefusesBadFilesWithFileAndLine) {
+  expect_error("x = ", 1, "TOML syntax error");
+  expect_error(replaced("arcpilot-campaign", "arcpilot-scenario"), 1, "format must be \"arcpilot-campaign\"");
+  expect_error(replaced("version = 1", "version = 2"), 2, "unsupported version 2");
+  expect_error(replaced("name = \"t\"\n", ""), 1, "missing key 'name' in the file");
+  expect_error(replaced("name = \"t\"", "name = \"\""), 3, "name must be a non-empty string");
+  expect_error(replaced("seed = 5", "seed = -1"), 4, "seed must be an integer in 0..");
+  expect_error(replaced("seed = 5", "seed = 1.5"), 4, "seed must be an integer");
+  expect_error(replaced("episodes = 10", "episodes = 0"), 5, "episodes must be an integer in 1..100000000");
+  expect_error(replaced("unit_episodes = 4", "unit_episodes = \"4\""), 6, "unit_episodes must be an integer");
+  expect_error(replaced("unit_episodes = 4", "unit_epsiodes = 4"), 6, "unknown key 'unit_epsiodes' in the file");
+  expect_error(replaced("[\"arc-f32.bin\"]", "[]"), 7, "'blobs' must not be empty");
+  expect_error(replaced("[\"arc-f32.bin\"]", "3"), 7, "'blobs' must be a string or an array of strings");
+  expect_error(replaced("[\"arc-f32.bin\"]", "[\"arc-f32.bin\", \"arc-f32.bin\"]"), 7,
+               "'blobs' lists \"arc-f32.bin\" twice");
+  expect_error(replaced("[\"arc-f32.bin\"]", "[\"nope.bin\"]"), 7, "nope.bin: cannot open weight blob");
+  expect_error(replaced("[\"arc-f32.bin\"]", "[\"../../sil/scenarios/env1.toml\"]"), 7, "rejected");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"env9\"]"), 8,
+               "scenario \"env9\": no shipped scenario of that name (env1, env2");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"x/none.toml\"]"), 8, "scenario \"x/none.toml\": ");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"family:bumpy:0..3\"]"), 8,
+               "unknown family 'bumpy' (families: none, simple, complex, sparse, dense)");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"family:dense\"]"), 8, "expected family:NAME:FIRST..LAST");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"family:dense:fast:0..1\"]"), 8, "expected family:NAME");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"family:dense:1..x\"]"), 8, "non-negative integers");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"family:dense:-1..2\"]"), 8, "non-negative integers");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"family:dense:5..2\"]"), 8, "the seed range is empty (5..2)");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"family:dense:0..10000\"]"), 8,
+               "10001 layouts (at most 10000 per entry)");
+  expect_error(replaced("[\"env1\", \"env7\"]", "[\"family:none:2\", \"family:none:0..3\"]"), 8,
+               "gives the layout \"family:none:2\" twice");
+  expect_error(replaced("[\"kinematic\", \"ode\"]", "[\"kinematic\", \"rigid\"]"), 9,
+               "dynamics must be kinematic or ode, not \"rigid\"");
+  expect_error(kBase + "mode = \"orbit\"\n", 10, "mode must be capture or tracking, not \"orbit\"");
+  expect_error(kBase + "shield = [\"on\"]\n", 10, "the 'shield' axis is not supported yet");
+  expect_error(kBase + "tracker = \"orbit\"\n", 10, "the 'tracker' axis is not supported yet");
+  expect_error(kBase + "\nfaults = [\"bus-drop\"]\n", 11, "the 'faults' axis is not supported yet");
+  EXPECT_THAT([] { (void)load(std::string(kCampaignMaxFileBytes + 1, ' ')); },
+              ThrowsMessage<tools::Error>(HasSubstr("c.toml: 1048577 bytes is larger than a campaign file may be")));
+  EXPECT_THAT([] { (void)load_campaign("/nonexistent/c.toml"); },
+              ThrowsMessage<tools::Error>(StartsWith("/nonexistent/c.toml: cannot open campaign file")));
+}
+
+TEST(CampaignShard, ParsesKOverN) {
+  EXPECT_EQ(parse_shard("2/4").index, 2u);
+  EXPECT_EQ(parse_shard("2/4").count, 4u);
+  EXPECT_EQ(parse_shard("1/1").text(), "1/1");
+  for (const char* bad : {"", "2", "/4", "2/", "a/4", "2/4/1", "-1/4", "2 /4", "+2/4"}) {
+    EXPECT_THAT([&] { (void)parse_shard(bad); }, ThrowsMessage<tools::Error>(StartsWith("--shard: expected k/N")))
+        << bad;
+  }
+  EXPECT_THAT([] { (void)parse_shard("0/4"); }, ThrowsMessage<tools::Error>(HasSubstr("k must be in 1..4, got '0/4'")));
+  EXPECT_THAT([] { (void)parse_shard("5/4"); }, ThrowsMessage<tools::Error>(HasSubstr("k must be in 1..4, got '5/4'")));
+  EXPECT_THAT([] { (void)parse_shard("1/0"); }, ThrowsMessage<tools::Error>(HasSubstr("N must be in 1..100000")));
+  EXPECT_THAT([] { (void)parse_shard("1/100001"); }, ThrowsMessage<tools::Error>(HasSubstr("N must be in 1..100000")));
+}
+
+TEST(CampaignShard, ShardsPartitionTheUnitsRoundRobin) {
+  EXPECT_EQ(shard_units(7, {1, 3}), (std::vector<std::size_t>{0, 3, 6}));
+  EXPECT_EQ(shard_units(7, {2, 3}), (std::vector<std::size_t>{1, 4}));
+  EXPECT_EQ(shard_units(7, {3, 3}), (std::vector<std::size_t>{2, 5}));
+  EXPECT_TRUE(shard_units(2, {3, 3}).empty());
+  for (std::uint32_t n = 1; n <= 9; ++n) {
+    std::vector<int> seen(23, 0);
+    for (std::uint32_t k = 1; k <= n; ++k) {
+      for (const std::size_t u : shard_units(23, {k, n})) ++seen[u];
+    }
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), 23) << n;
+  }
+}
+
+TEST(Sha256, KnownVectors) {
+  EXPECT_EQ(tools::sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(tools::sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(tools::sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(tools::sha256_hex(std::string(1'000'000, 'a')),
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  // Fed in pieces across block boundaries: the same digest.
+  tools::Sha256 h;
+  const std::string text(200, 'x');
+  h.update(std::string_view(text).substr(0, 63));
+  h.update(std::string_view(text).substr(63, 2));
+  h.update(std::string_view(text).substr(65));
+  std::string hex;
+  for (const std::uint8_t b : h.digest()) {
+    static constexpr char kHex[] = "0123456789abcdef";
+    hex += kHex[b >> 4];
+    hex += kHex[b & 15];
+  }
+  EXPECT_EQ(hex, tools::sha256_hex(text));
+}
+
+TEST(EpisodeRecord, RoundTripsEveryField) {
+  EpisodeResult r;
+  r.episode = 17;
+  r.outcome = world::Outcome::kCollision;
+  r.steps = 321;
+  r.first_capture_tick = 40;
+  r.ticks_after_capture = 280;
+  r.near_ticks_after_capture = 123;
+  r.d0_sum_after_capture = 0.1 + 0.2;
+  r.d0_max_after_capture = 1.0 / 3.0;
+  r.total_reward = -98.76543210987654;
+  const EpisodeResult b = episode_from_record(nlohmann::json::parse(episode_record(r).dump()));
+  EXPECT_EQ(b.episode, r.episode);
+  EXPECT_EQ(b.outcome, r.outcome);
+  EXPECT_EQ(b.steps, r.steps);
+  EXPECT_EQ(b.first_capture_tick, r.first_capture_tick);
+  EXPECT_EQ(b.ticks_after_capture, r.ticks_after_capture);
+  EXPECT_EQ(b.near_ticks_after_capture, r.near_ticks_after_capture);
+  EXPECT_EQ(b.d0_sum_after_capture, r.d0_sum_after_capture);  // bit for bit
+  EXPECT_EQ(b.d0_max_after_capture, r.d0_max_after_capture);
+  EXPECT_EQ(b.total_reward, r.total_reward);
+  EXPECT_THAT(
+      [] {
+        (void)episode_from_record(nlohmann::json{{"episode", 1}});
+      },
+      ThrowsMessage<tools::Error>(HasSubstr("episode record without 'outcome'")));
+}
+
+// Episode e of a cell is episode e of `arcpilot eval --seed SEED` on its
+// scenario: the seeds come from (seed, cell, e) only.
+TEST(CampaignSeeds, ACellsEpisodesAreEvalsEpisodes) {
+  const Campaign c = load(kBase);
+  const auto blob = tools::read_blob_file((kWeights / "arc-f32.bin").string());
+  for (const std::size_t cell : {std::size_t{0}, std::size_t{3}}) {
+    const world::Layout& layout = c.scenarios[c.cells[cell].scenario].layout;
+    InProcessFirmware fc(blob);
+    auto dyn = make_dynamics(c.cells[cell].dynamics, layout, fw::FlightParams{});
+    EpisodeOptions eo;
+    eo.seed = c.seed;
+    const WorkUnit u{cell, 4, 8};
+    const std::vector<EpisodeResult> got = run_work_unit(c, u);
+    ASSERT_EQ(got.size(), 4u);
+    for (std::uint32_t e = 0; e < 8; ++e) {
+      const EpisodeResult want = run_episode(layout, *dyn, fc, e, eo);
+      if (e < 4) continue;  // the firmware and world flew episodes 0..3 first: no effect
+      EXPECT_EQ(episode_record(got[e - 4]), episode_record(want)) << "cell " << cell << " episode " << e;
+    }
+  }
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(CampaignRun, ResultsDoNotDependOnTheSplit) {
+  test::TempDir dir("campaign-run");
+  const Campaign c = load(kBase);
+  ShardRunOptions whole;
+  whole.out = dir / "whole";
+  const ShardRunResult r = run_campaign_shard(c, whole);
+  EXPECT_TRUE(r.merged);
+  EXPECT_EQ(r.units, 12u);
+  EXPECT_EQ(r.episodes_run, 40u);
+
+  // Three shards, one of them in two worker processes; merged in any order.
+  std::vector<fs::path> shards;
+  for (std::uint32_t k = 1; k <= 3; ++k) {
+    ShardRunOptions o;
+    o.shard = {k, 3};
+    o.jobs = k == 2 ? 2 : 1;
+    o.out = dir / "s";
+    o.out += std::to_string(k);
+    EXPECT_FALSE(run_campaign_shard(c, o).merged);
+    shards.insert(shards.begin(), o.out);
+  }
+  merge_campaign_shards(shards, dir / "merged");
+  EXPECT_EQ(read_text(dir / "merged" / "summary.json"), read_text(dir / "whole" / "summary.json"));
+  EXPECT_EQ(read_text(dir / "merged" / "episodes.jsonl"), read_text(dir / "whole" / "episodes.jsonl"));
+  EXPECT_EQ(read_text(dir / "merged" / "summary.md"), read_text(dir / "whole" / "summary.md"));
+
+  // Another unit size: other units, the same episodes.
+  const Campaign one = load(replaced("unit_episodes = 4", "unit_episodes = 1"));
+  ShardRunOptions o1;
+  o1.out = dir / "units-of-1";
+  o1.jobs = 2;
+  (void)run_campaign_shard(one, o1);
+  EXPECT_EQ(read_text(dir / "units-of-1" / "episodes.jsonl"), read_text(dir / "whole" / "episodes.jsonl"));
+}
+
+TEST(CampaignRun, ResumesSkippingFinishedUnits) {
+  test::TempDir dir("campaign-resume");
+  const Campaign c = load(kBase);
+  ShardRunOptions o;
+  o.out = dir / "run";
+  (void)run_campaign_shard(c, o);
+  const std::string summary = read_text(dir / "run" / "summary.json");
+  // A run killed midway: some units never written, a temporary file left behind.
+  fs::remove(dir / "run" / "units" / "00000003.jsonl");
+  fs::remove(dir / "run" / "units" / "00000010.jsonl");
+  fs::remove(dir / "run" / "summary.json");
+  std::ofstream(dir / "run" / "units" / ".partial-1-0-00000003.jsonl") << "{\"unit\"";
+  const ShardRunResult r = run_campaign_shard(c, o);
+  EXPECT_EQ(r.units_skipped, 10u);
+  EXPECT_EQ(r.episodes_run, 8u);
+  EXPECT_FALSE(fs::exists(dir / "run" / "units" / ".partial-1-0-00000003.jsonl"));
+  EXPECT_EQ(read_text(dir / "run" / "summary.json"), summary);
+}
+
+TEST(CampaignRun, RefusesAFolderOfAnotherCampaignOrShard) {
+  test::TempDir dir("campaign-refuse");
+  const Campaign c = load(kBase);
+  ShardRunOptions o;
+  o.shard = {1, 2};
+  o.out = dir / "s1";
+  (void)run_campaign_shard(c, o);
+  const Campaign other = load(replaced("seed = 5", "seed = 6"));
+  EXPECT_THAT([&] { (void)run_campaign_shard(other, o); },
+              ThrowsMessage<tools::Error>(
+                  AllOf(StartsWith(o.out.string() + ": holds a shard of another campaign file ('t', sha256 "),
+                        HasSubstr("use another --out"))));
+  ShardRunOptions o2 = o;
+  o2.shard = {2, 2};
+  EXPECT_THAT([&] { (void)run_campaign_shard(c, o2); },
+              ThrowsMessage<tools::Error>(HasSubstr(": holds shard 1/2, not 2/2; use another --out")));
+  ShardRunOptions bad = o;
+  bad.jobs = 0;
+  EXPECT_THAT([&] { (void)run_campaign_shard(c, bad); },
+              ThrowsMessage<tools::Error>(HasSubstr("--jobs must be in 1..256")));
+}
+
+TEST(CampaignMerge, RefusesMissingDuplicatedForeignAndUnfinishedShards) {
+  test::TempDir dir("campaign-merge");
+  const Campaign c = load(kBase);
+  const Campaign other = load(replaced("seed = 5", "seed = 6"));
+  const auto run = [&](const Campaign& camp, Shard s, const std::string& name) {
+    ShardRunOptions o;
+    o.shard = s;
+    o.out = dir / name;
+    (void)run_campaign_shard(camp, o);
+    return o.out;
+  };
+  const fs::path a1 = run(c, {1, 3}, "a1"), a2 = run(c, {2, 3}, "a2"), a3 = run(c, {3, 3}, "a3");
+  const fs::path b2 = run(other, {2, 3}, "b2"), a2again = run(c, {2, 3}, "a2-again");
+  const fs::path out = dir / "m";
+  EXPECT_THAT(
+      [&] {
+        merge_campaign_shards({a1, a3}, out);
+      },
+      ThrowsMessage<tools::Error>(HasSubstr("shards missing: 2 of 3")));
+  EXPECT_THAT(
+      [&] {
+        merge_campaign_shards({a1, a2, a2again, a3}, out);
+      },
+      ThrowsMessage<tools::Error>(
+          AllOf(StartsWith(a2again.string() + ": shard 2/3 given twice"), HasSubstr(a2.string()))));
+  EXPECT_THAT(
+      [&] {
+        merge_campaign_shards({a1, b2, a3}, out);
+      },
+      ThrowsMessage<tools::Error>(StartsWith(b2.string() + ": a shard of another campaign file")));
+  const fs::path whole = run(c, {1, 1}, "whole");
+  EXPECT_THAT(
+      [&] {
+        merge_campaign_shards({a1, whole}, out);
+      },
+      ThrowsMessage<tools::Error>(HasSubstr(": shard 1/1, but ")));
+  EXPECT_THAT(
+      [&] {
+        merge_campaign_shards({a1, dir / "nowhere"}, out);
+      },
+      ThrowsMessage<tools::Error>(StartsWith((dir / "nowhere").string() + ": no such campaign output folder")));
+  fs::remove(a3 / "units" / "00000002.jsonl");
+  EXPECT_THAT(
+      [&] {
+        merge_campaign_shards({a1, a2, a3}, out);
+      },
+      ThrowsMessage<tools::Error>(StartsWith(a3.string() + ": shard 3/3 is not finished (3 of 4 units)")));
+  EXPECT_FALSE(fs::exists(out));
+  const CampaignState st = campaign_state({a1, a3});
+  EXPECT_FALSE(st.complete());
+  EXPECT_EQ(st.missing, (std::vector<std::uint32_t>{2}));
+  ASSERT_EQ(st.shards.size(), 2u);
+  EXPECT_EQ(st.shards[1].units_done, 3u);
+  EXPECT_FALSE(st.shards[1].running);
+}
+
+}  // namespace
+}  // namespace arcpilot::sil
