@@ -148,6 +148,23 @@ TEST(CampaignFile, RefusesBadFilesWithFileAndLine) {
               ThrowsMessage<tools::Error>(StartsWith("/nonexistent/c.toml: cannot open campaign file")));
 }
 
+// The example of docs/CAMPAIGN_FORMAT.md, byte for byte, as the doc counts it.
+TEST(CampaignDoc, ExampleLoads) {
+  const fs::path docs = fs::path(ARCPILOT_SOURCE_DIR) / "docs";
+  std::ifstream in(docs / "CAMPAIGN_FORMAT.md");
+  std::stringstream all;
+  all << in.rdbuf();
+  const std::string md = all.str();
+  const std::string begin = "<!-- example:begin -->\n```toml\n", end = "```\n<!-- example:end -->";
+  const auto b = md.find(begin), e = md.find(end);
+  ASSERT_NE(b, std::string::npos);
+  ASSERT_NE(e, std::string::npos);
+  const Campaign c = load_campaign_text(md.substr(b + begin.size(), e - b - begin.size()), "example", docs);
+  EXPECT_EQ(c.cells.size(), 88u);
+  EXPECT_EQ(c.total_episodes(), 88'000u);
+  EXPECT_EQ(c.units.size(), 352u);
+}
+
 TEST(CampaignShard, ParsesKOverN) {
   EXPECT_EQ(parse_shard("2/4").index, 2u);
   EXPECT_EQ(parse_shard("2/4").count, 4u);
