@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -229,6 +230,7 @@ void run_pending(const Campaign& c, const fs::path& dir, const std::vector<std::
   }
   std::vector<pid_t> kids;
   std::string failure;
+  const pid_t parent = ::getpid();
   for (unsigned j = 0; j < jobs; ++j) {
     const pid_t pid = ::fork();
     if (pid < 0) {
@@ -236,6 +238,9 @@ void run_pending(const Campaign& c, const fs::path& dir, const std::vector<std::
       break;
     }
     if (pid == 0) {
+      // A parent killed outright (SIGKILL) stops its workers too, at the end of an episode.
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (::getppid() != parent) ::_exit(1);
       int code = 0;
       try {
         work(c, dir, pending, sh, stop, nullptr);
