@@ -41,13 +41,6 @@ auto checked(const std::string& sub, int code, F&& step) {
   }
 }
 
-std::string hms(double s) {
-  const auto t = static_cast<long long>(s + 0.5);
-  char b[48];
-  std::snprintf(b, sizeof b, "%lld:%02lld:%02lld", t / 3600, t / 60 % 60, t % 60);
-  return b;
-}
-
 struct PlanArgs {
   std::string file;
   unsigned jobs = 1;
@@ -104,8 +97,8 @@ void run_plan(const PlanArgs& a) {
       std::printf("  %s: %.2f ms per episode (timed on %u episodes of its first cell)\n", sil::dynamics_name(k),
                   1e3 * s, std::min(kCalibrationEpisodes, c.episodes));
     }
-    std::printf("  estimate: %s of one core; %s wall with %u shard(s) x %u job(s)\n", hms(core_seconds).c_str(),
-                hms(wall).c_str(), a.shards, a.jobs);
+    std::printf("  estimate: %s of one core; %s wall with %u shard(s) x %u job(s)\n",
+                sil::format_hms(core_seconds).c_str(), sil::format_hms(wall).c_str(), a.shards, a.jobs);
   }
 }
 

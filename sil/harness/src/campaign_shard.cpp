@@ -164,13 +164,6 @@ void write_unit(const Campaign& c, const fs::path& dir, std::size_t u, const std
   tools::write_file_atomically(dir / "units" / unit_name(u), text);
 }
 
-std::string fmt_duration(double s) {
-  const auto t = static_cast<long long>(s + 0.5);
-  char b[32];
-  std::snprintf(b, sizeof b, "%lld:%02lld:%02lld", t / 3600, t / 60 % 60, t % 60);
-  return b;
-}
-
 // Counters the worker processes share with the one that reports progress.
 struct Shared {
   std::atomic<std::size_t> next{0};  // index into the pending list
@@ -194,7 +187,7 @@ struct Progress {
     last = now;
     const double secs = std::chrono::duration<double>(now - t0).count();
     const double rate = secs > 0 ? static_cast<double>(done) / secs : 0;
-    const std::string eta = rate > 0 ? fmt_duration(static_cast<double>(total - done) / rate) : "?";
+    const std::string eta = rate > 0 ? format_hms(static_cast<double>(total - done) / rate) : "?";
     const int width = 30;
     const auto filled = total ? static_cast<int>(width * done / total) : width;
     char line[256];
@@ -393,6 +386,13 @@ std::vector<ShardDir> read_shard_set(const std::vector<fs::path>& dirs, std::vec
 }
 
 }  // namespace
+
+std::string format_hms(double seconds) {
+  const auto t = static_cast<long long>(seconds + 0.5);
+  char b[48];
+  std::snprintf(b, sizeof b, "%lld:%02lld:%02lld", t / 3600, t / 60 % 60, t % 60);
+  return b;
+}
 
 std::vector<EpisodeResult> run_work_unit(const Campaign& c, const WorkUnit& u, const std::atomic<int>* stop,
                                          std::atomic<std::uint64_t>* episodes_done) {

@@ -45,6 +45,9 @@ struct ShardRunResult {
   bool merged = false;  // an unsharded run wrote summary.json
 };
 
+// "H:MM:SS", for progress lines and estimates.
+std::string format_hms(double seconds);
+
 ShardRunResult run_campaign_shard(const Campaign& c, const ShardRunOptions& opt);
 
 // One unit's episodes, in episode order: what a worker runs.
