@@ -109,7 +109,13 @@ struct RunArgs {
   std::string out;
   bool quiet = false;
   bool json = false;
+  bool no_plots = false;
 };
+
+void warn_plot(const std::string& sub, const std::string& why) {
+  if (!why.empty())
+    std::fprintf(stderr, "arcpilot campaign %s: warning: summary.png not written: %s\n", sub.c_str(), why.c_str());
+}
 
 void run_run(const RunArgs& a) {
   const sil::Shard shard = checked("run", 2, [&] { return sil::parse_shard(a.shard); });
@@ -120,7 +126,9 @@ void run_run(const RunArgs& a) {
   o.out = a.out;
   o.progress = a.quiet || a.json ? nullptr : &std::cerr;
   o.stop = &tools::stop_signal();
+  o.plots = !a.no_plots;
   const sil::ShardRunResult r = checked("run", 1, [&] { return sil::run_campaign_shard(c, o); });
+  warn_plot("run", r.plot_warning);
   const double eps = r.wall_seconds > 0 ? static_cast<double>(r.episodes_run) / r.wall_seconds : 0;
   if (a.json) {
     std::printf("%s\n", json{{"shard", shard.text()},
@@ -144,11 +152,12 @@ void run_run(const RunArgs& a) {
 struct MergeArgs {
   std::vector<std::string> dirs;
   std::string out;
+  bool no_plots = false;
 };
 
 void run_merge(const MergeArgs& a) {
   std::vector<fs::path> dirs(a.dirs.begin(), a.dirs.end());
-  checked("merge", 1, [&] { sil::merge_campaign_shards(dirs, a.out); });
+  warn_plot("merge", checked("merge", 1, [&] { return sil::merge_campaign_shards(dirs, a.out, !a.no_plots); }));
   std::printf("merged %zu shards into %s/summary.json\n", dirs.size(), a.out.c_str());
 }
 
@@ -247,12 +256,14 @@ void add_campaign_commands(CLI::App& app) {
   run->add_option("--out", ra->out, "Output folder (a rerun with the same folder continues)")->required();
   run->add_flag("--quiet", ra->quiet, "No progress bar");
   run->add_flag("--json", ra->json, "One JSON object with the run's figures");
+  run->add_flag("--no-plots", ra->no_plots, "No summary.png (hosts without matplotlib)");
   run->callback([ra] { run_run(*ra); });
 
   auto ma = std::make_shared<MergeArgs>();
   CLI::App* merge = cmd->add_subcommand("merge", "Merge the folders of all N shards into one result");
   merge->add_option("DIR", ma->dirs, "Shard output folders")->required();
-  merge->add_option("--out", ma->out, "Folder for summary.json, episodes.jsonl, summary.md")->required();
+  merge->add_option("--out", ma->out, "Folder for summary.json, episodes.jsonl, summary.md, summary.png")->required();
+  merge->add_flag("--no-plots", ma->no_plots, "No summary.png (hosts without matplotlib)");
   merge->callback([ma] { run_merge(*ma); });
 
   auto sa = std::make_shared<StatusArgs>();

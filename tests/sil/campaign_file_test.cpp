@@ -279,6 +279,8 @@ TEST(CampaignRun, ResultsDoNotDependOnTheSplit) {
   whole.out = dir / "whole";
   const ShardRunResult r = run_campaign_shard(c, whole);
   EXPECT_TRUE(r.merged);
+  EXPECT_EQ(r.plot_warning, "");
+  EXPECT_TRUE(fs::is_regular_file(dir / "whole" / "summary.png"));
   EXPECT_EQ(r.units, 12u);
   EXPECT_EQ(r.episodes_run, 40u);
 
@@ -286,6 +288,7 @@ TEST(CampaignRun, ResultsDoNotDependOnTheSplit) {
   std::vector<fs::path> shards;
   for (std::uint32_t k = 1; k <= 3; ++k) {
     ShardRunOptions o;
+    o.plots = false;
     o.shard = {k, 3};
     o.jobs = k == 2 ? 2 : 1;
     o.out = dir / "s";
@@ -293,7 +296,7 @@ TEST(CampaignRun, ResultsDoNotDependOnTheSplit) {
     EXPECT_FALSE(run_campaign_shard(c, o).merged);
     shards.insert(shards.begin(), o.out);
   }
-  merge_campaign_shards(shards, dir / "merged");
+  EXPECT_EQ(merge_campaign_shards(shards, dir / "merged", false), "");
   EXPECT_EQ(read_text(dir / "merged" / "summary.json"), read_text(dir / "whole" / "summary.json"));
   EXPECT_EQ(read_text(dir / "merged" / "episodes.jsonl"), read_text(dir / "whole" / "episodes.jsonl"));
   EXPECT_EQ(read_text(dir / "merged" / "summary.md"), read_text(dir / "whole" / "summary.md"));
@@ -301,6 +304,7 @@ TEST(CampaignRun, ResultsDoNotDependOnTheSplit) {
   // Another unit size: other units, the same episodes.
   const Campaign one = load(replaced("unit_episodes = 4", "unit_episodes = 1"));
   ShardRunOptions o1;
+  o1.plots = false;
   o1.out = dir / "units-of-1";
   o1.jobs = 2;
   (void)run_campaign_shard(one, o1);
@@ -311,6 +315,7 @@ TEST(CampaignRun, ResumesSkippingFinishedUnits) {
   test::TempDir dir("campaign-resume");
   const Campaign c = load(kBase);
   ShardRunOptions o;
+  o.plots = false;
   o.out = dir / "run";
   (void)run_campaign_shard(c, o);
   const std::string summary = read_text(dir / "run" / "summary.json");
@@ -330,6 +335,7 @@ TEST(CampaignRun, RefusesAFolderOfAnotherCampaignOrShard) {
   test::TempDir dir("campaign-refuse");
   const Campaign c = load(kBase);
   ShardRunOptions o;
+  o.plots = false;
   o.shard = {1, 2};
   o.out = dir / "s1";
   (void)run_campaign_shard(c, o);
@@ -354,6 +360,7 @@ TEST(CampaignMerge, RefusesMissingDuplicatedForeignAndUnfinishedShards) {
   const Campaign other = load(replaced("seed = 5", "seed = 6"));
   const auto run = [&](const Campaign& camp, Shard s, const std::string& name) {
     ShardRunOptions o;
+    o.plots = false;
     o.shard = s;
     o.out = dir / name;
     (void)run_campaign_shard(camp, o);
@@ -364,35 +371,35 @@ TEST(CampaignMerge, RefusesMissingDuplicatedForeignAndUnfinishedShards) {
   const fs::path out = dir / "m";
   EXPECT_THAT(
       [&] {
-        merge_campaign_shards({a1, a3}, out);
+        (void)merge_campaign_shards({a1, a3}, out, false);
       },
       ThrowsMessage<tools::Error>(HasSubstr("shards missing: 2 of 3")));
   EXPECT_THAT(
       [&] {
-        merge_campaign_shards({a1, a2, a2again, a3}, out);
+        (void)merge_campaign_shards({a1, a2, a2again, a3}, out, false);
       },
       ThrowsMessage<tools::Error>(
           AllOf(StartsWith(a2again.string() + ": shard 2/3 given twice"), HasSubstr(a2.string()))));
   EXPECT_THAT(
       [&] {
-        merge_campaign_shards({a1, b2, a3}, out);
+        (void)merge_campaign_shards({a1, b2, a3}, out, false);
       },
       ThrowsMessage<tools::Error>(StartsWith(b2.string() + ": a shard of another campaign file")));
   const fs::path whole = run(c, {1, 1}, "whole");
   EXPECT_THAT(
       [&] {
-        merge_campaign_shards({a1, whole}, out);
+        (void)merge_campaign_shards({a1, whole}, out, false);
       },
       ThrowsMessage<tools::Error>(HasSubstr(": shard 1/1, but ")));
   EXPECT_THAT(
       [&] {
-        merge_campaign_shards({a1, dir / "nowhere"}, out);
+        (void)merge_campaign_shards({a1, dir / "nowhere"}, out, false);
       },
       ThrowsMessage<tools::Error>(StartsWith((dir / "nowhere").string() + ": no such campaign output folder")));
   fs::remove(a3 / "units" / "00000002.jsonl");
   EXPECT_THAT(
       [&] {
-        merge_campaign_shards({a1, a2, a3}, out);
+        (void)merge_campaign_shards({a1, a2, a3}, out, false);
       },
       ThrowsMessage<tools::Error>(StartsWith(a3.string() + ": shard 3/3 is not finished (3 of 4 units)")));
   EXPECT_FALSE(fs::exists(out));

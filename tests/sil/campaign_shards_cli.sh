@@ -45,6 +45,7 @@ expect 1 "given twice" "$cli" campaign merge "$work/s1" "$work/s2" "$work/s3" "$
 "$cli" campaign merge "$work/s3" "$work/s1" "$work/s2" --out "$work/m" >/dev/null
 cmp "$work/m/summary.json" "$work/whole/summary.json" || fail "merged summary.json differs from the unsharded run's"
 cmp "$work/m/episodes.jsonl" "$work/whole/episodes.jsonl" || fail "merged episodes.jsonl differs"
+[ -s "$work/m/summary.png" ] || fail "merge drew no summary.png"
 [ "$(wc -l <"$work/m/episodes.jsonl")" -eq 192 ] || fail "episodes.jsonl does not hold 16 x 12 episodes"
 
 # Another campaign file's shard is refused, by run and by merge.

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "arcpilot/sil/flight_computer.hpp"
+#include "arcpilot/sil/plot.hpp"
 #include "arcpilot/sil/summary.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/files.hpp"
@@ -284,8 +285,9 @@ std::string fixed1(double v) {
 std::string pct(double v) { return fixed1(100 * v); }
 
 // summary.json, episodes.jsonl and summary.md from a complete set of shards,
-// every cell's episodes added up in episode order.
-void write_results(const std::vector<ShardDir>& shards, const fs::path& out) {
+// every cell's episodes added up in episode order; then summary.png, whose
+// failure only returns why.
+std::string write_results(const std::vector<ShardDir>& shards, const fs::path& out, bool plots) {
   const json& campaign = shards.front().campaign;
   const std::size_t n_units = unit_count(campaign);
   const std::uint32_t count = shards.front().shard.count;
@@ -344,6 +346,15 @@ void write_results(const std::vector<ShardDir>& shards, const fs::path& out) {
                                "# Campaign " + campaign.at("name").get<std::string>() + "\n\n" + table);
   tools::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
   dir.keep();
+  if (!plots) return {};
+  tools::StagedFile png(dir / "summary.png");
+  try {
+    run_plot("plot_campaign.py", {(dir / "summary.json").string(), png.temp_path().string()});
+    png.commit();
+  } catch (const tools::Error& e) {
+    return e.what();
+  }
+  return {};
 }
 
 // The folders as one campaign's shards: same campaign, same N, each k once.
@@ -490,13 +501,13 @@ ShardRunResult run_campaign_shard(const Campaign& c, const ShardRunOptions& opt)
   res.ticks_run = sh->ticks.load();
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - bar.t0).count();
   if (opt.shard.count == 1) {
-    write_results({read_shard_dir(opt.out)}, opt.out);
+    res.plot_warning = write_results({read_shard_dir(opt.out)}, opt.out, opt.plots);
     res.merged = true;
   }
   return res;
 }
 
-void merge_campaign_shards(const std::vector<fs::path>& dirs, const fs::path& out) {
+std::string merge_campaign_shards(const std::vector<fs::path>& dirs, const fs::path& out, bool plots) {
   std::vector<std::uint32_t> missing;
   const std::vector<ShardDir> shards = read_shard_set(dirs, &missing);
   if (!missing.empty()) {
@@ -517,7 +528,7 @@ void merge_campaign_shards(const std::vector<fs::path>& dirs, const fs::path& ou
                            std::to_string(units.size()) + " units)");
     }
   }
-  write_results(shards, out);
+  return write_results(shards, out, plots);
 }
 
 bool CampaignState::complete() const {

@@ -4,7 +4,7 @@
 //   units/U.jsonl     one per finished work unit, written whole or not at all
 //   .lock             held (flock) by the run working in the folder
 // A complete set of shards merges into summary.json (byte for byte the same
-// however the work was split), episodes.jsonl and summary.md; an unsharded run
+// however the work was split), episodes.jsonl, summary.md and summary.png; an unsharded run
 // (1/1) writes them into its own folder when it ends.
 #pragma once
 
@@ -34,6 +34,7 @@ struct ShardRunOptions {
   std::filesystem::path out;
   std::ostream* progress = nullptr;  // progress and ETA; nullptr: quiet
   const std::atomic<int>* stop = nullptr;
+  bool plots = true;  // an unsharded run's summary.png
 };
 
 struct ShardRunResult {
@@ -42,7 +43,8 @@ struct ShardRunResult {
   std::uint64_t episodes_run = 0;
   std::uint64_t ticks_run = 0;
   double wall_seconds = 0;
-  bool merged = false;  // an unsharded run wrote summary.json
+  bool merged = false;       // an unsharded run wrote summary.json
+  std::string plot_warning;  // why summary.png was not drawn (the results are complete)
 };
 
 // "H:MM:SS", for progress lines and estimates.
@@ -56,7 +58,9 @@ std::vector<EpisodeResult> run_work_unit(const Campaign& c, const WorkUnit& u, c
 
 // Refuses shards of different campaigns (file or blob hashes), shards given
 // twice, missing shards and unfinished ones, each with the folder it is about.
-void merge_campaign_shards(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out);
+// Returns why summary.png was not drawn ("" when it was, or plots is false).
+std::string merge_campaign_shards(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out,
+                                  bool plots = true);
 
 struct ShardState {
   std::filesystem::path dir;
