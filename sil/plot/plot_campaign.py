@@ -47,6 +47,7 @@ def main(argv):
     ax.set_yticks(y)
     ax.set_yticklabels([label(c) for c in cells], fontsize=8)
     ax.set_xlim(0, 100)
+    ax.set_ylim(-0.6, n - 0.4)
     ax.set_xlabel("% of episodes")
     eps = summary.get("episodes_per_cell", "?")
     ax.set_title(f'campaign {summary.get("campaign", "?")}: {n} cells x {eps} episodes', fontsize=10, pad=24)
