@@ -209,7 +209,13 @@ void run_submit(SubmitArgs& a) {
   std::error_code ec;
   a.opt.arcpilot = fs::read_symlink("/proc/self/exe", ec);
   if (ec) fail("submit", "cannot find this program's own path (/proc/self/exe)", 1);
-  const sil::SlurmSubmission s = checked("submit", 1, [&] { return sil::submit_campaign_slurm(c, a.opt); });
+  const sil::SlurmSubmission s = checked("submit", 1, [&] {
+    try {
+      return sil::submit_campaign_slurm(c, a.opt);
+    } catch (const sil::SlurmInputError& e) {
+      fail("submit", e.what(), 2);
+    }
+  });
   std::string shards;
   for (const std::uint32_t k : s.submitted) {
     shards += shards.empty() ? "" : ",";

@@ -61,5 +61,12 @@ expect 2 "cannot open campaign file" "$cli" campaign plan "$work/none.toml"
 printf 'format = "arcpilot-campaign"\nversion = 1\nname = "x"\nseed = 1\nepisodes = 2\nblobs = "b.bin"\nscenarios = "env1"\ndynamics = "ode"\nfaults = ["drop"]\n' >"$work/bad.toml"
 expect 2 "bad.toml:9: the 'faults' axis is not supported yet" "$cli" campaign plan "$work/bad.toml"
 expect 2 "--slurm is required" "$cli" campaign submit "$work/c.toml" --out "$work/x"
+expect 2 "the Slurm scripts need a path without spaces" "$cli" campaign submit "$work/c.toml" --slurm --out "$work/x y"
+# --dry-run writes the job array's script (no Slurm needed): task k runs shard k/N.
+"$cli" campaign submit "$work/c.toml" --slurm --array 5 --jobs 2 --dry-run --out "$work/sub" >/dev/null
+grep -qF -- "--shard \"\$k/5\" --jobs \"\${SLURM_CPUS_PER_TASK:-2}\" --out \"$work/sub/shard-\$k\"" "$work/sub/slurm/shards.sbatch" ||
+  fail "shards.sbatch: $(cat "$work/sub/slurm/shards.sbatch")"
+grep -qF "campaign merge $work/sub/shard-1 $work/sub/shard-2 $work/sub/shard-3 $work/sub/shard-4 $work/sub/shard-5 --out" \
+  "$work/sub/slurm/merge.sbatch" || fail "merge.sbatch: $(cat "$work/sub/slurm/merge.sbatch")"
 [ ! -e "$work/x" ] || fail "a refused command created $work/x"
 echo "1 passed, 0 failed"

@@ -21,8 +21,8 @@ namespace {
 void check_script_path(const fs::path& p, const std::string& what) {
   for (const char ch : p.string()) {
     if (std::string_view(" \t\n\"'`$\\;&|<>()*?[]{}~#!").find(ch) != std::string_view::npos) {
-      throw tools::Error(what + " " + p.string() +
-                         ": the Slurm scripts need a path without spaces or shell characters");
+      throw SlurmInputError(what + " " + p.string() +
+                            ": the Slurm scripts need a path without spaces or shell characters");
     }
   }
 }
@@ -99,7 +99,7 @@ fs::path slurm_template_dir() {
 
 SlurmSubmission submit_campaign_slurm(const Campaign& c, const SlurmSubmitOptions& opt) {
   if (opt.shards < 1 || opt.shards > kMaxShards)
-    throw tools::Error("--array must be in 1.." + std::to_string(kMaxShards));
+    throw SlurmInputError("--array must be in 1.." + std::to_string(kMaxShards));
   const fs::path out = fs::absolute(opt.out).lexically_normal();
   const fs::path file = fs::absolute(c.file).lexically_normal();
   check_script_path(out, "--out");
@@ -124,13 +124,14 @@ SlurmSubmission submit_campaign_slurm(const Campaign& c, const SlurmSubmitOption
       continue;
     }
     const CampaignState st = campaign_state({d});
-    if (st.sha256 != c.sha256) throw tools::Error(d.string() + ": a shard of another campaign file; use another --out");
+    if (st.sha256 != c.sha256)
+      throw SlurmInputError(d.string() + ": a shard of another campaign file; use another --out");
     if (st.shards.front().shard.index != k || st.shard_count != opt.shards) {
-      throw tools::Error(d.string() + ": holds shard " + st.shards.front().shard.text() + ", not " + std::to_string(k) +
-                         "/" + std::to_string(opt.shards) + "; use another --out");
+      throw SlurmInputError(d.string() + ": holds shard " + st.shards.front().shard.text() + ", not " +
+                            std::to_string(k) + "/" + std::to_string(opt.shards) + "; use another --out");
     }
     const ShardState& have = st.shards.front();
-    if (have.running) throw tools::Error(d.string() + ": a run is still working in it");
+    if (have.running) throw SlurmInputError(d.string() + ": a run is still working in it");
     if (have.units_done != have.units) sub.submitted.push_back(k);
   }
 
@@ -165,7 +166,13 @@ SlurmSubmission submit_campaign_slurm(const Campaign& c, const SlurmSubmitOption
     m.push_back("--kill-on-invalid-dep=yes");
   }
   m.push_back(sub.merge_script.string());
-  sub.merge_job = job_id(run_capture(m));
+  try {
+    sub.merge_job = job_id(run_capture(m));
+  } catch (const tools::Error& e) {
+    if (sub.array_job.empty()) throw;
+    throw tools::Error("array job " + sub.array_job + " was submitted, the merge job was not (" + e.what() +
+                       "); once the array is done, submit again to merge");
+  }
   return sub;
 }
 

@@ -29,6 +29,12 @@ struct SlurmSubmission {
   std::filesystem::path shards_script, merge_script;
 };
 
+// What is wrong with the request itself (paths, --array, the folders in OUT),
+// found before anything is submitted.
+struct SlurmInputError : tools::Error {
+  using tools::Error::Error;
+};
+
 // Folder with the sbatch templates: $ARCPILOT_SLURM_DIR, else toolchain/slurm.
 std::filesystem::path slurm_template_dir();
 SlurmSubmission submit_campaign_slurm(const Campaign& c, const SlurmSubmitOptions& opt);
