@@ -4,6 +4,8 @@
 #                       exports SLURM_CONF so the Slurm commands use it
 #   cluster_stop        stops the daemons it started (by their pids)
 # It reads nothing from /etc/slurm or /etc/munge and writes nothing there.
+# Unix sockets (munged's, slurmd's in its spool) must fit in 108 bytes: where DIR
+# is too deep for that, they go to a mktemp folder under /tmp, removed by cluster_stop.
 # Needs slurm-wlm and munge (toolchain/bootstrap installs them) and root (the
 # daemons run as SlurmUser=root).
 
@@ -39,15 +41,23 @@ cluster_start() {
   CLUSTER_DIR=$(realpath -m "$1")
   CLUSTER_PIDS=()
   rm -rf "$CLUSTER_DIR"
-  mkdir -p "$CLUSTER_DIR"/{munge,state,spool,log,run}
-  chmod 711 "$CLUSTER_DIR"/munge
+  mkdir -p "$CLUSTER_DIR"/{munge,state,log,run}
+  # The longest socket path: slurmd's step sockets, spool/NODE_JOBID.STEPID.
+  CLUSTER_SOCKETS=$CLUSTER_DIR
+  CLUSTER_TMP=
+  if [ ${#CLUSTER_DIR} -gt 69 ]; then  # + /spool/localhost_JOBID.STEPID (38) <= 107
+    CLUSTER_TMP=$(mktemp -d /tmp/arcpilot-slurm.XXXXXX)
+    CLUSTER_SOCKETS=$CLUSTER_TMP
+  fi
+  mkdir -p "$CLUSTER_SOCKETS"/{sock,spool}
+  chmod 711 "$CLUSTER_DIR"/munge "$CLUSTER_SOCKETS"/sock
   mungekey --create --keyfile="$CLUSTER_DIR/munge/munge.key" || return 1
   chmod 400 "$CLUSTER_DIR/munge/munge.key"
-  munged --foreground --force --key-file="$CLUSTER_DIR/munge/munge.key" --socket="$CLUSTER_DIR/munge/socket" \
+  munged --foreground --force --key-file="$CLUSTER_DIR/munge/munge.key" --socket="$CLUSTER_SOCKETS/sock/munge" \
     --pid-file="$CLUSTER_DIR/munge/munged.pid" --log-file="$CLUSTER_DIR/log/munged.log" \
     --seed-file="$CLUSTER_DIR/munge/munged.seed" 2>>"$CLUSTER_DIR/log/munged.out" &
   CLUSTER_PIDS+=($!)
-  cluster_wait munged munge --socket="$CLUSTER_DIR/munge/socket" --no-input || return 1
+  cluster_wait munged munge --socket="$CLUSTER_SOCKETS/sock/munge" --no-input || return 1
 
   local ctld_port slurmd_port
   ctld_port=$(cluster_free_port)
@@ -61,9 +71,9 @@ SlurmctldPort=$ctld_port
 SlurmdPort=$slurmd_port
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$CLUSTER_DIR/munge/socket
+AuthInfo=socket=$CLUSTER_SOCKETS/sock/munge
 StateSaveLocation=$CLUSTER_DIR/state
-SlurmdSpoolDir=$CLUSTER_DIR/spool
+SlurmdSpoolDir=$CLUSTER_SOCKETS/spool
 SlurmctldPidFile=$CLUSTER_DIR/run/slurmctld.pid
 SlurmdPidFile=$CLUSTER_DIR/run/slurmd.pid
 SlurmctldLogFile=$CLUSTER_DIR/log/slurmctld.log
@@ -101,4 +111,6 @@ cluster_stop() {
     wait "$pid" 2>/dev/null || true
   done
   CLUSTER_PIDS=()
+  if [ -n "${CLUSTER_TMP:-}" ]; then rm -rf "$CLUSTER_TMP"; fi
+  CLUSTER_TMP=
 }
