@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -115,7 +114,8 @@ std::vector<EpisodeResult> read_unit(const fs::path& dir, const json& campaign, 
   } catch (const std::exception& e) {
     dir_error(dir, name + ":" + std::to_string(n) + ": " + e.what());
   }
-  if (head.value("unit", json()) != u || head.value("file_sha256", json()) != campaign.at("file_sha256")) {
+  if (!head.is_object() || head.value("unit", json()) != u ||
+      head.value("file_sha256", json()) != campaign.at("file_sha256")) {
     dir_error(dir, name + " belongs to another unit or campaign");
   }
   const auto want = spec.at(2).get<std::uint32_t>() - spec.at(1).get<std::uint32_t>();
@@ -227,10 +227,7 @@ void run_pending(const Campaign& c, const fs::path& dir, const std::vector<std::
   const pid_t parent = ::getpid();
   for (unsigned j = 0; j < jobs; ++j) {
     const pid_t pid = ::fork();
-    if (pid < 0) {
-      failure = "cannot start worker process " + std::to_string(j + 1);
-      break;
-    }
+    if (pid < 0) break;  // fewer workers: the ones started take every unit
     if (pid == 0) {
       // A parent killed outright (SIGKILL) stops its workers too, at the end of an episode.
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);
@@ -248,6 +245,10 @@ void run_pending(const Campaign& c, const fs::path& dir, const std::vector<std::
       ::_exit(code);
     }
     kids.push_back(pid);
+  }
+  if (kids.empty()) {
+    work(c, dir, pending, sh, stop, &bar);
+    return;
   }
   int stop_sig = 0;
   bool forwarded = false;
