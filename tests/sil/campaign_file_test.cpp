@@ -136,6 +136,9 @@ TEST(CampaignFile, RefusesBadFilesWithFileAndLine) {
                "10001 layouts (at most 10000 per entry)");
   expect_error(replaced("[\"env1\", \"env7\"]", "[\"family:none:2\", \"family:none:0..3\"]"), 8,
                "gives the layout \"family:none:2\" twice");
+  std::string many = replaced("unit_episodes = 4", "unit_episodes = 1");
+  many.replace(many.find("episodes = 10"), 13, "episodes = 3000000");
+  expect_error(many, 6, "12000000 work units (at most 10000000): raise unit_episodes");
   expect_error(replaced("[\"kinematic\", \"ode\"]", "[\"kinematic\", \"rigid\"]"), 9,
                "dynamics must be kinematic or ode, not \"rigid\"");
   expect_error(kBase + "mode = \"orbit\"\n", 10, "mode must be capture or tracking, not \"orbit\"");
@@ -179,18 +182,40 @@ TEST(CampaignShard, ParsesKOverN) {
   EXPECT_THAT([] { (void)parse_shard("1/100001"); }, ThrowsMessage<tools::Error>(HasSubstr("N must be in 1..100000")));
 }
 
-TEST(CampaignShard, ShardsPartitionTheUnitsRoundRobin) {
-  EXPECT_EQ(shard_units(7, {1, 3}), (std::vector<std::size_t>{0, 3, 6}));
-  EXPECT_EQ(shard_units(7, {2, 3}), (std::vector<std::size_t>{1, 4}));
-  EXPECT_EQ(shard_units(7, {3, 3}), (std::vector<std::size_t>{2, 5}));
-  EXPECT_TRUE(shard_units(2, {3, 3}).empty());
-  for (std::uint32_t n = 1; n <= 9; ++n) {
-    std::vector<int> seen(23, 0);
+// Every unit in exactly one shard, and the shards' estimated loads within one
+// unit's cost of each other, whatever N.
+TEST(CampaignShard, ShardsPartitionTheUnitsByCost) {
+  // 1 blob x 2 scenarios x 2 dynamics x 2 modes = 8 cells of 10 episodes in units
+  // of 4, 4, 2: 24 units of costs from 2 (kinematic capture) to 4 x 48 (ODE tracking).
+  const Campaign c = load(kBase + "mode = [\"capture\", \"tracking\"]\n");
+  ASSERT_EQ(c.units.size(), 24u);
+  double max_unit = 0;
+  for (const WorkUnit& u : c.units) max_unit = std::max(max_unit, unit_cost(c, u));
+  EXPECT_EQ(max_unit, 4 * kUnitCostOde * kUnitCostTracking);
+  for (std::uint32_t n = 1; n <= 30; ++n) {
+    std::vector<int> seen(c.units.size(), 0);
+    double lo = 1e300, hi = 0;
     for (std::uint32_t k = 1; k <= n; ++k) {
-      for (const std::size_t u : shard_units(23, {k, n})) ++seen[u];
+      const std::vector<std::size_t> mine = shard_units(c, {k, n});
+      EXPECT_TRUE(std::is_sorted(mine.begin(), mine.end()));
+      double load = 0;
+      for (const std::size_t u : mine) {
+        ++seen[u];
+        load += unit_cost(c, c.units[u]);
+      }
+      lo = std::min(lo, load);
+      hi = std::max(hi, load);
     }
-    EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), 23) << n;
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), 24) << n;
+    EXPECT_LE(hi - lo, max_unit) << n;
   }
+  // Alternating kinematic and ODE cells with one unit each: round robin over 2
+  // shards would give one shard all the ODE units; by cost each gets half.
+  const Campaign alt = load(replaced("unit_episodes = 4", "unit_episodes = 10"));
+  ASSERT_EQ(alt.units.size(), 4u);
+  EXPECT_EQ(shard_units(alt, {1, 2}), (std::vector<std::size_t>{0, 1}));
+  EXPECT_EQ(shard_units(alt, {2, 2}), (std::vector<std::size_t>{2, 3}));
+  EXPECT_TRUE(shard_units(alt, {5, 5}).empty());
 }
 
 TEST(Sha256, KnownVectors) {
@@ -396,18 +421,24 @@ TEST(CampaignMerge, RefusesMissingDuplicatedForeignAndUnfinishedShards) {
         (void)merge_campaign_shards({a1, dir / "nowhere"}, out, false);
       },
       ThrowsMessage<tools::Error>(StartsWith((dir / "nowhere").string() + ": no such campaign output folder")));
-  fs::remove(a3 / "units" / "00000002.jsonl");
+  const std::vector<std::size_t> of3 = shard_units(c, {3, 3});
+  ASSERT_GE(of3.size(), 2u);
+  char lost[32];
+  std::snprintf(lost, sizeof lost, "%08zu.jsonl", of3.front());
+  ASSERT_TRUE(fs::remove(a3 / "units" / lost));
+  const std::string progress = std::to_string(of3.size() - 1) + " of " + std::to_string(of3.size()) + " units";
   EXPECT_THAT(
       [&] {
         (void)merge_campaign_shards({a1, a2, a3}, out, false);
       },
-      ThrowsMessage<tools::Error>(StartsWith(a3.string() + ": shard 3/3 is not finished (3 of 4 units)")));
+      ThrowsMessage<tools::Error>(StartsWith(a3.string() + ": shard 3/3 is not finished (" + progress + ")")));
   EXPECT_FALSE(fs::exists(out));
   const CampaignState st = campaign_state({a1, a3});
   EXPECT_FALSE(st.complete());
   EXPECT_EQ(st.missing, (std::vector<std::uint32_t>{2}));
   ASSERT_EQ(st.shards.size(), 2u);
-  EXPECT_EQ(st.shards[1].units_done, 3u);
+  EXPECT_EQ(st.shards[1].units_done, of3.size() - 1);
+  EXPECT_EQ(st.shards[1].units, of3.size());
   EXPECT_FALSE(st.shards[1].running);
 }
 

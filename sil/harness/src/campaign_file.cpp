@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <limits>
+#include <queue>
 #include <set>
 #include <utility>
 
@@ -222,6 +223,12 @@ Campaign parse(const toml::table& root, const fs::path& base) {
       }
     }
   }
+  const std::uint64_t per_cell = (c.episodes + c.unit_episodes - 1) / c.unit_episodes;
+  if (per_cell * c.cells.size() > kCampaignMaxUnits) {
+    const toml::node* at = root.get("unit_episodes") ? root.get("unit_episodes") : root.get("episodes");
+    tr::fail(*at, std::to_string(per_cell * c.cells.size()) + " work units (at most " +
+                      std::to_string(kCampaignMaxUnits) + "): raise unit_episodes");
+  }
   for (std::size_t i = 0; i < c.cells.size(); ++i) {
     for (std::uint32_t b = 0; b < c.episodes; b += std::min(c.unit_episodes, c.episodes - b)) {
       c.units.push_back({i, b, b + std::min(c.unit_episodes, c.episodes - b)});
@@ -267,9 +274,29 @@ Shard parse_shard(std::string_view text) {
   return {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(n)};
 }
 
-std::vector<std::size_t> shard_units(std::size_t unit_count, Shard shard) {
+double unit_cost(const Campaign& c, const WorkUnit& u) {
+  const CampaignCell& cell = c.cells.at(u.cell);
+  return static_cast<double>(u.end - u.begin) * (cell.dynamics == DynamicsKind::kOde ? kUnitCostOde : 1.0) *
+         (cell.mode == EvalMode::kTracking ? kUnitCostTracking : 1.0);
+}
+
+std::vector<std::size_t> shard_units(const Campaign& c, Shard shard) {
+  std::vector<std::size_t> order(c.units.size());
+  for (std::size_t u = 0; u < order.size(); ++u) order[u] = u;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return unit_cost(c, c.units[a]) > unit_cost(c, c.units[b]); });
+  // (load, shard): the least loaded shard on top, the lower index on a tie.
+  using Load = std::pair<double, std::uint32_t>;
+  std::priority_queue<Load, std::vector<Load>, std::greater<>> loads;
+  for (std::uint32_t k = 1; k <= shard.count; ++k) loads.push({0.0, k});
   std::vector<std::size_t> out;
-  for (std::size_t u = shard.index - 1; u < unit_count; u += shard.count) out.push_back(u);
+  for (const std::size_t u : order) {
+    auto [load, k] = loads.top();
+    loads.pop();
+    if (k == shard.index) out.push_back(u);
+    loads.push({load + unit_cost(c, c.units[u]), k});
+  }
+  std::sort(out.begin(), out.end());
   return out;
 }
 

@@ -72,6 +72,7 @@ struct ShardDir {
   fs::path dir;
   json campaign;
   Shard shard;
+  std::vector<std::size_t> units;  // this shard's, as the run that made it chose
 };
 
 [[noreturn]] void dir_error(const fs::path& dir, const std::string& what) {
@@ -83,13 +84,17 @@ ShardDir read_shard_dir(const fs::path& dir) {
   if (!fs::is_directory(dir, ec)) dir_error(dir, "no such campaign output folder");
   const fs::path m = dir / "shard.json";
   if (!fs::exists(m, ec)) dir_error(dir, "not a campaign output folder (no shard.json)");
-  ShardDir s{dir, {}, {}};
+  ShardDir s{dir, {}, {}, {}};
   try {
     const json j = json::parse(tools::read_input_text(m, "shard manifest", kMaxManifestBytes));
     if (j.at("format") != kShardFormat) dir_error(dir, "shard.json is not an " + std::string(kShardFormat) + " file");
     s.campaign = j.at("campaign");
     s.shard = {j.at("shard").at(0).get<std::uint32_t>(), j.at("shard").at(1).get<std::uint32_t>()};
-    (void)s.campaign.at("units").size();
+    s.units = j.at("shard_units").get<std::vector<std::size_t>>();
+    for (const std::size_t u : s.units) {
+      if (u >= s.campaign.at("units").size())
+        dir_error(dir, "shard.json names unit " + std::to_string(u) + ", not in the campaign");
+    }
   } catch (const json::exception& e) {
     dir_error(dir, std::string("shard.json is malformed: ") + e.what());
   }
@@ -291,9 +296,17 @@ std::string pct(double v) { return fixed1(100 * v); }
 std::string write_results(const std::vector<ShardDir>& shards, const fs::path& out, bool plots) {
   const json& campaign = shards.front().campaign;
   const std::size_t n_units = unit_count(campaign);
-  const std::uint32_t count = shards.front().shard.count;
-  std::vector<const ShardDir*> owner(count);
-  for (const ShardDir& s : shards) owner[s.shard.index - 1] = &s;
+  std::vector<const ShardDir*> owner(n_units, nullptr);
+  for (const ShardDir& s : shards) {
+    for (const std::size_t u : s.units) {
+      if (owner[u] != nullptr)
+        dir_error(s.dir, "unit " + std::to_string(u) + " is in " + owner[u]->dir.string() + " too");
+      owner[u] = &s;
+    }
+  }
+  for (std::size_t u = 0; u < n_units; ++u) {
+    if (owner[u] == nullptr) throw tools::Error("no shard holds unit " + std::to_string(u) + " of the campaign");
+  }
   const json& cells = campaign.at("cells");
   std::vector<Summary> sums(cells.size());
   for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -305,7 +318,7 @@ std::string write_results(const std::vector<ShardDir>& shards, const fs::path& o
   {
     std::ofstream eo(episodes.temp_path(), std::ios::binary);
     for (std::size_t u = 0; u < n_units; ++u) {
-      const ShardDir& s = *owner[u % count];
+      const ShardDir& s = *owner[u];
       const std::size_t cell = campaign.at("units").at(u).at(0).get<std::size_t>();
       for (const EpisodeResult& r : read_unit(s.dir, campaign, u)) {
         sums[cell].add(r);
@@ -435,6 +448,7 @@ ShardRunResult run_campaign_shard(const Campaign& c, const ShardRunOptions& opt)
     throw tools::Error("--jobs must be in 1.." + std::to_string(kMaxCampaignJobs));
   }
   const json campaign = campaign_json(c);
+  const std::vector<std::size_t> mine = shard_units(c, opt.shard);
   tools::OutputDir dir(opt.out);
   std::error_code ec;
   fs::create_directories(dir / "units", ec);
@@ -455,6 +469,7 @@ ShardRunResult run_campaign_shard(const Campaign& c, const ShardRunOptions& opt)
     tools::write_file_atomically(dir / "shard.json", json{{"format", kShardFormat},
                                                           {"version", kCampaignVersion},
                                                           {"shard", {opt.shard.index, opt.shard.count}},
+                                                          {"shard_units", mine},
                                                           {"campaign", campaign}}
                                                              .dump(1) +
                                                          "\n");
@@ -465,7 +480,6 @@ ShardRunResult run_campaign_shard(const Campaign& c, const ShardRunOptions& opt)
     if (e.path().filename().string().starts_with(".partial-")) fs::remove(e.path(), ec);
   }
 
-  const std::vector<std::size_t> mine = shard_units(c.units.size(), opt.shard);
   std::vector<std::size_t> pending;
   std::uint64_t pending_episodes = 0;
   for (const std::size_t u : mine) {
@@ -521,7 +535,7 @@ std::string merge_campaign_shards(const std::vector<fs::path>& dirs, const fs::p
                        " (no folder given holds them)");
   }
   for (const ShardDir& s : shards) {
-    const std::vector<std::size_t> units = shard_units(unit_count(s.campaign), s.shard);
+    const std::vector<std::size_t>& units = s.units;
     const std::size_t done = static_cast<std::size_t>(
         std::count_if(units.begin(), units.end(), [&](std::size_t u) { return unit_done(s.dir, u); }));
     if (done != units.size()) {
@@ -545,7 +559,7 @@ CampaignState campaign_state(const std::vector<fs::path>& dirs) {
   st.shard_count = shards.front().shard.count;
   for (const ShardDir& s : shards) {
     ShardState ss{s.dir, s.shard, 0, 0, locked_by_other(s.dir)};
-    const std::vector<std::size_t> units = shard_units(unit_count(s.campaign), s.shard);
+    const std::vector<std::size_t>& units = s.units;
     ss.units = units.size();
     for (const std::size_t u : units) ss.units_done += unit_done(s.dir, u) ? 1u : 0u;
     st.shards.push_back(ss);

@@ -25,6 +25,11 @@ inline constexpr std::uint32_t kCampaignMaxEpisodes = 100'000'000;  // per cell
 inline constexpr std::uint32_t kCampaignDefaultUnitEpisodes = 100;
 inline constexpr std::size_t kCampaignMaxCells = 100'000;
 inline constexpr std::int64_t kCampaignMaxFamilyLayouts = 10'000;  // per "family:" entry
+inline constexpr std::size_t kCampaignMaxUnits = 10'000'000;       // cells x units per cell
+// Relative cost of an episode, to balance shards (docs/BENCHMARKS.md: ODE is
+// about 7.4 times slower than kinematic; tracking flies 500 ticks, capture ~80).
+inline constexpr double kUnitCostOde = 8.0;
+inline constexpr double kUnitCostTracking = 6.0;
 
 struct CampaignBlob {
   std::string label;           // as written in the file
@@ -75,8 +80,8 @@ Campaign load_campaign(const std::filesystem::path& file);
 // `name` stands for the file in messages; relative paths resolve against `base`.
 Campaign load_campaign_text(std::string_view text, std::string_view name, const std::filesystem::path& base);
 
-// A shard "k/N" (1 <= k <= N): the units u with u mod N == k - 1, so that each
-// shard gets a share of every cell and the shards' loads stay alike.
+// A shard "k/N" (1 <= k <= N) of the work units: the N shards split them by
+// estimated cost (shard_units), so their run times stay alike.
 struct Shard {
   std::uint32_t index = 1, count = 1;
   std::string text() const { return std::to_string(index) + "/" + std::to_string(count); }
@@ -84,6 +89,10 @@ struct Shard {
 inline constexpr std::uint32_t kMaxShards = 100'000;
 // "k/N"; what is wrong throws tools::Error("--shard: ...").
 Shard parse_shard(std::string_view text);
-std::vector<std::size_t> shard_units(std::size_t unit_count, Shard shard);
+// The units of shard k/N, ascending: the costliest unit first to the least
+// loaded shard (ties: the lower k), a function of the campaign and N only.
+std::vector<std::size_t> shard_units(const Campaign& c, Shard shard);
+// Estimated cost of a unit (episodes x kUnitCost* of its cell).
+double unit_cost(const Campaign& c, const WorkUnit& u);
 
 }  // namespace arcpilot::sil
