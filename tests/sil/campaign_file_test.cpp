@@ -4,6 +4,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <csignal>
+
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -354,6 +360,45 @@ TEST(CampaignRun, ResumesSkippingFinishedUnits) {
   EXPECT_EQ(r.episodes_run, 8u);
   EXPECT_FALSE(fs::exists(dir / "run" / "units" / ".partial-1-0-00000003.jsonl"));
   EXPECT_EQ(read_text(dir / "run" / "summary.json"), summary);
+}
+
+// A stop request ends a run in order (exit 128 + signal in the CLI) and keeps
+// what is done; the folder's lock shows a run at work and refuses a second one.
+TEST(CampaignRun, StopsOnRequestAndLocksItsFolder) {
+  test::TempDir dir("campaign-stop");
+  const Campaign c = load(kBase);
+  for (const unsigned jobs : {1u, 2u}) {
+    const std::atomic<int> stop{SIGTERM};
+    ShardRunOptions o;
+    o.plots = false;
+    o.jobs = jobs;
+    o.stop = &stop;
+    o.out = dir / ("jobs" + std::to_string(jobs));
+    try {
+      (void)run_campaign_shard(c, o);
+      ADD_FAILURE() << "no interruption with --jobs " << jobs;
+    } catch (const CampaignShardInterrupted& e) {
+      EXPECT_EQ(e.sig, SIGTERM);
+      EXPECT_THAT(e.what(), HasSubstr("interrupted by SIGTERM: 0 of 12 units done in " + o.out.string() +
+                                      "; run again to continue"));
+    }
+    EXPECT_FALSE(fs::exists(o.out / "summary.json"));
+  }
+  const fs::path d = dir / "jobs1";
+  const int fd = ::open((d / ".lock").c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const CampaignState st = campaign_state({d});
+  ASSERT_EQ(st.shards.size(), 1u);
+  EXPECT_TRUE(st.shards[0].running);
+  ShardRunOptions o;
+  o.plots = false;
+  o.out = d;
+  EXPECT_THAT([&] { (void)run_campaign_shard(c, o); },
+              ThrowsMessage<tools::Error>(StartsWith(d.string() + ": another campaign run is working in this folder")));
+  ::close(fd);
+  EXPECT_FALSE(campaign_state({d}).shards[0].running);
+  EXPECT_EQ(run_campaign_shard(c, o).units_skipped, 0u);  // and it runs now
 }
 
 TEST(CampaignRun, RefusesAFolderOfAnotherCampaignOrShard) {
