@@ -73,11 +73,12 @@ Command Controller::step(const SensorSet& s) {
     const FlightMode before = mode_.mode();
     status_.flight_mode = mode_.update(s.d0_m);
     status_.tracker_flew = false;
-    if (status_.flight_mode == FlightMode::kTrack) {
+    if (status_.flight_mode == FlightMode::kTrack && tracker_ == TrackerKind::kOrbit) {
+      // Its memory and target estimate start with the orbit: APPROACH costs nothing more.
       if (before != FlightMode::kTrack) orbit_.reset();
-      // Every TRACK tick feeds the tracker's target-motion estimate, whoever flies.
+      orbit_.observe(s);
       const TrackCommand t = orbit_.act(s);
-      if (tracker_ == TrackerKind::kOrbit && t.safe) {
+      if (t.safe) {
         a_n = t.a_n;
         status_.tracker_flew = true;
       }

@@ -26,12 +26,14 @@ float dot(Vec a, Vec b) { return a.x * b.x + a.y * b.y; }
 float cross(Vec a, Vec b) { return a.x * b.y - a.y * b.x; }
 float norm2(Vec a) { return dot(a, a); }
 
-float point_segment_distance(Vec p, Vec a, Vec b) {
+float point_segment_distance2(Vec p, Vec a, Vec b) {
   const Vec ab = b - a;
   const float len2 = norm2(ab);
   const float t = len2 > 0.0f ? clamp(dot(p - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
-  return std::sqrt(norm2(p - (a + t * ab)));
+  return norm2(p - (a + t * ab));
 }
+
+float point_segment_distance(Vec p, Vec a, Vec b) { return std::sqrt(point_segment_distance2(p, a, b)); }
 
 // 0 when p-q and a-b cross; else the least of the four end-to-segment distances.
 float segment_distance(Vec p, Vec q, Vec a, Vec b) {
@@ -71,23 +73,25 @@ void OrbitTracker::configure(const FlightParams& p) {
 void OrbitTracker::reset() {
   side_ = 0;
   hits_n_ = 0;
-  hits_next_ = 0;
   have_prev_ = false;
   vx_ = 0;
   vy_ = 0;
 }
 
 void OrbitTracker::remember_hits(const SensorSet& s, bool continuous) {
-  if (!continuous) {
-    hits_n_ = 0;
-    hits_next_ = 0;
-  }
+  if (!continuous) hits_n_ = 0;
   // The memory is kept relative to the UAV: this tick's move shifts it back.
+  // The memory is kept relative to the UAV: this tick's move shifts it back, and
+  // what no escape orbit from here can reach is forgotten.
   const Vec move{s.speed_mps * p_.dt_s * std::cos(s.psi_rad), s.speed_mps * p_.dt_s * std::sin(s.psi_rad)};
+  const Vec here{0.0f, 0.0f};
+  const float keep = static_cast<float>(cfg::kTrackKeep);
+  std::size_t kept = 0;
   for (std::size_t i = 0; i < hits_n_; ++i) {
-    hits_[i].a = hits_[i].a - move;
-    hits_[i].b = hits_[i].b - move;
+    const Seg g{hits_[i].a - move, hits_[i].b - move};
+    if (point_segment_distance2(here, g.a, g.b) <= keep * keep) hits_[kept++] = g;
   }
+  hits_n_ = kept;
   std::array<Vec, arch::kRays> at{};
   std::array<bool, arch::kRays> hit{};
   for (std::size_t i = 0; i < arch::kRays; ++i) {
@@ -112,12 +116,28 @@ void OrbitTracker::remember_hits(const SensorSet& s, bool continuous) {
 }
 
 void OrbitTracker::push(const Seg& g) {
-  hits_[hits_next_] = g;
-  hits_next_ = (hits_next_ + 1) % arch::kTrackHits;
-  if (hits_n_ < arch::kTrackHits) ++hits_n_;
+  // Flying past the same surface sees it again: a near copy adds nothing.
+  const float merge2 = static_cast<float>(cfg::kTrackMerge * cfg::kTrackMerge);
+  const Vec here{0.0f, 0.0f};
+  std::size_t farthest = 0;
+  float far_d2 = -1.0f;
+  for (std::size_t i = 0; i < hits_n_; ++i) {
+    const Seg& h = hits_[i];
+    if (point_segment_distance2(g.a, h.a, h.b) <= merge2 && point_segment_distance2(g.b, h.a, h.b) <= merge2) return;
+    const float d2 = point_segment_distance2(here, h.a, h.b);
+    if (d2 > far_d2) {
+      far_d2 = d2;
+      farthest = i;
+    }
+  }
+  if (hits_n_ < arch::kTrackHits) {
+    hits_[hits_n_++] = g;
+  } else if (point_segment_distance2(here, g.a, g.b) < far_d2) {
+    hits_[farthest] = g;  // full: the farthest gives way to a nearer one
+  }
 }
 
-bool OrbitTracker::safe(float psi, float a) const {
+float OrbitTracker::margin(float psi, float a) const {
   const float h = psi + a;
   const Vec u{std::cos(h), std::sin(h)};
   const Vec n{-u.y, u.x};
@@ -129,24 +149,27 @@ bool OrbitTracker::safe(float psi, float a) const {
   // from here; the path lies in the annulus rho..R around it.
   const Vec left = (0.5f * step) * u + apothem_m_ * n;
   const Vec right = (0.5f * step) * u - apothem_m_ * n;
-  bool left_ok = true;
-  bool right_ok = true;
+  float chord = kMarginCap;
+  float left_m = kMarginCap;
+  float right_m = kMarginCap;
   for (std::size_t i = 0; i < hits_n_; ++i) {
     const Seg& g = hits_[i];
-    if (segment_distance({0.0f, 0.0f}, end, g.a, g.b) < need_chord) return false;
-    left_ok = left_ok && annulus_clear(left, g, need_orbit);
-    right_ok = right_ok && annulus_clear(right, g, need_orbit);
+    chord = std::fmin(chord, segment_distance({0.0f, 0.0f}, end, g.a, g.b) - need_chord);
+    left_m = std::fmin(left_m, annulus_clearance(left, g) - need_orbit);
+    right_m = std::fmin(right_m, annulus_clearance(right, g) - need_orbit);
   }
-  return left_ok || right_ok;
+  return std::fmin(chord, std::fmax(left_m, right_m));
 }
 
-bool OrbitTracker::annulus_clear(Vec c, const Seg& g, float need) const {
+float OrbitTracker::annulus_clearance(Vec c, const Seg& g) const {
   const float near = point_segment_distance(c, g.a, g.b);
   const float far = std::sqrt(std::fmax(norm2(g.a - c), norm2(g.b - c)));
-  return near >= circum_m_ + need || far <= apothem_m_ - need;
+  if (near >= circum_m_) return near - circum_m_;
+  if (far <= apothem_m_) return apothem_m_ - far;
+  return -std::fmin(circum_m_ - near, far - apothem_m_);  // inside the annulus: how deep
 }
 
-TrackCommand OrbitTracker::act(const SensorSet& s) {
+void OrbitTracker::observe(const SensorSet& s) {
   const bool continuous = have_prev_ && s.tick == prev_tick_ + 1u;
   remember_hits(s, continuous);
   const float rx = s.d0_m * std::cos(s.chi_rad);
@@ -171,19 +194,21 @@ TrackCommand OrbitTracker::act(const SensorSet& s) {
   prev_tick_ = s.tick;
   prev_rx_ = rx;
   prev_ry_ = ry;
+}
 
+TrackCommand OrbitTracker::act(const SensorSet& s) {
   if (side_ == 0) side_ = wrap(s.chi_rad - s.psi_rad) >= 0.0f ? 1 : -1;
-  const float want = desired(s.psi_rad, rx + vx_ * p_.dt_s, ry + vy_ * p_.dt_s);
-  // The wanted action if it keeps an escape orbit clear of the remembered hits,
+  const float want = desired(s.psi_rad, prev_rx_ + vx_ * p_.dt_s, prev_ry_ + vy_ * p_.dt_s);
+  // The wanted action if it keeps an escape orbit clear of the remembered surfaces,
   // else the nearest of the fixed actions that does.
-  if (safe(s.psi_rad, want)) return {want / p_.action_max_rad, true};
+  if (margin(s.psi_rad, want) >= 0.0f) return {want / p_.action_max_rad, true};
   TrackCommand best{0.0f, false};
   float best_gap = 3.0f * p_.action_max_rad;
   for (std::size_t k = 0; k < arch::kTrackCandidates; ++k) {
     const float a_n = -1.0f + 2.0f * static_cast<float>(k) / static_cast<float>(arch::kTrackCandidates - 1);
     const float a = a_n * p_.action_max_rad;
     const float gap = std::fabs(a - want);
-    if (gap < best_gap && safe(s.psi_rad, a)) {
+    if (gap < best_gap && margin(s.psi_rad, a) >= 0.0f) {
       best = {a_n, true};
       best_gap = gap;
     }

@@ -50,6 +50,12 @@ struct Flight {
   }
 };
 
+// One tick as the controller runs it: observe, then act.
+fw::TrackCommand tick(fw::OrbitTracker& t, const fw::SensorSet& s) {
+  t.observe(s);
+  return t.act(s);
+}
+
 fw::OrbitTracker configured() {
   fw::OrbitTracker t;
   t.configure(fw::FlightParams{});
@@ -90,7 +96,7 @@ TEST(OrbitTracker, StaticTargetIsOrbitedWithinCaptureDistanceForGood) {
       int settled = -1;
       double worst_after = 0;
       for (int i = 0; i < 400; ++i) {
-        const fw::TrackCommand c = t.act(f.sensors());
+        const fw::TrackCommand c = tick(t, f.sensors());
         ASSERT_TRUE(c.safe);
         f.fly(c.a_n);
         if (settled < 0 && f.d0() <= kR + cfg::kTrackLockError && i > 0 && std::fabs(c.a_n) > 0.999f) {
@@ -109,12 +115,12 @@ TEST(OrbitTracker, StaticTargetIsOrbitedWithinCaptureDistanceForGood) {
 TEST(OrbitTracker, SideFollowsWhereTheTargetIsAtTheFirstStep) {
   Flight left(0, -30, 0.0);  // heading +x, target at the origin: on the left
   fw::OrbitTracker t = configured();
-  (void)t.act(left.sensors());
+  (void)tick(t, left.sensors());
   EXPECT_EQ(t.side(), 1);
   t.reset();
   EXPECT_EQ(t.side(), 0);
   Flight right(0, 30, 0.0);
-  (void)t.act(right.sensors());
+  (void)tick(t, right.sensors());
   EXPECT_EQ(t.side(), -1);
 }
 
@@ -123,13 +129,13 @@ TEST(OrbitTracker, EstimatesTheTargetVelocityFromSuccessiveBearings) {
   f.tvx = 0.8 * std::cos(1.0);
   f.tvy = 0.8 * std::sin(1.0);
   fw::OrbitTracker t = configured();
-  for (int i = 0; i < 30; ++i) f.fly(t.act(f.sensors()).a_n);
+  for (int i = 0; i < 30; ++i) f.fly(tick(t, f.sensors()).a_n);
   EXPECT_NEAR(t.target_vx(), f.tvx, 0.02);
   EXPECT_NEAR(t.target_vy(), f.tvy, 0.02);
   // A gap in the ticks restarts the estimate from the next pair, not across the gap.
   f.tick += 5;
   const float vx = t.target_vx();
-  (void)t.act(f.sensors());
+  (void)tick(t, f.sensors());
   EXPECT_EQ(t.target_vx(), vx);
 }
 
@@ -139,7 +145,7 @@ TEST(OrbitTracker, MovingTargetStaysMostlyWithinReach) {
   fw::OrbitTracker t = configured();
   int near = 0;
   for (int i = 0; i < 400; ++i) {
-    f.fly(t.act(f.sensors()).a_n);
+    f.fly(tick(t, f.sensors()).a_n);
     near += f.d0() <= 20.0 ? 1 : 0;
   }
   // Open ground, target at 0.8 m/s: the law keeps 176 of 400 ticks inside d_min2
@@ -153,7 +159,7 @@ TEST(OrbitTracker, NoSafeOrbitWhenBoxedIn) {
   Flight f(0, -19.1, 0.0);
   f.ranges.fill(6.0f);
   fw::OrbitTracker t = configured();
-  EXPECT_FALSE(t.act(f.sensors()).safe);
+  EXPECT_FALSE(tick(t, f.sensors()).safe);
 }
 
 // A wall ahead at 25 m across the orbit's path: the wanted full turn towards it
@@ -169,7 +175,7 @@ TEST(OrbitTracker, TurnsAwayFromAWallAcrossTheOrbit) {
   fw::OrbitTracker t = configured();
   f.tx = 0;
   f.ty = 0;  // target at 19 m to the right
-  const fw::TrackCommand c = t.act(f.sensors());
+  const fw::TrackCommand c = tick(t, f.sensors());
   ASSERT_TRUE(c.safe);
   // The orbit to the right (the target's side) tops out near y = 20.6: 4.4 m short of
   // the wall, so the wanted turn towards the target passes.
@@ -180,7 +186,7 @@ TEST(OrbitTracker, TurnsAwayFromAWallAcrossTheOrbit) {
     f.ranges[i] = uy > 1e-6 ? static_cast<float>(std::min(50.0, 8.0 / uy)) : 50.0f;
   }
   fw::OrbitTracker t2 = configured();
-  EXPECT_FALSE(t2.act(f.sensors()).safe);
+  EXPECT_FALSE(tick(t2, f.sensors()).safe);
 }
 
 // Whatever finite sensor set arrives, the command is finite and within [-1, 1].
@@ -198,7 +204,7 @@ TEST(OrbitTracker, CommandIsAlwaysFiniteAndInRange) {
     s.d0_m = i % 11 == 0 ? 0.0f : dist(rng);
     s.speed_mps = range(rng) / 5.0f;
     for (float& r : s.ranges_m) r = range(rng);
-    const fw::TrackCommand c = t.act(s);
+    const fw::TrackCommand c = tick(t, s);
     ASSERT_TRUE(std::isfinite(c.a_n));
     ASSERT_GE(c.a_n, -1.0f);
     ASSERT_LE(c.a_n, 1.0f);
@@ -224,7 +230,7 @@ TEST(OrbitTracker, ControllerFliesTheTrackerInTrackOnly) {
   // What the tracker would fly from the same state, through the limiter.
   // (The limiter passes it unchanged: a full reversal is within its jerk limit.)
   fw::OrbitTracker ref = configured();
-  const float a_n = ref.act(in.sensors()).a_n;
+  const float a_n = tick(ref, in.sensors()).a_n;
   EXPECT_NEAR(cmd.a_lat_mps2, fw::lat_acc_from_action(a_n, fw::FlightParams{}), 1e-4f);
 
   c->set_tracker(fw::TrackerKind::kPolicy);

@@ -95,7 +95,7 @@ static_assert(policy_params(Algorithm::kDdpg) == kDdpgPolicyParams);
 
 // Orbit tracker (orbit_tracker.hpp): remembered surfaces (16 bytes each) and the
 // fixed actions a_n = -1, -0.75, ..., +1 it falls back on.
-inline constexpr std::size_t kTrackHits = 64;
+inline constexpr std::size_t kTrackHits = 96;
 inline constexpr std::size_t kTrackCandidates = 9;
 
 // Log and console lines (fw::TextLine), characters without the terminator.
@@ -129,6 +129,8 @@ inline constexpr double kTrackTargetSpeedMax = 2.0;  // m/s: estimates beyond th
 inline constexpr double kTrackLockError = 0.5;       // m: |d0 - R| within which the orbit locks on
 inline constexpr double kTrackChordClear = 3.0;      // m: the tick's chord keeps this from every hit
 inline constexpr double kTrackJoin = 25.0;           // m: neighbouring ray hits closer than this are one surface
+inline constexpr double kTrackKeep = 60.0;           // m: surfaces farther than this are forgotten
+inline constexpr double kTrackMerge = 1.0;           // m: a surface this close to a remembered one is a copy
 inline constexpr double kTrackOrbitClear = 4.0;      // m: the escape orbit after it, likewise
 // State machine (SPEC §4).
 inline constexpr std::uint32_t kStaleTicks = 3;

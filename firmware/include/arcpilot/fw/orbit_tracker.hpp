@@ -62,8 +62,8 @@ class FlightModeSwitch {
   FlightMode mode_ = FlightMode::kApproach;
 };
 
-// safe = false: no action keeps an escape orbit clear of the remembered hits; the
-// controller lets the policy fly.
+// safe = false: no action keeps an escape orbit clear of the remembered surfaces;
+// the controller lets the policy (trained to avoid obstacles) fly.
 struct TrackCommand {
   float a_n = 0;
   bool safe = false;
@@ -77,10 +77,12 @@ class OrbitTracker {
   };
 
   void configure(const FlightParams& p);
-  // A new orbit: no side chosen, no target motion known.
+  // A new orbit: nothing remembered, no target motion known, no side chosen.
   void reset();
-  // a_n in [-1, 1] for this tick's sensor set (finite inputs; the controller
-  // checks them first).
+  // Each fresh sensor set of the orbit (finite inputs; the controller checks them
+  // first): the surfaces seen and the target's motion.
+  void observe(const SensorSet& s);
+  // a_n in [-1, 1] for the set last observed.
   TrackCommand act(const SensorSet& s);
 
   // +1: the target is kept on the left (counter-clockwise), -1: right; 0 before the first act().
@@ -95,10 +97,11 @@ class OrbitTracker {
   };
   void remember_hits(const SensorSet& s, bool continuous);
   void push(const Seg& g);
-  // Whether heading change a keeps the tick's chord and one full-turn orbit after
-  // it clear of every remembered surface.
-  bool safe(float psi, float a) const;
-  bool annulus_clear(Vec c, const Seg& g, float need) const;
+  // How far heading change a keeps the tick's chord and the better full-turn orbit
+  // after it beyond their clearances from every remembered surface (< 0: closer).
+  float margin(float psi, float a) const;
+  float annulus_clearance(Vec c, const Seg& g) const;
+  static constexpr float kMarginCap = 100.0f;
   float desired(float psi, float px, float py) const;
 
   FlightParams p_{};
@@ -112,9 +115,8 @@ class OrbitTracker {
   float prev_ry_ = 0;
   float vx_ = 0;  // estimated target velocity, m/s
   float vy_ = 0;
-  std::array<Seg, arch::kTrackHits> hits_{};  // ring of the latest surfaces seen
+  std::array<Seg, arch::kTrackHits> hits_{};  // surfaces seen, within cfg::kTrackKeep
   std::size_t hits_n_ = 0;
-  std::size_t hits_next_ = 0;
 };
 
 }  // namespace arcpilot::fw
