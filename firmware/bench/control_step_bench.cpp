@@ -1,7 +1,8 @@
 // arcpilot-bench: one whole firmware control step, as on the bus:
 //   decode (6 frames: nav, target, 3 ranges, SYNC) -> observation -> history
 //   -> inference -> limiter -> encode (command, status, health),
-// plus the controller without the bus codec, and the network alone, ours
+// in APPROACH and in TRACK (the orbit tracker flying), plus the controller
+// without the bus codec, and the network alone, ours
 // against a plain fixed-size Eigen version.
 // Per iteration the only SIL-side work is stamping the tick into the six
 // pre-encoded frames (10 byte stores) so that the decoder accepts them.
@@ -33,7 +34,12 @@ constexpr std::size_t kFramesPerTick = proto::kSensorFrames + 1;  // and SYNC
 
 using TickFrames = std::array<hal::CanFrame, kFramesPerTick>;
 
-std::vector<TickFrames> make_frames() {
+// Where the target is: APPROACH (d0 from 25 m out, the policy flies) or TRACK
+// (d0 inside d_min2 from the first tick, the orbit tracker flies with its guard
+// over a memory that fills with the random ranges' hits).
+enum class Phase { kApproach, kTrack };
+
+std::vector<TickFrames> make_frames(Phase phase) {
   tools::Rng rng(77);
   std::vector<TickFrames> all(kSets);
   for (auto& f : all) {
@@ -41,7 +47,7 @@ std::vector<TickFrames> make_frames() {
     set.speed_mps = 3.0f;
     set.psi_rad = static_cast<float>(rng.uniform(-3.1, 3.1));
     set.chi_rad = static_cast<float>(rng.uniform(-3.1, 3.1));
-    set.d0_m = static_cast<float>(rng.uniform(0, 700));
+    set.d0_m = static_cast<float>(phase == Phase::kTrack ? rng.uniform(0, 19.5) : rng.uniform(25, 700));
     for (auto& d : set.ranges_m) d = static_cast<float>(rng.uniform(0.5, 50.0));
     (void)proto::encode_sensor_frames(set, 0,
                                       std::span<hal::CanFrame, proto::kSensorFrames>(f.data(), proto::kSensorFrames));
@@ -64,11 +70,12 @@ struct Rig {
   hal::host::MonotonicClock clock;
   std::unique_ptr<fw::Controller> controller = std::make_unique<fw::Controller>(&clock);
   fw::BusDecoder decoder;
-  std::vector<TickFrames> frames = make_frames();
+  std::vector<TickFrames> frames;
   std::array<hal::CanFrame, 3> tx{};
   std::uint32_t tick = 0;
 
-  explicit Rig(fw::NumberType type) : blob(tools::make_random_blob(kBlobSeed, type, arch::Algorithm::kArc)) {}
+  explicit Rig(fw::NumberType type, Phase phase = Phase::kApproach)
+      : blob(tools::make_random_blob(kBlobSeed, type, arch::Algorithm::kArc)), frames(make_frames(phase)) {}
 
   // The firmware's side of one tick.
   void run_tick() {
@@ -96,8 +103,8 @@ struct Rig {
   }
 };
 
-void control_step(benchmark::State& state, fw::NumberType type) {
-  Rig rig(type);
+void control_step(benchmark::State& state, fw::NumberType type, Phase phase) {
+  Rig rig(type, phase);
   if (rig.controller->init(rig.blob.bytes()) != fw::BlobError::kOk) {
     state.SkipWithError("blob rejected");
     return;
@@ -109,6 +116,9 @@ void control_step(benchmark::State& state, fw::NumberType type) {
   if (st.state != fw::FwState::kActive || rig.decoder.counters().syncs_stale != 0 ||
       rig.decoder.counters().rejected() != 0) {
     state.SkipWithError("the loop left ACTIVE or the decoder rejected frames");
+  }
+  if ((st.flight_mode == fw::FlightMode::kTrack) != (phase == Phase::kTrack)) {
+    state.SkipWithError("the loop is not in the flight mode the row names");
   }
   state.counters["fresh_syncs"] = static_cast<double>(rig.decoder.counters().syncs_fresh - fresh_before);
 }
@@ -172,8 +182,10 @@ void eigen_reference(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(control_step, f32, fw::NumberType::kF32)->Name("ControlStep/f32");
-BENCHMARK_CAPTURE(control_step, fixed, fw::NumberType::kFixed)->Name("ControlStep/fixed");
+BENCHMARK_CAPTURE(control_step, f32, fw::NumberType::kF32, Phase::kApproach)->Name("ControlStep/f32");
+BENCHMARK_CAPTURE(control_step, fixed, fw::NumberType::kFixed, Phase::kApproach)->Name("ControlStep/fixed");
+BENCHMARK_CAPTURE(control_step, f32_track, fw::NumberType::kF32, Phase::kTrack)->Name("ControlStep/f32+track");
+BENCHMARK_CAPTURE(control_step, fixed_track, fw::NumberType::kFixed, Phase::kTrack)->Name("ControlStep/fixed+track");
 BENCHMARK(controller_only)->Name("ControllerOnly/f32");
 BENCHMARK_CAPTURE(policy_act, f32, fw::NumberType::kF32, arch::Algorithm::kArc)->Name("PolicyAct/f32");
 BENCHMARK_CAPTURE(policy_act, fixed, fw::NumberType::kFixed, arch::Algorithm::kArc)->Name("PolicyAct/fixed");

@@ -137,7 +137,7 @@ void OrbitTracker::push(const Seg& g) {
   }
 }
 
-float OrbitTracker::margin(float psi, float a) const {
+bool OrbitTracker::passes(float psi, float a) const {
   const float h = psi + a;
   const Vec u{std::cos(h), std::sin(h)};
   const Vec n{-u.y, u.x};
@@ -149,16 +149,15 @@ float OrbitTracker::margin(float psi, float a) const {
   // from here; the path lies in the annulus rho..R around it.
   const Vec left = (0.5f * step) * u + apothem_m_ * n;
   const Vec right = (0.5f * step) * u - apothem_m_ * n;
-  float chord = kMarginCap;
-  float left_m = kMarginCap;
-  float right_m = kMarginCap;
-  for (std::size_t i = 0; i < hits_n_; ++i) {
+  bool left_ok = true;
+  bool right_ok = true;
+  for (std::size_t i = 0; i < hits_n_ && (left_ok || right_ok); ++i) {
     const Seg& g = hits_[i];
-    chord = std::fmin(chord, segment_distance({0.0f, 0.0f}, end, g.a, g.b) - need_chord);
-    left_m = std::fmin(left_m, annulus_clearance(left, g) - need_orbit);
-    right_m = std::fmin(right_m, annulus_clearance(right, g) - need_orbit);
+    if (segment_distance({0.0f, 0.0f}, end, g.a, g.b) < need_chord) return false;
+    left_ok = left_ok && annulus_clearance(left, g) >= need_orbit;
+    right_ok = right_ok && annulus_clearance(right, g) >= need_orbit;
   }
-  return std::fmin(chord, std::fmax(left_m, right_m));
+  return left_ok || right_ok;
 }
 
 float OrbitTracker::annulus_clearance(Vec c, const Seg& g) const {
@@ -201,14 +200,14 @@ TrackCommand OrbitTracker::act(const SensorSet& s) {
   const float want = desired(s.psi_rad, prev_rx_ + vx_ * p_.dt_s, prev_ry_ + vy_ * p_.dt_s);
   // The wanted action if it keeps an escape orbit clear of the remembered surfaces,
   // else the nearest of the fixed actions that does.
-  if (margin(s.psi_rad, want) >= 0.0f) return {want / p_.action_max_rad, true};
+  if (passes(s.psi_rad, want)) return {want / p_.action_max_rad, true};
   TrackCommand best{0.0f, false};
   float best_gap = 3.0f * p_.action_max_rad;
   for (std::size_t k = 0; k < arch::kTrackCandidates; ++k) {
     const float a_n = -1.0f + 2.0f * static_cast<float>(k) / static_cast<float>(arch::kTrackCandidates - 1);
     const float a = a_n * p_.action_max_rad;
     const float gap = std::fabs(a - want);
-    if (gap < best_gap && margin(s.psi_rad, a) >= 0.0f) {
+    if (gap < best_gap && passes(s.psi_rad, a)) {
       best = {a_n, true};
       best_gap = gap;
     }

@@ -97,11 +97,10 @@ class OrbitTracker {
   };
   void remember_hits(const SensorSet& s, bool continuous);
   void push(const Seg& g);
-  // How far heading change a keeps the tick's chord and the better full-turn orbit
-  // after it beyond their clearances from every remembered surface (< 0: closer).
-  float margin(float psi, float a) const;
+  // Whether heading change a keeps the tick's chord and one full-turn orbit after
+  // it their clearances from every remembered surface (stops at the first miss).
+  bool passes(float psi, float a) const;
   float annulus_clearance(Vec c, const Seg& g) const;
-  static constexpr float kMarginCap = 100.0f;
   float desired(float psi, float px, float py) const;
 
   FlightParams p_{};
