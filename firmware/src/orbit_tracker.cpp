@@ -2,19 +2,12 @@
 
 #include <cmath>
 
+#include "arcpilot/fw/observation.hpp"
+
 namespace arcpilot::fw {
 namespace {
 
 constexpr float kPi = static_cast<float>(cfg::kPi);
-
-float wrap(float a) {
-  // One step each way suffices: both operands are within (-pi, pi] (+ a_max).
-  if (a > kPi) a -= 2.0f * kPi;
-  if (a <= -kPi) a += 2.0f * kPi;
-  if (a > kPi) a -= 2.0f * kPi;
-  if (a <= -kPi) a += 2.0f * kPi;
-  return a;
-}
 
 float clamp(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
@@ -196,7 +189,7 @@ void OrbitTracker::observe(const SensorSet& s) {
 }
 
 TrackCommand OrbitTracker::act(const SensorSet& s) {
-  if (side_ == 0) side_ = wrap(s.chi_rad - s.psi_rad) >= 0.0f ? 1 : -1;
+  if (side_ == 0) side_ = wrap_angle(s.chi_rad - s.psi_rad) >= 0.0f ? 1 : -1;
   const float want = desired(s.psi_rad, prev_rx_ + vx_ * p_.dt_s, prev_ry_ + vy_ * p_.dt_s);
   // The wanted action if it keeps an escape orbit clear of the remembered surfaces,
   // else the nearest of the fixed actions that does.
@@ -222,13 +215,13 @@ float OrbitTracker::desired(float psi, float px, float py) const {
   const float sg = static_cast<float>(side_);
   // Lock: the action whose full-turn orbit (centre R away, at body angle
   // a + side (pi/2 - a_max/2)) is centred on the target, when one is in range.
-  const float lock = wrap(bearing - psi - sg * (0.5f * kPi - 0.5f * p_.action_max_rad));
+  const float lock = wrap_angle(bearing - psi - sg * (0.5f * kPi - 0.5f * p_.action_max_rad));
   if (std::fabs(d - circum_m_) <= static_cast<float>(cfg::kTrackLockError) && std::fabs(lock) <= p_.action_max_rad) {
     return lock;
   }
   const float off = d > apothem_m_ ? std::asin(apothem_m_ / d) : 0.5f * kPi;
-  const float want = wrap(bearing - sg * off);
-  return clamp(wrap(want - psi), -p_.action_max_rad, p_.action_max_rad);
+  const float want = wrap_angle(bearing - sg * off);
+  return clamp(wrap_angle(want - psi), -p_.action_max_rad, p_.action_max_rad);
 }
 
 }  // namespace arcpilot::fw
