@@ -1,12 +1,19 @@
-// The MPS2-AN386 image: boot (blob check), then the self-test when golden
-// vectors are flashed; the board has no CAN controller, so there is no flight
-// loop to run here (docs/TARGET.md).
+// The MPS2-AN386 image: boot (blob check); then the self-test when golden
+// vectors are flashed (a boot-time option, docs/TARGET.md), else the flight
+// loop: the same FlightApp as arcpilot-fw, over SLCAN on UART0, kicked into
+// FAILSAFE by a silent bus and reset by the watchdog if it hangs.
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/controller.hpp"
+#include "arcpilot/fw/flight_app.hpp"
 #include "arcpilot/fw/state_machine.hpp"
 #include "arcpilot/fw/version.hpp"
 #include "arcpilot/hal/mps2/board.hpp"
+#include "arcpilot/hal/mps2/board_limits.hpp"
+#include "arcpilot/hal/mps2/cmsdk_uart.hpp"
 #include "arcpilot/hal/mps2/flash_sections.hpp"
+#include "arcpilot/hal/mps2/slcan_uart_bus.hpp"
+#include "arcpilot/hal/mps2/wake_timer.hpp"
+#include "arcpilot/hal/mps2/watchdog.hpp"
 #include "arcpilot/target/golden_format.hpp"
 #include "image_main.hpp"
 #include "selftest.hpp"
@@ -18,6 +25,23 @@ hal::mps2::SysTickClock g_clock;
 hal::mps2::SectionWeightStorage g_storage;
 hal::mps2::SemihostLog g_log;
 fw::Controller g_controller{&g_clock};
+hal::mps2::SlcanUartBus g_bus{hal::mps2::uart0(), g_clock};
+fw::FlightApp g_app{g_bus, g_clock, g_log, g_controller};
+
+[[noreturn]] void fly() {
+  hal::mps2::uart0().start(hal::mps2::kUartBaud);
+  hal::mps2::wake_timer_start(hal::mps2::kWakeTickUs);
+  hal::mps2::watchdog_start(hal::mps2::kWatchdogStageMs);
+  emit(fw::TextLine{}.str("FLY bus=slcan uart0 baud=").dec(hal::mps2::kUartBaud));
+  (void)g_app.init(g_storage.weights());  // logs its verdict; a refused blob keeps BOOT on the bus
+  // The superloop, the one loop without a bound: each poll() is bounded
+  // (FlightApp), and a poll that never returns is the watchdog's to end.
+  for (;;) {
+    g_app.poll();
+    hal::mps2::watchdog_kick();
+  }
+}
+
 }  // namespace
 
 int image_main() {
@@ -35,9 +59,7 @@ int image_main() {
 
   const int code = run_selftest(g_controller, hal::mps2::golden_window());
   if (code != golden::kExitNoGolden) return code;
-  if (!hal::mps2::AbsentCanBus::present())
-    g_log.write(hal::LogLevel::kWarn, "CAN absent on this board; no golden vectors flashed");
-  return err == fw::BlobError::kOk ? golden::kExitNoGolden : golden::kExitBlobRejected;
+  fly();
 }
 
 }  // namespace arcpilot::target

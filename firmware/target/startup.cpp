@@ -4,9 +4,11 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "arcpilot/hal/mps2/cmsdk_uart.hpp"
 #include "arcpilot/hal/mps2/semihost.hpp"
 #include "arcpilot/hal/mps2/stack_paint.hpp"
 #include "arcpilot/hal/mps2/systick.hpp"
+#include "arcpilot/hal/mps2/wake_timer.hpp"
 #include "image_main.hpp"
 
 extern "C" {
@@ -23,6 +25,10 @@ extern const InitFn __init_array_end[];
 
 [[noreturn]] void Reset_Handler();
 void SysTick_Handler();
+void Nmi_Handler();
+void Uart0Rx_Handler();
+void Uart0Tx_Handler();
+void Timer0_Handler();
 [[noreturn]] void HardFault_Handler();
 [[noreturn]] void Default_Handler();
 
@@ -82,6 +88,13 @@ void Reset_Handler() {
 }
 
 void SysTick_Handler() { arcpilot::hal::mps2::systick_wrap_isr(); }
+void Uart0Rx_Handler() { arcpilot::hal::mps2::uart0().on_rx_irq(); }
+void Uart0Tx_Handler() { arcpilot::hal::mps2::uart0().on_tx_irq(); }
+void Timer0_Handler() { arcpilot::hal::mps2::wake_timer_isr(); }
+
+// The watchdog's first stage: say so and return; the loop's next kick clears it,
+// and if the loop is hung the second stage resets the system.
+void Nmi_Handler() { arcpilot::hal::mps2::semihost_write("WATCHDOG first stage expired\n"); }
 
 void HardFault_Handler() {
   arcpilot::hal::mps2::semihost_write("FAULT hard fault\n");
@@ -99,7 +112,7 @@ void Default_Handler() {
 __attribute__((section(".vectors"), used)) const Vector g_vectors[16 + kExternalIrqs] = {
     reinterpret_cast<Vector>(__stack_top),
     Reset_Handler,
-    Default_Handler,    // NMI
+    Nmi_Handler,        // NMI: the watchdog's first stage
     HardFault_Handler,  // HardFault
     HardFault_Handler,  // MemManage (escalates when disabled)
     HardFault_Handler,  // BusFault
@@ -113,15 +126,15 @@ __attribute__((section(".vectors"), used)) const Vector g_vectors[16 + kExternal
     nullptr,
     Default_Handler,  // PendSV
     SysTick_Handler,
+    Uart0Rx_Handler,  // IRQ 0: UART0 RX
+    Uart0Tx_Handler,  // IRQ 1: UART0 TX
     Default_Handler,
     Default_Handler,
     Default_Handler,
     Default_Handler,
     Default_Handler,
     Default_Handler,
-    Default_Handler,
-    Default_Handler,
-    Default_Handler,
+    Timer0_Handler,  // IRQ 8: APB timer 0, the wake tick
     Default_Handler,
     Default_Handler,
     Default_Handler,

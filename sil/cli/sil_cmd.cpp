@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "arcpilot/sil/campaign.hpp"
+#include "arcpilot/sil/target_image.hpp"
 #include "arcpilot/tools/cli_int.hpp"
 #include "arcpilot/tools/stop.hpp"
 
@@ -36,6 +37,7 @@ void run(SilArgs& a) {
   if (!sil::parse_dynamics(a.dynamics, a.opt.dynamics)) fail("--dynamics must be kinematic or ode, not " + a.dynamics);
   if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
   if (!fw::parse_tracker(a.tracker, a.opt.tracker)) fail("--tracker must be policy or orbit, not " + a.tracker);
+  if (!a.opt.image.empty() && a.opt.target.empty()) fail("--image needs --target " + std::string(sil::kTargetBoard));
   if (!a.out.empty()) a.opt.out_dir = a.out;
   a.opt.plots = !a.no_plots;
   a.opt.stop = &tools::stop_signal();
@@ -79,6 +81,9 @@ void add_sil_commands(CLI::App& app) {
   s->add_option("--tracker", a->tracker, "who flies after capture: orbit (rule-based standoff) or policy")
       ->capture_default_str();
   s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE");
+  s->add_option("--target", a->opt.target,
+                "Fly the board image instead of arcpilot-fw: mps2-an386 (qemu-system-arm, SLCAN on UART0)");
+  s->add_option("--image", a->opt.image, "Board image for --target (default: the one this build cross-built)");
   s->add_flag("--external-fw", a->opt.external_fw, "A firmware is already on the bus: do not start arcpilot-fw");
   s->add_option("--fw", a->opt.fw_binary, "arcpilot-fw binary (default: next to arcpilot)");
   s->add_option("--timeout-ms", a->opt.timeout_ms, "Per-tick deadline for the command")

@@ -11,6 +11,7 @@ add_library(arcpilot_sil STATIC
   src/summary.cpp
   src/plot.cpp
   src/firmware_process.cpp
+  src/target_image.cpp
   src/campaign.cpp
   src/campaign_file.cpp
   src/campaign_shard.cpp
@@ -19,8 +20,9 @@ target_include_directories(arcpilot_sil PUBLIC include)
 target_link_libraries(arcpilot_sil
   PUBLIC arcpilot_host_error arcpilot_world arcpilot_firmware arcpilot_blob_tools arcpilot_hal_api arcpilot_hal_linux PkgConfig::ODE
          nlohmann_json::nlohmann_json
-  PRIVATE arcpilot_host_io arcpilot_warnings)
+  PRIVATE arcpilot_host_io arcpilot_image_flash arcpilot_warnings)
 target_compile_definitions(arcpilot_sil PRIVATE
+  ARCPILOT_DEFAULT_TARGET_IMAGE="${ARCPILOT_TARGET_IMAGE}"
   ARCPILOT_PYTHON="${ARCPILOT_PYTHON}"
   ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

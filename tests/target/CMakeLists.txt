@@ -45,3 +45,13 @@ add_test(NAME target.BlobFlashCli
   COMMAND sh -c "set -e; rm -f \"$3\".*; \"$1\" blob new --random --seed 41 --type fixed --out \"$3.blob\" >/dev/null; \"$1\" blob flash --image \"$2\" --blob \"$3.blob\" --out \"$3.elf\"; arm-none-eabi-objcopy -O binary --only-section=.weights \"$3.elf\" \"$3.weights\"; cmp -n \$(stat -c %s \"$3.blob\") \"$3.blob\" \"$3.weights\"; printf junk > \"$3.bad\"; if \"$1\" blob flash --image \"$2\" --blob \"$3.bad\" --out \"$3.bad.elf\" 2>/dev/null; then exit 1; fi; test ! -e \"$3.bad.elf\""
     sh $<TARGET_FILE:arcpilot> ${ARCPILOT_TARGET_IMAGE} ${CMAKE_CURRENT_BINARY_DIR}/blob-flash-cli)
 set_tests_properties(target.BlobFlashCli PROPERTIES LABELS target)
+
+# Processor in the loop: SIL episodes flown by the image over SLCAN (pil_test.cpp).
+add_executable(pil_tests pil_test.cpp)
+target_link_libraries(pil_tests PRIVATE arcpilot_sil arcpilot_blob_tools arcpilot_host_io GTest::gmock GTest::gtest_main
+  arcpilot_warnings)
+target_compile_definitions(pil_tests PRIVATE
+  ARCPILOT_TARGET_IMAGE="${ARCPILOT_TARGET_IMAGE}"
+  ARCPILOT_FIXED_BLOB="${PROJECT_SOURCE_DIR}/firmware/weights/arc-fixed.bin")
+add_dependencies(pil_tests arcpilot_target_image)
+gtest_discover_tests(pil_tests TEST_PREFIX target. PROPERTIES LABELS target DISCOVERY_TIMEOUT 30)

@@ -177,14 +177,6 @@ TEST_F(TargetTest, CorruptBlobFlashedRawNeverArms) {
   }
 }
 
-TEST_F(TargetTest, UnflashedImageBootsAndRefusesToArm) {
-  const auto log = run(ARCPILOT_TARGET_IMAGE, golden::kExitBlobRejected);
-  EXPECT_NE(log.banner.find("mps2-an386"), std::string::npos);
-  EXPECT_EQ(log.boot_state, "BOOT");
-  EXPECT_NE(log.boot_blob, "ok");
-  EXPECT_TRUE(log.ticks.empty());
-}
-
 TEST_F(TargetTest, MalformedGoldenVectorsAreReported) {
   auto golden = serialise_golden(make_flight_sequence(3, 20));
   golden[golden::kHeaderSize + 5] ^= 0x40;  // a record byte: the CRC no longer matches

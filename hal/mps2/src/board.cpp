@@ -24,14 +24,4 @@ void SemihostLog::write(LogLevel level, const char* line) {
   semihost_write("\n");
 }
 
-bool AbsentCanBus::send(const CanFrame&) {
-  ++counters_.dropped;
-  return false;
-}
-
-RxStatus AbsentCanBus::receive(CanFrame&, std::uint32_t) {
-  ++counters_.errors;
-  return RxStatus::kError;
-}
-
 }  // namespace arcpilot::hal::mps2

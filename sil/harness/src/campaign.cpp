@@ -18,6 +18,7 @@
 #include "arcpilot/sil/firmware_process.hpp"
 #include "arcpilot/sil/lockstep.hpp"
 #include "arcpilot/sil/plot.hpp"
+#include "arcpilot/sil/target_image.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/files.hpp"
@@ -173,27 +174,59 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   if (opt.episodes == 0) throw CampaignError("--episodes must be at least 1");
   const world::Layout layout = campaign_step([&] { return world::resolve_scenario(opt.scenario); });
   const std::vector<std::uint8_t> blob = read_blob(opt.blob);
-  const bool child_fw = opt.bus != "loopback" && !opt.external_fw;
+  const bool on_target = !opt.target.empty();
+  if (on_target) {
+    if (opt.target != kTargetBoard) {
+      throw CampaignError("--target must be " + std::string(kTargetBoard) + ", not " + opt.target);
+    }
+    if (opt.bus != "loopback") {
+      throw CampaignError("--target brings its own bus (SLCAN on the image's UART0): leave out --bus " + opt.bus);
+    }
+    if (opt.external_fw) throw CampaignError("--target starts the image itself: leave out --external-fw");
+  }
+  const bool child_fw = !on_target && opt.bus != "loopback" && !opt.external_fw;
   const fs::path fw_bin = opt.fw_binary.empty() ? default_firmware_binary() : opt.fw_binary;
   if (child_fw) {
     if (std::string why = firmware_binary_problem(fw_bin); !why.empty()) throw CampaignError(why);
   }
+  const std::string bus_name = on_target ? "slcan:" + opt.target : opt.bus;
 
   // 2. The output folder and files (temporary names), the bus, the firmware.
   std::optional<RunFiles> files;
   if (opt.out_dir) {
     campaign_step([&] { files.emplace(*opt.out_dir); });
-    files->open(layout, opt.bus);
+    files->open(layout, bus_name);
   }
+  // The board image listens on its UART socket before the bus can connect to it.
+  FirmwareProcess child;
+  TargetImage target;
+  std::string bus_spec = opt.bus;
+  if (on_target) {
+    const fs::path log = files ? files->firmware_log.temp_path() : fs::path{};
+    TargetOptions to;
+    to.image = opt.image;
+    campaign_step([&] { target.start(to, blob, log); });
+    if (!target.wait_listening(std::chrono::milliseconds(opt.startup_timeout_ms))) {
+      const std::string said = files ? last_line(files->firmware_log.temp_path()) : std::string{};
+      throw CampaignError(
+          (target.ended() ? *target.ended() : std::string("qemu-system-arm did not open its UART socket")) +
+          " before the image answered" + (said.empty() ? std::string{} : " (" + said + ")"));
+    }
+    bus_spec = target.bus_spec();
+  }
+  const auto fw_ended = [&]() -> std::optional<std::string> {
+    if (on_target) return target.ended();
+    if (auto e = child.ended()) return "arcpilot-fw " + *e;
+    return std::nullopt;
+  };
   std::string err;
-  std::unique_ptr<hal::host::LinuxCanBus> bus = hal::host::open_bus(opt.bus, err);
-  if (!bus) throw CampaignError("bus " + opt.bus + ": " + err);
+  std::unique_ptr<hal::host::LinuxCanBus> bus = hal::host::open_bus(bus_spec, err);
+  if (!bus) throw CampaignError("bus " + bus_name + ": " + err);
   if (!bus->set_filter(fw::proto::kIdBase, fw::proto::kIdMask)) {
-    throw CampaignError("bus " + opt.bus + ": cannot set the acceptance filter");
+    throw CampaignError("bus " + bus_name + ": cannot set the acceptance filter");
   }
 
   InProcessApp local;
-  FirmwareProcess child;
   std::function<void()> pump;
   if (opt.bus == "loopback") {
     local.bus = bus->open_peer(err);
@@ -225,19 +258,19 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
         std::chrono::duration_cast<std::chrono::microseconds>(startup_end - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
     up = lockstep.wait_for_status(static_cast<std::uint32_t>(std::min<std::int64_t>(left.count(), 100'000)));
-    if (!up && (child.ended() || (opt.stop != nullptr && opt.stop->load() != 0))) break;
+    if (!up && (fw_ended() || (opt.stop != nullptr && opt.stop->load() != 0))) break;
   }
   if (!up) {
     if (opt.stop != nullptr && opt.stop->load() != 0) {
       throw CampaignInterrupted(opt.stop->load(), "interrupted by " + tools::signal_name(opt.stop->load()) +
                                                       " before the firmware answered; nothing written");
     }
-    if (auto e = child.ended()) {
+    if (auto e = fw_ended()) {
       const std::string said = files ? last_line(files->firmware_log.temp_path()) : std::string{};
-      throw CampaignError("arcpilot-fw " + *e + " before it answered on " + opt.bus +
+      throw CampaignError(*e + " before it answered on " + bus_name +
                           (said.empty() ? std::string{} : " (" + said + ")"));
     }
-    throw CampaignError("no firmware answered on " + opt.bus + " within " + std::to_string(opt.startup_timeout_ms) +
+    throw CampaignError("no firmware answered on " + bus_name + " within " + std::to_string(opt.startup_timeout_ms) +
                         " ms");
   }
   if (lockstep.last_status().state == fw::FwState::kBoot) {
@@ -254,7 +287,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   eo.mode = opt.mode;
 
   CampaignResult res;
-  res.bus = opt.bus;
+  res.bus = bus_name;
   res.dynamics = dynamics_name(opt.dynamics);
   res.summary.scenario = layout.name;
   res.summary.mode = opt.mode;
@@ -268,15 +301,15 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
       try {
         r = run_episode(layout, *dyn, fc, ep, eo, rows);
       } catch (const FirmwareUnresponsive& e) {
-        const auto ended = child.ended();
-        throw CampaignError(std::string(e.what()) + (ended ? "; arcpilot-fw " + *ended : std::string{}) +
-                            " in episode " + std::to_string(ep));
+        const auto ended = fw_ended();
+        throw CampaignError(std::string(e.what()) + (ended ? "; " + *ended : std::string{}) + " in episode " +
+                            std::to_string(ep));
       }
       res.summary.add(r);
       res.episodes.push_back(r);
       if (files) files->jsonl << episode_json(r).dump() << '\n';
       if (opt.stop != nullptr && opt.stop->load() != 0) throw tools::Stopped(opt.stop->load());
-      if (auto e = child.ended()) throw CampaignError("arcpilot-fw " + *e + " during episode " + std::to_string(ep));
+      if (auto e = fw_ended()) throw CampaignError(*e + " during episode " + std::to_string(ep));
       if (progress) {
         const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         char line[160];
@@ -291,6 +324,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     // Midway: the logs so far are kept, marked incomplete by the missing summary.
     if (progress) *progress << '\n';
     child.stop();
+    target.stop();
     const std::string done =
         std::to_string(res.episodes.size()) + " of " + std::to_string(opt.episodes) + " episodes done";
     const std::string kept = files ? "; run incomplete (" + done + "): logs so far are in " +
@@ -308,6 +342,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   res.missed_deadlines = lockstep.counters().missed_deadlines;
   if (progress) *progress << '\n';
   child.stop();
+  target.stop();
 
   // 4. A complete run: logs, then the summary, then the plots.
   if (files) {

@@ -73,6 +73,15 @@ void FirmwareProcess::start(const std::filesystem::path& binary, const std::stri
                                 "--log-level",
                                 stderr_log.empty() ? "warn" : "info"};
   args.insert(args.end(), extra.begin(), extra.end());
+  spawn(args, stderr_log, fd);
+}
+
+void FirmwareProcess::start_command(const std::vector<std::string>& argv, const std::filesystem::path& stderr_log) {
+  if (argv.empty()) throw tools::Error("no command to start");
+  spawn(argv, stderr_log, -1);
+}
+
+void FirmwareProcess::spawn(std::vector<std::string> args, const std::filesystem::path& stderr_log, int inherit_fd) {
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -80,22 +89,22 @@ void FirmwareProcess::start(const std::filesystem::path& binary, const std::stri
   const pid_t pid = fork();
   if (pid < 0) {
     const std::string why = std::strerror(errno);
-    close(fd);
+    if (inherit_fd >= 0) close(inherit_fd);
     throw tools::Error("fork failed: " + why);
   }
   if (pid == 0) {
     // Ends with the SIL, even when the SIL is killed (SIGKILL runs no cleanup).
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);
-    fcntl(fd, F_SETFD, 0);  // the flash file, inherited across exec
+    if (inherit_fd >= 0) fcntl(inherit_fd, F_SETFD, 0);  // the flash file, inherited across exec
     if (!stderr_log.empty()) {
       const int log_fd = open(stderr_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
       if (log_fd >= 0) dup2(log_fd, STDERR_FILENO);  // dup2 clears close-on-exec on the copy
     }
-    execv(argv[0], argv.data());
+    execvp(argv[0], argv.data());
     _exit(127);
   }
-  close(fd);
+  if (inherit_fd >= 0) close(inherit_fd);
   pid_ = pid;
   reaped_ = false;
 }

@@ -44,6 +44,6 @@ inline constexpr std::uint32_t kMaxRecords = 8000;
 inline constexpr int kExitOk = 0;            // self-test ran, blob armed
 inline constexpr int kExitBlobRejected = 2;  // blob refused: never left BOOT
 inline constexpr int kExitBadGolden = 3;     // .golden present but malformed
-inline constexpr int kExitNoGolden = 4;      // nothing to run: CAN absent on this board
+inline constexpr int kExitNoGolden = 4;      // no vectors: run_selftest returns it and the image flies instead
 
 }  // namespace arcpilot::target::golden

@@ -1,6 +1,7 @@
 // A SIL campaign: N episodes of one scenario with the real firmware over a CAN
-// bus (in process on the loopback bus, or `arcpilot-fw` as its own process on a
-// Unix-socket bus or SocketCAN), with results, logs and plots.
+// bus (in process on the loopback bus, `arcpilot-fw` as its own process on a
+// Unix-socket bus or SocketCAN, or the board image under QEMU over SLCAN), with
+// results, logs and plots.
 #pragma once
 
 #include <atomic>
@@ -41,6 +42,10 @@ struct CampaignOptions {
   std::string bus = "loopback";                       // loopback | unix:PATH | socketcan:IFACE
   bool external_fw = false;                           // a firmware is already on the bus
   std::filesystem::path fw_binary;                    // arcpilot-fw, for socket buses
+  // "": the host firmware; "mps2-an386": the board image under QEMU, on its own
+  // SLCAN bus (target_image.hpp); `image` empty: the build's own image.
+  std::string target;
+  std::filesystem::path image;
   std::optional<std::filesystem::path> out_dir;
   std::uint32_t timeout_ms = 500;  // per tick, for the command
   std::uint32_t startup_timeout_ms = 5000;

@@ -32,12 +32,17 @@ class FirmwareProcess {
   // arcpilot-fw flags.
   void start(const std::filesystem::path& binary, const std::string& bus, std::span<const std::uint8_t> flash,
              const std::filesystem::path& stderr_log, const std::vector<std::string>& extra = {});
+  // Any other runner of the firmware (qemu-system-arm for the board image);
+  // argv[0] is looked up in PATH. stderr as for start().
+  void start_command(const std::vector<std::string>& argv, const std::filesystem::path& stderr_log);
   // The exit description when the child has ended ("exited with code 3", "killed by signal 11").
   std::optional<std::string> ended();
   // SIGTERM, then SIGKILL after a grace period; returns the exit code (or -signal).
   int stop();
 
  private:
+  void spawn(std::vector<std::string> args, const std::filesystem::path& stderr_log, int inherit_fd);
+
   pid_t pid_ = -1;
   int status_ = 0;
   bool reaped_ = false;

@@ -5,10 +5,9 @@
 
 #include <cstdint>
 
-namespace arcpilot::hal::mps2 {
+#include "arcpilot/hal/mps2/board_limits.hpp"
 
-// MPS2 core/SysTick clock (QEMU: SYSCLK_FRQ of hw/arm/mps2.c).
-inline constexpr std::uint32_t kCoreClockHz = 25'000'000;
+namespace arcpilot::hal::mps2 {
 
 void systick_start();            // reload 2^24 - 1, core clock, wrap interrupt on
 std::uint64_t systick_cycles();  // core cycles since systick_start()
