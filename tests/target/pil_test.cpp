@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -100,8 +101,8 @@ TEST_F(PilTest, ARefusedBlobIsReportedNotFlown) {
   auto blob = tools::make_random_blob(5, fw::NumberType::kFixed, arch::Algorithm::kArc);
   blob[blob.size() / 2] ^= 0x10;  // the CRC no longer matches: the flasher refuses it
   const fs::path bad = dir_.path() / "bad.bin";
-  std::ofstream(bad, std::ios::binary).write(reinterpret_cast<const char*>(blob.data()),
-                                             static_cast<std::streamsize>(blob.size()));
+  std::ofstream(bad, std::ios::binary)
+      .write(reinterpret_cast<const char*>(blob.data()), static_cast<std::streamsize>(blob.size()));
   auto o = flight(dir_.path() / "bad", bad.string(), DynamicsKind::kKinematic);
   o.target = kTargetBoard;
   o.image = ARCPILOT_TARGET_IMAGE;
@@ -145,8 +146,11 @@ TEST_F(PilTest, UnflashedImageAnswersInBoot) {
   }
   ASSERT_GE(fd, 0) << slurp(log);
   std::string text;
+  std::smatch m;
+  // "t1808" + tick (8 hex digits) + state + blob error + faults (4), then CR.
+  const std::regex status("t1808[0-9A-F]{8}([0-9A-F]{2})([0-9A-F]{2})[0-9A-F]{4}\r");
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (text.find("\rt180") == std::string::npos && std::chrono::steady_clock::now() < end) {
+  while (!std::regex_search(text, m, status) && std::chrono::steady_clock::now() < end) {
     char buf[256];
     timeval tv{0, 100'000};
     setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
@@ -155,12 +159,9 @@ TEST_F(PilTest, UnflashedImageAnswersInBoot) {
   }
   close(fd);
   qemu.stop();
-  // "t1808" + tick (8 hex digits) + state + blob error + faults.
-  const auto at = text.find("\rt1808");
-  ASSERT_NE(at, std::string::npos) << text;
-  ASSERT_GE(text.size(), at + 22);
-  EXPECT_EQ(text.substr(at + 14, 2), "00") << text;  // FwState::kBoot
-  EXPECT_NE(text.substr(at + 16, 2), "00") << text;  // a blob error
+  ASSERT_FALSE(m.empty()) << text;
+  EXPECT_EQ(m[1].str(), "00") << text;  // FwState::kBoot
+  EXPECT_NE(m[2].str(), "00") << text;  // a blob error
   const std::string said = slurp(log);
   EXPECT_THAT(said, testing::HasSubstr("BOOT blob="));
   EXPECT_THAT(said, testing::HasSubstr("state=BOOT"));
@@ -182,8 +183,13 @@ TEST_F(PilTest, GarbageOnTheUartNeverStopsTheImage) {
   std::mt19937 rng(17);
   std::string garbage;
   for (int i = 0; i < 64 * 1024; ++i) garbage.push_back(static_cast<char>(rng() & 0xFF));
-  for (int i = 0; i < 50; ++i) garbage += "t123" + std::string(200 + i, '8') + "\r";  // overlong
-  garbage += std::string("t1\x00\x01\xff" "2\r", 8) + "T1234567899\r" + "r8008\r" + "S9\r" + "C\r";
+  for (int i = 0; i < 50; ++i)
+    garbage += "t123" + std::string(static_cast<std::size_t>(200 + i), '8') + "\r";  // overlong
+  garbage += std::string(
+                 "t1\x00\x01\xff"
+                 "2\r",
+                 8) +
+             "T1234567899\r" + "r8008\r" + "S9\r" + "C\r";
   const int fd = connect_unix(sock);
   ASSERT_GE(fd, 0);
   write_all(fd, garbage);

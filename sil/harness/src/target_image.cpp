@@ -1,7 +1,6 @@
 #include "arcpilot/sil/target_image.hpp"
 
 #include <stdlib.h>
-#include <sys/stat.h>
 #include <sys/un.h>
 
 #include <system_error>
@@ -39,15 +38,6 @@ std::vector<std::string> qemu_command(const fs::path& qemu, const fs::path& elf,
           elf.string()};
 }
 
-namespace {
-
-bool is_socket(const fs::path& p) {
-  struct stat st {};
-  return ::stat(p.c_str(), &st) == 0 && S_ISSOCK(st.st_mode);
-}
-
-}  // namespace
-
 TargetImage::~TargetImage() { stop(); }
 
 void TargetImage::start(const TargetOptions& opt, std::span<const std::uint8_t> blob, const fs::path& log) {
@@ -72,11 +62,13 @@ void TargetImage::start(const TargetOptions& opt, std::span<const std::uint8_t> 
 bool TargetImage::wait_listening(std::chrono::milliseconds limit) {
   const auto end = std::chrono::steady_clock::now() + limit;
   while (std::chrono::steady_clock::now() < end) {
-    if (is_socket(socket_)) return true;
+    std::error_code ec;
+    if (fs::is_socket(socket_, ec)) return true;
     if (ended()) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  return is_socket(socket_);
+  std::error_code ec;
+  return fs::is_socket(socket_, ec);
 }
 
 std::optional<std::string> TargetImage::ended() {

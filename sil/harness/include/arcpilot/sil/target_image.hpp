@@ -19,7 +19,7 @@ namespace arcpilot::sil {
 inline constexpr const char* kTargetBoard = "mps2-an386";  // the one board with an image
 
 struct TargetOptions {
-  std::filesystem::path image;                   // empty: default_target_image()
+  std::filesystem::path image;                     // empty: default_target_image()
   std::filesystem::path qemu = "qemu-system-arm";  // looked up in PATH
 };
 
