@@ -29,7 +29,7 @@ hal::mps2::SlcanUartBus g_bus{hal::mps2::uart0(), g_clock};
 fw::FlightApp g_app{g_bus, g_clock, g_log, g_controller};
 
 [[noreturn]] void fly() {
-  hal::mps2::uart0().start(hal::mps2::kUartBaud);
+  hal::mps2::uart0().start(hal::mps2::kUart0Base, hal::mps2::kUart0RxIrq, hal::mps2::kUartBaud);
   hal::mps2::wake_timer_start(hal::mps2::kWakeTickUs);
   hal::mps2::watchdog_start(hal::mps2::kWatchdogStageMs);
   emit(fw::TextLine{}.str("FLY bus=slcan uart0 baud=").dec(hal::mps2::kUartBaud));

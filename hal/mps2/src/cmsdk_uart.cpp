@@ -13,7 +13,9 @@ constexpr std::uint32_t kMinBaudDiv = 16;  // the TRM's lower bound
 
 }  // namespace
 
-void CmsdkUart::start(std::uint32_t baud) {
+void CmsdkUart::start(std::uintptr_t base, std::uint32_t rx_irq, std::uint32_t baud) {
+  base_ = base;
+  rx_irq_ = rx_irq;
   std::uint32_t div = baud == 0 ? kMinBaudDiv : kCoreClockHz / baud;
   if (div < kMinBaudDiv) div = kMinBaudDiv;
   mmio(base_ + kCtrl) = 0;
@@ -77,7 +79,7 @@ void CmsdkUart::on_tx_irq() {
 }
 
 namespace {
-CmsdkUart g_uart0{0x40004000u, 0};  // constant-initialised: no guard, no constructor call
+CmsdkUart g_uart0;
 }  // namespace
 
 CmsdkUart& uart0() { return g_uart0; }

@@ -21,10 +21,13 @@ struct UartCounters {
 
 class CmsdkUart {
  public:
-  // base: the UART's registers; rx_irq: its RX line (TX is rx_irq + 1 on MPS2).
-  constexpr CmsdkUart(std::uintptr_t base, std::uint32_t rx_irq) : base_(base), rx_irq_(rx_irq) {}
+  // All zero until start(), so that an instance lives in .bss: no 2 KiB of
+  // zero rings as a .data load image in flash.
+  constexpr CmsdkUart() = default;
 
-  void start(std::uint32_t baud);  // divisor, RX/TX and their interrupts on
+  // base: the UART's registers; rx_irq: its RX line (TX is rx_irq + 1 on MPS2).
+  // Sets the divisor and turns RX, TX and their interrupts on.
+  void start(std::uintptr_t base, std::uint32_t rx_irq, std::uint32_t baud);
   bool read(std::uint8_t& byte);   // the oldest received byte; false when none waits
   bool rx_empty() const { return rx_head_ == rx_tail_; }
   // Queues what fits of data[0, n) and returns that count; the rest is counted refused.
@@ -38,8 +41,8 @@ class CmsdkUart {
   static_assert((kUartRxRing & (kUartRxRing - 1)) == 0 && (kUartTxRing & (kUartTxRing - 1)) == 0);
   void pump_tx();  // interrupts off
 
-  std::uintptr_t base_;
-  std::uint32_t rx_irq_;
+  std::uintptr_t base_ = 0;
+  std::uint32_t rx_irq_ = 0;
   std::uint8_t rx_[kUartRxRing] = {};
   std::uint8_t tx_[kUartTxRing] = {};
   volatile std::uint32_t rx_head_ = 0, rx_tail_ = 0;  // free-running indices
@@ -47,7 +50,9 @@ class CmsdkUart {
   UartCounters counters_{};
 };
 
-// UART0 at 0x40004000, RX IRQ 0 and TX IRQ 1: the board's CAN link (-serial of QEMU's first).
+// UART0 at 0x40004000, RX IRQ 0 and TX IRQ 1: the board's CAN link (QEMU's first -serial).
+inline constexpr std::uintptr_t kUart0Base = 0x40004000u;
+inline constexpr std::uint32_t kUart0RxIrq = 0;
 CmsdkUart& uart0();
 
 }  // namespace arcpilot::hal::mps2
