@@ -55,3 +55,8 @@ target_compile_definitions(pil_tests PRIVATE
   ARCPILOT_FIXED_BLOB="${PROJECT_SOURCE_DIR}/firmware/weights/arc-fixed.bin")
 add_dependencies(pil_tests arcpilot_target_image)
 gtest_discover_tests(pil_tests TEST_PREFIX target. PROPERTIES LABELS target DISCOVERY_TIMEOUT 30)
+
+# The watchdog resets a hung image, which boots and answers again (watchdog_test.py).
+add_test(NAME target.WatchdogResetsAHungImage
+  COMMAND ${ARCPILOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/watchdog_test.py ${ARCPILOT_QEMU_ARM} ${ARCPILOT_TARGET_IMAGE})
+set_tests_properties(target.WatchdogResetsAHungImage PROPERTIES LABELS target TIMEOUT 60)
