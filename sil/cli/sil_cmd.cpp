@@ -56,13 +56,15 @@ void run(SilArgs& a) {
   const auto [lo, hi] = sil::wilson_interval(r.summary.successes, r.summary.episodes);
   std::printf(
       "%s  %s  %s  %llu episodes: success %.1f %% [%.1f, %.1f], collision %.1f %%, timeout %.1f %%, "
-      "missed deadlines %llu, %.0f ticks/s\n",
+      "mean steps %.2f, missed deadlines %llu, %.0f ticks/s, slowest step %u us\n",
       r.summary.scenario.c_str(), r.dynamics.c_str(), r.bus.c_str(),
       static_cast<unsigned long long>(r.summary.episodes), 100 * r.summary.success_rate(), 100 * lo, 100 * hi,
       100.0 * static_cast<double>(r.summary.collisions) / static_cast<double>(r.summary.episodes),
       100.0 * static_cast<double>(r.summary.timeouts) / static_cast<double>(r.summary.episodes),
+      static_cast<double>(r.summary.ticks) / static_cast<double>(r.summary.episodes),
       static_cast<unsigned long long>(r.missed_deadlines),
-      r.summary.wall_seconds > 0 ? static_cast<double>(r.summary.ticks) / r.summary.wall_seconds : 0.0);
+      r.summary.wall_seconds > 0 ? static_cast<double>(r.summary.ticks) / r.summary.wall_seconds : 0.0,
+      r.max_inference_us);
 }
 
 }  // namespace
@@ -84,6 +86,8 @@ void add_sil_commands(CLI::App& app) {
   s->add_option("--target", a->opt.target,
                 "Fly the board image instead of arcpilot-fw: mps2-an386 (qemu-system-arm, SLCAN on UART0)");
   s->add_option("--image", a->opt.image, "Board image for --target (default: the one this build cross-built)");
+  s->add_flag("--icount", a->opt.icount,
+              "With --target: qemu -icount shift=0, so max_inference_us x 1000 = instructions per step");
   s->add_flag("--external-fw", a->opt.external_fw, "A firmware is already on the bus: do not start arcpilot-fw");
   s->add_option("--fw", a->opt.fw_binary, "arcpilot-fw binary (default: next to arcpilot)");
   s->add_option("--timeout-ms", a->opt.timeout_ms, "Per-tick deadline for the command")

@@ -31,6 +31,7 @@ namespace fs = std::filesystem;
 nlohmann::json CampaignResult::to_json() const {
   nlohmann::json j = summary.to_json();
   j["missed_deadlines"] = missed_deadlines;
+  j["max_inference_us"] = max_inference_us;
   j["bus"] = bus;
   j["dynamics"] = dynamics;
   return j;
@@ -183,6 +184,8 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
       throw CampaignError("--target brings its own bus (SLCAN on the image's UART0): leave out --bus " + opt.bus);
     }
     if (opt.external_fw) throw CampaignError("--target starts the image itself: leave out --external-fw");
+  } else if (opt.icount) {
+    throw CampaignError("--icount counts the board image's instructions: it needs --target");
   }
   const bool child_fw = !on_target && opt.bus != "loopback" && !opt.external_fw;
   const fs::path fw_bin = opt.fw_binary.empty() ? default_firmware_binary() : opt.fw_binary;
@@ -205,6 +208,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     const fs::path log = files ? files->firmware_log.temp_path() : fs::path{};
     TargetOptions to;
     to.image = opt.image;
+    to.icount = opt.icount;
     campaign_step([&] { target.start(to, blob, log); });
     if (!target.wait_listening(std::chrono::milliseconds(opt.startup_timeout_ms))) {
       const std::string said = files ? last_line(files->firmware_log.temp_path()) : std::string{};
@@ -340,6 +344,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   }
   res.summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.missed_deadlines = lockstep.counters().missed_deadlines;
+  res.max_inference_us = lockstep.counters().max_inference_us;
   if (progress) *progress << '\n';
   child.stop();
   target.stop();

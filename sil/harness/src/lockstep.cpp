@@ -31,8 +31,10 @@ void Lockstep::note_received(const hal::CanFrame& f) {
   proto::HealthMsg he;
   if (proto::decode(f, st) == proto::DecodeStatus::kOk)
     status_ = st;
-  else if (proto::decode(f, he) == proto::DecodeStatus::kOk)
+  else if (proto::decode(f, he) == proto::DecodeStatus::kOk) {
     health_ = he;
+    if (he.inference_us > counters_.max_inference_us) counters_.max_inference_us = he.inference_us;
+  }
 }
 
 bool Lockstep::wait_for_status(std::uint32_t timeout_us) {

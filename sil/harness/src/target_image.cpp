@@ -15,27 +15,33 @@ namespace fs = std::filesystem;
 
 fs::path default_target_image() { return ARCPILOT_DEFAULT_TARGET_IMAGE; }
 
-std::vector<std::string> qemu_command(const fs::path& qemu, const fs::path& elf, const fs::path& uart_socket) {
-  // No -icount: the image runs at full speed and its clock follows the host's.
-  // Semihosting text (the image's console) goes to stderr without a chardev.
-  return {qemu.string(),
-          "-M",
-          kTargetBoard,
-          "-display",
-          "none",
-          "-monitor",
-          "none",
-          "-nodefaults",
-          "-net",
-          "none",
-          "-chardev",
-          "socket,id=can,path=" + uart_socket.string() + ",server=on,wait=off",
-          "-serial",
-          "chardev:can",
-          "-semihosting-config",
-          "enable=on,target=native",
-          "-kernel",
-          elf.string()};
+std::vector<std::string> qemu_command(const fs::path& qemu, const fs::path& elf, const fs::path& uart_socket,
+                                      bool icount) {
+  // Without -icount the image runs at full speed and its clock follows the
+  // host's. Semihosting text (the image's console) goes to stderr without a chardev.
+  std::vector<std::string> cmd{qemu.string(),
+                               "-M",
+                               kTargetBoard,
+                               "-display",
+                               "none",
+                               "-monitor",
+                               "none",
+                               "-nodefaults",
+                               "-net",
+                               "none",
+                               "-chardev",
+                               "socket,id=can,path=" + uart_socket.string() + ",server=on,wait=off",
+                               "-serial",
+                               "chardev:can",
+                               "-semihosting-config",
+                               "enable=on,target=native",
+                               "-kernel",
+                               elf.string()};
+  if (icount) {
+    cmd.emplace_back("-icount");
+    cmd.emplace_back("shift=0");
+  }
+  return cmd;
 }
 
 TargetImage::~TargetImage() { stop(); }
@@ -56,7 +62,7 @@ void TargetImage::start(const TargetOptions& opt, std::span<const std::uint8_t> 
   }
   const fs::path flashed = dir_ / "image.elf";
   tools::flash_blob_into_image(image, blob, flashed);  // checked, verified, or throws
-  qemu_.start_command(qemu_command(opt.qemu, flashed, socket_), log);
+  qemu_.start_command(qemu_command(opt.qemu, flashed, socket_, opt.icount), log);
 }
 
 bool TargetImage::wait_listening(std::chrono::milliseconds limit) {

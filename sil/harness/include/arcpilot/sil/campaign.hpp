@@ -46,6 +46,7 @@ struct CampaignOptions {
   // SLCAN bus (target_image.hpp); `image` empty: the build's own image.
   std::string target;
   std::filesystem::path image;
+  bool icount = false;  // the image under qemu -icount shift=0: its clock counts instructions
   std::optional<std::filesystem::path> out_dir;
   std::uint32_t timeout_ms = 500;  // per tick, for the command
   std::uint32_t startup_timeout_ms = 5000;
@@ -60,6 +61,9 @@ struct CampaignResult {
   Summary summary;
   std::vector<EpisodeResult> episodes;
   std::uint64_t missed_deadlines = 0;
+  // The slowest control step the firmware reported. Under --icount (the board
+  // image, 1 ns of virtual time per instruction) x1000 = instructions per step.
+  std::uint32_t max_inference_us = 0;
   std::string bus;
   std::string dynamics;
   nlohmann::json to_json() const;  // eval's keys + missed_deadlines, bus, dynamics

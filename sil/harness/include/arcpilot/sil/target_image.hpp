@@ -21,6 +21,9 @@ inline constexpr const char* kTargetBoard = "mps2-an386";  // the one board with
 struct TargetOptions {
   std::filesystem::path image;                     // empty: default_target_image()
   std::filesystem::path qemu = "qemu-system-arm";  // looked up in PATH
+  // -icount shift=0: 1 ns of virtual time per instruction, so the image's
+  // inference_us x 1000 is its instruction count (docs/TARGET.md, "Budgets").
+  bool icount = false;
 };
 
 class TargetImage {
@@ -51,6 +54,6 @@ class TargetImage {
 std::filesystem::path default_target_image();
 // The QEMU command line that runs `elf` with UART0 on `uart_socket` (a listening server).
 std::vector<std::string> qemu_command(const std::filesystem::path& qemu, const std::filesystem::path& elf,
-                                      const std::filesystem::path& uart_socket);
+                                      const std::filesystem::path& uart_socket, bool icount = false);
 
 }  // namespace arcpilot::sil

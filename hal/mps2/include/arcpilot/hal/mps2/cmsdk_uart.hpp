@@ -28,7 +28,7 @@ class CmsdkUart {
   // base: the UART's registers; rx_irq: its RX line (TX is rx_irq + 1 on MPS2).
   // Sets the divisor and turns RX, TX and their interrupts on.
   void start(std::uintptr_t base, std::uint32_t rx_irq, std::uint32_t baud);
-  bool read(std::uint8_t& byte);   // the oldest received byte; false when none waits
+  bool read(std::uint8_t& byte);  // the oldest received byte; false when none waits
   bool rx_empty() const { return rx_head_ == rx_tail_; }
   // Queues what fits of data[0, n) and returns that count; the rest is counted refused.
   std::size_t write(const char* data, std::size_t n);
