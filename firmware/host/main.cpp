@@ -63,7 +63,7 @@ int main(int argc, char** argv) try {
   std::string tracker_name = "orbit";
   const std::map<std::string, LogLevel> levels{
       {"error", LogLevel::kError}, {"warn", LogLevel::kWarn}, {"info", LogLevel::kInfo}, {"debug", LogLevel::kDebug}};
-  app.add_option("--bus", bus_spec, "CAN transport: socketcan:IFACE, unix:PATH or loopback")->required();
+  app.add_option("--bus", bus_spec, "CAN transport: socketcan:IFACE, unix:PATH, slcan:PATH or loopback")->required();
   app.add_option("--flash", flash_path, "emulated flash partition holding the weight blob")->required();
   app.add_option("--status-period-ms", status_period_ms, "heartbeat period of the status frames, 0 = off")
       ->transform(arcpilot::tools::integer_in(0u, 60000u));

@@ -78,7 +78,7 @@ void add_sil_commands(CLI::App& app) {
   s->add_option("--mode", a->mode, "capture (capture ends an episode) or tracking (500 ticks)");
   s->add_option("--tracker", a->tracker, "who flies after capture: orbit (rule-based standoff) or policy")
       ->capture_default_str();
-  s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE");
+  s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE | slcan:PATH");
   s->add_flag("--external-fw", a->opt.external_fw, "A firmware is already on the bus: do not start arcpilot-fw");
   s->add_option("--fw", a->opt.fw_binary, "arcpilot-fw binary (default: next to arcpilot)");
   s->add_option("--timeout-ms", a->opt.timeout_ms, "Per-tick deadline for the command")

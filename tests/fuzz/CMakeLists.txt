@@ -32,3 +32,5 @@ arcpilot_fuzz_target(bus bus_fuzz.cpp 8192 "arcpilot_firmware;arcpilot_hal_linux
   ${_fuzz}/corpus/bus)
 arcpilot_fuzz_target(scenario scenario_fuzz.cpp 16384 arcpilot_world
   ${PROJECT_SOURCE_DIR}/sil/scenarios ${_fuzz}/corpus/scenario)
+arcpilot_fuzz_target(slcan slcan_fuzz.cpp 4096 arcpilot_hal_slcan
+  ${_fuzz}/corpus/slcan)

@@ -85,7 +85,7 @@ TEST(HalFrame, OversizeDlcPassedOnForTheDecoderToReject) {
 TEST(HalBusFactory, UnknownSpecExplainsTheChoices) {
   std::string error;
   EXPECT_EQ(host::open_bus("can0", error), nullptr);
-  EXPECT_NE(error.find("expected socketcan:IFACE, unix:PATH or loopback"), std::string::npos) << error;
+  EXPECT_NE(error.find("expected socketcan:IFACE, unix:PATH, slcan:PATH or loopback"), std::string::npos) << error;
   EXPECT_EQ(host::open_bus("unix:", error), nullptr);
   EXPECT_NE(error.find("socket path"), std::string::npos) << error;
   EXPECT_EQ(host::open_bus("socketcan:", error), nullptr);

@@ -38,7 +38,7 @@ struct CampaignOptions {
   DynamicsKind dynamics = DynamicsKind::kKinematic;
   EvalMode mode = EvalMode::kCapture;
   fw::TrackerKind tracker = fw::TrackerKind::kOrbit;  // who flies TRACK (arcpilot-fw --tracker)
-  std::string bus = "loopback";                       // loopback | unix:PATH | socketcan:IFACE
+  std::string bus = "loopback";                       // loopback | unix:PATH | socketcan:IFACE | slcan:PATH
   bool external_fw = false;                           // a firmware is already on the bus
   std::filesystem::path fw_binary;                    // arcpilot-fw, for socket buses
   std::optional<std::filesystem::path> out_dir;

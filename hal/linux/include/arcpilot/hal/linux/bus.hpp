@@ -1,6 +1,7 @@
 // Linux CAN transports behind hal::CanBus, chosen by one spec string:
 //   socketcan:IFACE  raw SocketCAN socket (vcan0, can0, ...)
 //   unix:PATH        Unix-domain socket bus for hosts without vcan (docs/PROTOCOL.md)
+//   slcan:PATH       an SLCAN (Lawicel) adapter on a tty/pty or Unix stream socket (docs/SLCAN.md)
 //   loopback         in-process bus; open_peer() adds endpoints to it
 #pragma once
 
