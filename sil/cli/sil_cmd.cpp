@@ -82,7 +82,7 @@ void add_sil_commands(CLI::App& app) {
   s->add_option("--mode", a->mode, "capture (capture ends an episode) or tracking (500 ticks)");
   s->add_option("--tracker", a->tracker, "who flies after capture: orbit (rule-based standoff) or policy")
       ->capture_default_str();
-  s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE");
+  s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE | slcan:PATH");
   s->add_option("--target", a->opt.target,
                 "Fly the board image instead of arcpilot-fw: mps2-an386 (qemu-system-arm, SLCAN on UART0)");
   s->add_option("--image", a->opt.image, "Board image for --target (default: the one this build cross-built)");

@@ -39,7 +39,7 @@ struct CampaignOptions {
   DynamicsKind dynamics = DynamicsKind::kKinematic;
   EvalMode mode = EvalMode::kCapture;
   fw::TrackerKind tracker = fw::TrackerKind::kOrbit;  // who flies TRACK (arcpilot-fw --tracker)
-  std::string bus = "loopback";                       // loopback | unix:PATH | socketcan:IFACE
+  std::string bus = "loopback";                       // loopback | unix:PATH | socketcan:IFACE | slcan:PATH
   bool external_fw = false;                           // a firmware is already on the bus
   std::filesystem::path fw_binary;                    // arcpilot-fw, for socket buses
   // "": the host firmware; "mps2-an386": the board image under QEMU, on its own
