@@ -182,19 +182,30 @@ TEST_F(PilTest, GarbageOnTheUartNeverStopsTheImage) {
 
   std::mt19937 rng(17);
   std::string garbage;
-  for (int i = 0; i < 64 * 1024; ++i) garbage.push_back(static_cast<char>(rng() & 0xFF));
-  for (int i = 0; i < 50; ++i)
-    garbage += "t123" + std::string(static_cast<std::size_t>(200 + i), '8') + "\r";  // overlong
+  for (int i = 0; i < 16 * 1024; ++i) garbage.push_back(static_cast<char>(rng() & 0xFF));
+  for (int i = 0; i < 40; ++i) garbage += "t123" + std::string(static_cast<std::size_t>(200 + i), '8') + "\r";
   garbage += std::string(
                  "t1\x00\x01\xff"
                  "2\r",
                  8) +
              "T1234567899\r" + "r8008\r" + "S9\r" + "C\r";
+  // Then a version query: its answer proves the image took every byte before it.
+  garbage += "\rV\r";
   const int fd = connect_unix(sock);
   ASSERT_GE(fd, 0);
   write_all(fd, garbage);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let the image chew on it
+  std::string back;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  timeval tv{0, 100'000};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  while (back.find("V1013\r") == std::string::npos && std::chrono::steady_clock::now() < end) {
+    char buf[4096];
+    const ssize_t n = read(fd, buf, sizeof buf);
+    if (n > 0) back.append(buf, static_cast<std::size_t>(n));
+  }
   close(fd);
+  EXPECT_NE(back.find("V1013\r"), std::string::npos) << "no answer after the garbage";
+  EXPECT_NE(back.find('\a'), std::string::npos) << "garbage was not refused with BEL";
   EXPECT_FALSE(image.ended()) << slurp(log);
 
   std::string err;

@@ -232,7 +232,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
 
   InProcessApp local;
   std::function<void()> pump;
-  if (opt.bus == "loopback") {
+  if (!on_target && opt.bus == "loopback") {
     local.bus = bus->open_peer(err);
     if (!local.bus) throw CampaignError("loopback: " + err);
     fw::FlightAppConfig cfg;
