@@ -12,6 +12,7 @@
 #include "arcpilot/hal/mps2/cmsdk_uart.hpp"
 #include "arcpilot/hal/mps2/flash_sections.hpp"
 #include "arcpilot/hal/mps2/slcan_uart_bus.hpp"
+#include "arcpilot/hal/mps2/stack_paint.hpp"
 #include "arcpilot/hal/mps2/wake_timer.hpp"
 #include "arcpilot/hal/mps2/watchdog.hpp"
 #include "arcpilot/target/golden_format.hpp"
@@ -28,6 +29,8 @@ fw::Controller g_controller{&g_clock};
 hal::mps2::SlcanUartBus g_bus{hal::mps2::uart0(), g_clock};
 fw::FlightApp g_app{g_bus, g_clock, g_log, g_controller};
 
+constexpr std::uint32_t kStackCheckPolls = 256;
+
 [[noreturn]] void fly() {
   hal::mps2::uart0().start(hal::mps2::kUart0Base, hal::mps2::kUart0RxIrq, hal::mps2::kUartBaud);
   hal::mps2::wake_timer_start(hal::mps2::kWakeTickUs);
@@ -36,9 +39,19 @@ fw::FlightApp g_app{g_bus, g_clock, g_log, g_controller};
   (void)g_app.init(g_storage.weights());  // logs its verdict; a refused blob keeps BOOT on the bus
   // The superloop, the one loop without a bound: each poll() is bounded
   // (FlightApp), and a poll that never returns is the watchdog's to end.
-  for (;;) {
+  std::size_t stack_reported = 0;
+  for (std::uint32_t polls = 0;; ++polls) {
     g_app.poll();
     hal::mps2::watchdog_kick();
+    // The painted high-water mark in flight, printed when it grows. Scanning the
+    // paint costs ~1,600 instructions, so only every kStackCheckPolls polls.
+    if (polls % kStackCheckPolls == 0) {
+      const std::size_t used = hal::mps2::stack_used_bytes();
+      if (used > stack_reported) {
+        stack_reported = used;
+        emit(fw::TextLine{}.str("STACK used=").dec(used).str(" size=").dec(hal::mps2::stack_size_bytes()));
+      }
+    }
   }
 }
 
