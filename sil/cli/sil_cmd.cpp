@@ -26,6 +26,7 @@ struct SilArgs {
   bool json = false;
   bool quiet = false;
   bool no_plots = false;
+  bool timeout_given = false;
 };
 
 [[noreturn]] void fail(const std::string& what, int code = 2) {
@@ -38,6 +39,9 @@ void run(SilArgs& a) {
   if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
   if (!fw::parse_tracker(a.tracker, a.opt.tracker)) fail("--tracker must be policy or orbit, not " + a.tracker);
   if (!a.opt.image.empty() && a.opt.target.empty()) fail("--image needs --target " + std::string(sil::kTargetBoard));
+  // Under QEMU the deadline only tells a hung image from a slow host: an emulator
+  // thread descheduled on a loaded machine must not count as a missed command.
+  if (!a.opt.target.empty() && !a.timeout_given) a.opt.timeout_ms = sil::kTargetTimeoutMs;
   if (!a.out.empty()) a.opt.out_dir = a.out;
   a.opt.plots = !a.no_plots;
   a.opt.stop = &tools::stop_signal();
@@ -90,7 +94,8 @@ void add_sil_commands(CLI::App& app) {
               "With --target: qemu -icount shift=0, so max_inference_us x 1000 = instructions per step");
   s->add_flag("--external-fw", a->opt.external_fw, "A firmware is already on the bus: do not start arcpilot-fw");
   s->add_option("--fw", a->opt.fw_binary, "arcpilot-fw binary (default: next to arcpilot)");
-  s->add_option("--timeout-ms", a->opt.timeout_ms, "Per-tick deadline for the command")
+  s->add_option("--timeout-ms", a->opt.timeout_ms, "Per-tick deadline for the command (500; 5000 with --target)")
+      ->each([a](const std::string&) { a->timeout_given = true; })
       ->transform(tools::integer_in<std::uint32_t>(1, kMaxTimeoutMs));
   s->add_flag("--realtime", a->opt.realtime, "Pace ticks by the wall clock (a real board on a real bus)");
   s->add_option("--out", a->out, "Write episodes.jsonl, summary.json, trajectories.csv, bus.log, plots here");

@@ -51,6 +51,7 @@ CampaignOptions flight(const fs::path& out, const std::string& blob, DynamicsKin
   o.out_dir = out;
   o.plots = false;
   o.trajectory_episodes = 3;
+  o.timeout_ms = kTargetTimeoutMs;  // as arcpilot sil --target: a loaded host must not miss a command
   return o;
 }
 
@@ -213,6 +214,7 @@ TEST_F(PilTest, GarbageOnTheUartNeverStopsTheImage) {
   ASSERT_TRUE(bus) << err;
   ASSERT_TRUE(bus->set_filter(fw::proto::kIdBase, fw::proto::kIdMask));
   LockstepOptions lo;
+  lo.timeout_us = kTargetTimeoutMs * 1000;
   Lockstep lockstep(*bus, lo, {}, nullptr);
   bool up = false;
   for (int i = 0; i < 50 && !up; ++i) up = lockstep.wait_for_status(100'000);
