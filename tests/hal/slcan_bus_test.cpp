@@ -163,12 +163,27 @@ bool same(const hal::CanFrame& a, const hal::CanFrame& b) {
   return a.id == b.id && a.dlc == b.dlc && std::memcmp(a.data, b.data, sizeof a.data) == 0;
 }
 
-// Receives until a timeout of `quiet_us`, collecting the frames.
-std::vector<hal::CanFrame> drain(hal::CanBus& bus, std::uint32_t quiet_us = 50000) {
+// Receives until n frames came (or 5 s passed), then until 20 ms of quiet, so
+// that extra frames show too. The line keeps order: once the last frame sent is
+// in, everything sent before it has been decoded and counted.
+std::vector<hal::CanFrame> receive_n(hal::CanBus& bus, std::size_t n) {
   std::vector<hal::CanFrame> got;
   hal::CanFrame f;
-  while (bus.receive(f, quiet_us) == hal::RxStatus::kFrame) got.push_back(f);
+  const auto until = Clock::now() + std::chrono::seconds(5);
+  while (got.size() < n && Clock::now() < until) {
+    if (bus.receive(f, 10000) == hal::RxStatus::kFrame) got.push_back(f);
+  }
+  while (bus.receive(f, 20000) == hal::RxStatus::kFrame) got.push_back(f);
   return got;
+}
+
+// Keeps receiving (frames are dropped) until pred() holds or 5 s passed.
+template <class Pred>
+bool pump_until(hal::CanBus& bus, Pred pred) {
+  hal::CanFrame f;
+  const auto until = Clock::now() + std::chrono::seconds(5);
+  while (!pred() && Clock::now() < until) (void)bus.receive(f, 10000);
+  return pred();
 }
 
 enum class Line { kPty, kSocket };
@@ -243,11 +258,12 @@ TEST_P(SlcanBus, StartSequenceOpensAClosedAdapterAndFramesFlowBothWays) {
     const hal::CanFrame in[] = {frame(0x100, 8, 0x50), frame(0x1FFFFFFF | hal::kCanIdExtendedFlag, 8, 0xF0),
                                 frame(0x001, 1, 7)};
     for (const auto& f : in) peer->send_frame(f);
-    const auto got = drain(*bus);
+    const auto got = receive_n(*bus, 3);
     ASSERT_EQ(got.size(), 3u);
     for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(same(got[i], in[i])) << i;
     EXPECT_EQ(bus->counters().rx, 3u);
-    EXPECT_EQ(sl->link_counters().acks, 4u);  // z, z, Z, z: counted, never delivered
+    // z, z, Z, z: counted, never delivered.
+    EXPECT_TRUE(pump_until(*bus, [&] { return sl->link_counters().acks == 4; })) << sl->link_counters().acks;
     EXPECT_EQ(bus->counters().errors, 0u);
     EXPECT_EQ(bus->counters().dropped, 0u);
   }
@@ -265,14 +281,14 @@ TEST_P(SlcanBus, TheFilterHoldsForFramesFromTheLine) {
   peer->send_frame(frame(0x105 | hal::kCanIdExtendedFlag, 2, 3));
   peer->send_frame(frame(0x105 | hal::kCanIdRemoteFlag, 2, 0));
   peer->send_frame(frame(0x10F, 1, 4));
-  const auto got = drain(*bus);
+  const auto got = receive_n(*bus, 2);
   ASSERT_EQ(got.size(), 2u);
   EXPECT_EQ(got[0].id, 0x105u);
   EXPECT_EQ(got[1].id, 0x10Fu);
   EXPECT_EQ(bus->counters().dropped, 0u);  // filtered frames are not counted
   ASSERT_TRUE(bus->set_filter(0, 0));
   peer->send_frame(frame(0x105 | hal::kCanIdExtendedFlag, 2, 3));
-  const auto open = drain(*bus);
+  const auto open = receive_n(*bus, 1);
   ASSERT_EQ(open.size(), 1u);
   EXPECT_EQ(open[0].id, 0x105u | hal::kCanIdExtendedFlag);
 }
@@ -309,7 +325,7 @@ TEST_P(SlcanBus, GarbageFromThePeerIsCountedAndSurvived) {
   garbage += "\a";                                     // an error reply
   garbage += "\rt3218CAFEBABE01020304\r";
   peer->send_text(garbage);
-  const auto got = drain(*bus);
+  const auto got = receive_n(*bus, 1);
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0].id, 0x321u);
   EXPECT_EQ(got[0].data[3], 0xBE);
@@ -334,9 +350,8 @@ TEST_P(SlcanBus, AFrameTheAdapterRefusesCountsAnError) {
   ASSERT_NE(bus, nullptr);
   peer->inject("C\r");                        // the adapter's channel closes behind the backend's back
   EXPECT_TRUE(bus->send(frame(0x10, 0, 0)));  // written: the refusal comes back later
-  (void)drain(*bus);
+  EXPECT_TRUE(pump_until(*bus, [&] { return bus->link_counters().bells == 1; }));
   EXPECT_EQ(peer->counters().dropped_closed, 1u);
-  EXPECT_EQ(bus->link_counters().bells, 1u);
   EXPECT_EQ(bus->counters().errors, 1u);
   EXPECT_TRUE(peer->frames().empty());
 }
