@@ -119,6 +119,11 @@ TEST_F(PilTest, TargetOptionsAreChecked) {
   o.bus = "unix:/tmp/x";
   EXPECT_THAT([&] { run_campaign(o, nullptr); },
               testing::ThrowsMessage<CampaignError>(testing::HasSubstr("brings its own bus")));
+  o.target.clear();
+  o.bus = "slcan:/dev/ttyACM0";
+  EXPECT_THAT([&] { run_campaign(o, nullptr); },
+              testing::ThrowsMessage<CampaignError>(testing::HasSubstr("a serial line has two ends")));
+  o.target = kTargetBoard;
   o.bus = "loopback";
   o.image = dir_.path() / "missing.elf";
   EXPECT_THAT([&] { run_campaign(o, nullptr); },

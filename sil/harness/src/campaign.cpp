@@ -187,6 +187,12 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   } else if (opt.icount) {
     throw CampaignError("--icount counts the board image's instructions: it needs --target");
   }
+  if (!on_target && opt.bus.starts_with("slcan:") && !opt.external_fw) {
+    throw CampaignError("--bus " + opt.bus +
+                        ": a serial line has two ends, so the firmware must already be on it (--external-fw), "
+                        "or use --target " +
+                        std::string(kTargetBoard));
+  }
   const bool child_fw = !on_target && opt.bus != "loopback" && !opt.external_fw;
   const fs::path fw_bin = opt.fw_binary.empty() ? default_firmware_binary() : opt.fw_binary;
   if (child_fw) {

@@ -17,7 +17,7 @@
 namespace arcpilot::sil {
 
 inline constexpr const char* kTargetBoard = "mps2-an386";  // the one board with an image
-inline constexpr std::uint32_t kTargetTimeoutMs = 5000;     // the SIL's per-tick deadline for it
+inline constexpr std::uint32_t kTargetTimeoutMs = 5000;    // the SIL's per-tick deadline for it
 
 struct TargetOptions {
   std::filesystem::path image;                     // empty: default_target_image()
