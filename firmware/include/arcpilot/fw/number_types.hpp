@@ -126,21 +126,14 @@ struct Fixed {
 
   template <std::size_t In, std::size_t Out, bool Relu>
   static void dense(const weight* w, const weight* b, const DenseQ& q, const value* x, value* y) {
-    std::int64_t acc[Out];
-    kern::matvec_exact<In, Out>(w, x, acc);
-    kern::requantize_sums<Out, Relu>(acc, q.sum_mul_log2, nullptr, 0, b, q.bias_mul_log2, q.sum, q.out, y);
+    kern::dense_fixed<In, Out, Relu>(w, b, q.sum_mul_log2, q.bias_mul_log2, q.sum, q.out, x, y);
   }
 
   template <std::size_t D, std::size_t U>
   static void gates(const weight* wx, const weight* wh, const weight* b, const LstmQ<D, U>& q, const value* x,
                     const value* h, bool first, value* z) {
-    constexpr std::size_t G = kGateRowsOf<U>;
-    std::int64_t sx[G];
-    std::int64_t sh[G];
-    kern::matvec_exact<D, G>(wx, x, sx);
-    if (!first) kern::matvec_exact<U, G>(wh, h, sh);
-    kern::requantize_sums<G, false>(sx, q.x_mul_log2, first ? nullptr : sh, q.h_mul_log2, b, q.b_mul_log2, q.sum, q.pre,
-                                    z);
+    kern::gates_fixed<D, U, kGateRowsOf<U>>(wx, wh, b, q.x_mul_log2, q.h_mul_log2, q.b_mul_log2, q.sum, q.pre, x, h,
+                                            first, z);
   }
 
   template <std::size_t D, std::size_t U>

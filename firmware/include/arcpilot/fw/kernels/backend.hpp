@@ -10,6 +10,9 @@
 // backend against the scalar one.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+
 #include "arcpilot/fw/kernels/scalar_f32.hpp"
 #include "arcpilot/fw/kernels/scalar_fixed.hpp"
 
@@ -40,6 +43,8 @@ using scalar::dense_f32;
 using scalar::GateCacheF32;
 using scalar::gates_f32;
 using scalar::tanh_affine;
+using cm4::dense_fixed;
+using cm4::gates_fixed;
 using cm4::matvec_exact;
 using scalar::requantize_sums;
 using scalar::activate_q15;
@@ -54,6 +59,29 @@ using scalar::matvec_exact;
 using scalar::requantize_sums;
 using scalar::activate_q15;
 using scalar::lstm_update_q15;
+#endif
+
+#if !defined(ARCPILOT_KERNELS_CM4)
+// A fixed-point layer: its matvec, then its requantisation (the M4's kernels
+// do both in one pass). y = relu?(requantize(W x 2^ka + b 2^kb, sum, out)).
+template <std::size_t In, std::size_t Out, bool Relu>
+void dense_fixed(const std::int16_t* w, const std::int16_t* b, int ka, int kb, int sum, int out,
+                 const std::int16_t* x, std::int16_t* y) {
+  std::int64_t acc[Out];
+  matvec_exact<In, Out>(w, x, acc);
+  requantize_sums<Out, Relu>(acc, ka, nullptr, 0, b, kb, sum, out, y);
+}
+
+// z = requantize(Wx x 2^kx + Wh h 2^kh + b 2^kb, sum, pre); `first`: h is zero.
+template <std::size_t D, std::size_t U, std::size_t G>
+void gates_fixed(const std::int16_t* wx, const std::int16_t* wh, const std::int16_t* b, int kx, int kh, int kb,
+                 int sum, int pre, const std::int16_t* x, const std::int16_t* h, bool first, std::int16_t* z) {
+  std::int64_t sx[G];
+  std::int64_t sh[G];
+  matvec_exact<D, G>(wx, x, sx);
+  if (!first) matvec_exact<U, G>(wh, h, sh);
+  requantize_sums<G, false>(sx, kx, first ? nullptr : sh, kh, b, kb, sum, pre, z);
+}
 #endif
 
 }  // namespace arcpilot::fw::kernels::selected
