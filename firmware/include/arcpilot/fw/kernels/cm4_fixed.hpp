@@ -45,7 +45,8 @@ struct Requant {
   std::int32_t kb, round, k, rs, rs32;
   bool set(int kbias, int kmin, int from_frac, int to_frac) {
     const int r = from_frac - to_frac;
-    if (r < 0 || r > 31 || kbias < 0 || kbias > 15 || kmin < 0 || kmin > r) return false;
+    // k > 0 only when the bias has the sum's fraction (kb = 0): c' then fits 32 bits.
+    if (r < 0 || r > 31 || kbias < 0 || kbias > 31 || kmin < 0 || kmin > r || (kmin > 0 && kbias > 0)) return false;
     kb = kbias;
     round = r > 0 ? std::int32_t{1} << (r - 1) : 0;
     k = kmin;
@@ -70,21 +71,22 @@ struct Requant {
 }  // namespace detail
 
 // r0 w, r1 x, r2:r3 acc, r4-r8 x words, r9-r12 lr W words; the loop's
-// constants on the stack: pb, y - b - 2, kb, round, k, rs, rs32, b end.
+// constants on the stack: pb, y - b - 2, kb, 32 - kb, round, k, rs, rs32, b end.
 #define ARCPILOT_CM4_DENSE_ASM(SAT, FIX) \
   asm volatile( \
       "ldm r0, {r4-r12, lr}\n\t" \
-      "push {r6-r12, lr}\n\t" \
-      "mov r0, r4\n\t" \
-      "mov r1, r5\n" \
+      "push {r4-r12}\n\t" \
+      "ldr r1, [r0, #40]\n\t" \
+      "mov r0, lr\n" \
       "1:\n\t" \
-      "ldm sp, {r4-r8}\n\t" \
-      "ldrsh r9, [r4], #2\n\t" \
+      "ldm sp, {r4-r9}\n\t" \
+      "ldrsh r10, [r4], #2\n\t" \
       "str r4, [sp]\n\t" \
-      "lsl r9, r9, r6\n\t" \
-      "add r9, r9, r7\n\t" \
-      "asr r2, r9, r8\n\t" \
-      "asr r3, r2, #31\n\t" \
+      "lsl r2, r10, r6\n\t" \
+      "asr r3, r10, r7\n\t" \
+      "adds r2, r2, r8\n\t" \
+      "adc r3, r3, #0\n\t" \
+      "asr r2, r2, r9\n\t" \
       ".rept %c[q]\n\t" \
       "ldmia r1!, {r4-r8}\n\t" \
       "ldmia r0!, {r9-r12, lr}\n\t" \
@@ -118,12 +120,12 @@ struct Requant {
       "smlald r2, r3, r7, r12\n\t" \
       ".endif\n\t" \
       ".endif\n\t" \
-      "ldm sp, {r4-r11}\n\t" ARCPILOT_CM4_ROW_END("r2", "r3", "r6", "r7", "r9", "r10", SAT, FIX) \
+      "ldm sp, {r4-r12}\n\t" ARCPILOT_CM4_ROW_END("r2", "r3", "r6", "r7", "r10", "r11", SAT, FIX) \
       "strh r6, [r4, r5]\n\t" \
       "sub r1, r1, #%c[xb]\n\t" \
-      "cmp r4, r11\n\t" \
+      "cmp r4, r12\n\t" \
       "bne 1b\n\t" \
-      "add sp, sp, #32\n\t" \
+      "add sp, sp, #36\n\t" \
       : "+r"(c) \
       : [q] "i"(In / 2 / 5), [t] "i"(In / 2 % 5), [xb] "i"(2 * In) \
       : "r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r10", "r11", "r12", "lr", "cc", "memory");
@@ -140,16 +142,17 @@ void dense_fixed(const std::int16_t* w, const std::int16_t* b, int ka, int kb, i
     scalar::requantize_sums<Out, Relu>(acc, ka, nullptr, 0, b, kb, sum, out, y);
     return;
   }
-  std::uint32_t ctx[10] = {reinterpret_cast<std::uint32_t>(w),
-                           reinterpret_cast<std::uint32_t>(x),
-                           reinterpret_cast<std::uint32_t>(b),
+  std::uint32_t ctx[11] = {reinterpret_cast<std::uint32_t>(b),
                            reinterpret_cast<std::uint32_t>(y) - reinterpret_cast<std::uint32_t>(b) - 2,
                            static_cast<std::uint32_t>(q.kb),
+                           static_cast<std::uint32_t>(32 - q.kb),
                            static_cast<std::uint32_t>(q.round),
                            static_cast<std::uint32_t>(q.k),
                            static_cast<std::uint32_t>(q.rs),
                            static_cast<std::uint32_t>(q.rs32),
-                           reinterpret_cast<std::uint32_t>(b + Out)};
+                           reinterpret_cast<std::uint32_t>(b + Out),
+                           reinterpret_cast<std::uint32_t>(w),
+                           reinterpret_cast<std::uint32_t>(x)};
   register std::uint32_t* c asm("r0") = ctx;
   if constexpr (Relu) {
     ARCPILOT_CM4_DENSE_ASM("usat r6, #15,", "bic")
@@ -190,36 +193,41 @@ void dense_fixed(const std::int16_t* w, const std::int16_t* b, int ka, int kb, i
 
 // Gate rows from two parts: A1 (w1, x1, N1 words) << d, + c', + A2 (w2, x2).
 // r0 w1, r1 x1, r2 w2, r3 x2, r4-r7 x words, r8-r11 W words, r12:lr acc; the
-// stack: pb, y - b - 2, rs, rs32, b end, kb, round, k, d, 32 - d.
+// stack: pb, y - b - 2, rs, rs32, b end, kb, 32 - kb, round, k, d, 32 - d.
 #define ARCPILOT_CM4_GATES_ASM(SAT, FIX)                                                       \
   asm volatile(                                                                              \
-      "add r4, r0, #16\n\t"                                                                  \
-      "ldm r4, {r4-r12, lr}\n\t"                                                             \
+      "ldr r4, [r0, #40]\n\t"                                                               \
+      "push {r4}\n\t"                                                                        \
+      "ldm r0, {r4-r12, lr}\n\t"                                                             \
       "push {r4-r12, lr}\n\t"                                                                \
+      "add r0, r0, #44\n\t"                                                                  \
       "ldm r0, {r0-r3}\n"                                                                    \
       "1:\n\t"                                                                               \
       "mov r12, #0\n\t"                                                                      \
       "mov lr, #0\n\t" ARCPILOT_CM4_PART4("r0", "r1", "%c[n1]")                              \
       "ldm sp, {r4-r11}\n\t"                                                                 \
-      "ldrd r5, r6, [sp, #32]\n\t"                                                           \
+      "ldrd r5, r6, [sp, #36]\n\t"                                                           \
       "lsl lr, lr, r5\n\t"                                                                   \
       "lsr r7, r12, r6\n\t"                                                                  \
       "orr lr, lr, r7\n\t"                                                                   \
       "lsl r12, r12, r5\n\t"                                                                 \
       "ldrsh r7, [r4], #2\n\t"                                                               \
       "str r4, [sp]\n\t"                                                                     \
-      "lsl r7, r7, r9\n\t"                                                                   \
-      "add r7, r7, r10\n\t"                                                                  \
-      "asr r7, r7, r11\n\t"                                                                  \
-      "adds r12, r12, r7\n\t"                                                                \
-      "adc lr, lr, r7, asr #31\n\t" ARCPILOT_CM4_PART4("r2", "r3", "%c[n2]")                 \
+      "lsl r8, r7, r9\n\t"                                                                   \
+      "asr r7, r7, r10\n\t"                                                                  \
+      "adds r8, r8, r11\n\t"                                                                 \
+      "adc r7, r7, #0\n\t"                                                                   \
+      "ldr r9, [sp, #32]\n\t"                                                                \
+      "asr r8, r8, r9\n\t"                                                                   \
+      "adds r12, r12, r8\n\t"                                                                \
+      "adc lr, lr, r7\n\t" ARCPILOT_CM4_PART4("r2", "r3", "%c[n2]")                          \
       "ldm sp, {r4-r8}\n\t" ARCPILOT_CM4_ROW_END("r12", "lr", "r9", "r10", "r6", "r7", SAT, FIX) \
       "strh r9, [r4, r5]\n\t"                                                                \
       "sub r1, r1, #%c[xb1]\n\t"                                                             \
       "sub r3, r3, #%c[xb2]\n\t"                                                             \
       "cmp r4, r8\n\t"                                                                       \
       "bne 1b\n\t"                                                                           \
-      "add sp, sp, #40\n\t"                                                                  \
+      "add sp, sp, #44\n\t"                                                                  \
       : "+r"(c)                                                                              \
       : [n1] "i"(N1 / 2), [n2] "i"(N2 / 2), [xb1] "i"(2 * N1), [xb2] "i"(2 * N2)             \
       : "r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r10", "r11", "r12", "lr", "cc", "memory");
@@ -230,21 +238,22 @@ namespace detail {
 template <std::size_t N1, std::size_t N2, std::size_t G>
 void gate_rows(const std::int16_t* w1, const std::int16_t* x1, const std::int16_t* w2, const std::int16_t* x2,
                const std::int16_t* b, const Requant& q, int d, std::int16_t* y) {
-  static_assert(N1 % 2 == 0 && N2 % 2 == 0 && 2 * N1 < 4096 && 2 * N2 < 4096);
-  std::uint32_t ctx[14] = {reinterpret_cast<std::uint32_t>(w1),
-                           reinterpret_cast<std::uint32_t>(x1),
-                           reinterpret_cast<std::uint32_t>(w2),
-                           reinterpret_cast<std::uint32_t>(x2),
-                           reinterpret_cast<std::uint32_t>(b),
+  static_assert(N1 % 2 == 0 && N2 % 2 == 0 && N1 > 0 && 2 * N1 < 4096 && 2 * N2 < 4096);
+  std::uint32_t ctx[15] = {reinterpret_cast<std::uint32_t>(b),
                            reinterpret_cast<std::uint32_t>(y) - reinterpret_cast<std::uint32_t>(b) - 2,
                            static_cast<std::uint32_t>(q.rs),
                            static_cast<std::uint32_t>(q.rs32),
                            reinterpret_cast<std::uint32_t>(b + G),
                            static_cast<std::uint32_t>(q.kb),
+                           static_cast<std::uint32_t>(32 - q.kb),
                            static_cast<std::uint32_t>(q.round),
                            static_cast<std::uint32_t>(q.k),
                            static_cast<std::uint32_t>(d),
-                           static_cast<std::uint32_t>(32 - d)};
+                           static_cast<std::uint32_t>(32 - d),
+                           reinterpret_cast<std::uint32_t>(w1),
+                           reinterpret_cast<std::uint32_t>(x1),
+                           reinterpret_cast<std::uint32_t>(w2),
+                           reinterpret_cast<std::uint32_t>(x2)};
   register std::uint32_t* c asm("r0") = ctx;
   ARCPILOT_CM4_GATES_ASM("ssat r9, #16,", "eor")
 }
@@ -256,11 +265,18 @@ void gate_rows(const std::int16_t* w1, const std::int16_t* x1, const std::int16_
 template <std::size_t D, std::size_t U, std::size_t G>
 void gates_fixed(const std::int16_t* wx, const std::int16_t* wh, const std::int16_t* b, int kx, int kh, int kb,
                  int sum, int pre, const std::int16_t* x, const std::int16_t* h, bool first, std::int16_t* z) {
+  detail::Requant q;
   if (first) {
-    dense_fixed<D, G, false>(wx, b, kx, kb, sum, pre, x, z);
+    // Wx x << kx, then c' (k = 0): kx and kb may both be positive here.
+    if (kx <= 31 && q.set(kb, 0, sum, pre)) {
+      detail::gate_rows<D, 0, G>(wx, x, nullptr, nullptr, b, q, kx, z);
+    } else {
+      std::int64_t sx[G];
+      matvec_exact<D, G>(wx, x, sx);
+      scalar::requantize_sums<G, false>(sx, kx, nullptr, 0, b, kb, sum, pre, z);
+    }
     return;
   }
-  detail::Requant q;
   const int kmin = kx < kh ? kx : kh;
   if (!q.set(kb, kmin, sum, pre) || kx - kmin > 31 || kh - kmin > 31) {
     std::int64_t sx[G];
