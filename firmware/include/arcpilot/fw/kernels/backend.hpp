@@ -22,6 +22,7 @@
 #include "arcpilot/fw/kernels/avx2_fixed.hpp"
 #elif defined(__ARM_FEATURE_DSP)
 #define ARCPILOT_KERNELS_CM4 1
+#include "arcpilot/fw/kernels/cm4_f32.hpp"
 #include "arcpilot/fw/kernels/cm4_fixed.hpp"
 #endif
 
@@ -39,9 +40,9 @@ using avx2::activate_q15;
 using avx2::lstm_update_q15;
 #elif defined(ARCPILOT_KERNELS_CM4)
 inline constexpr const char* kName = "cm4";
-using scalar::dense_f32;
+using cm4::dense_f32;
 using scalar::GateCacheF32;
-using scalar::gates_f32;
+using cm4::gates_f32;
 using scalar::tanh_affine;
 using cm4::dense_fixed;
 using cm4::gates_fixed;
