@@ -47,7 +47,7 @@ alignas(8) inline constexpr float kZeros[8] = {};
   ".set arcpilot_ph, (arcpilot_ph + arcpilot_n) & 7\n\t"
 
 // All the terms of a part of N terms (N % 4 == 0), from phase PH.
-#define ARCPILOT_CM4_PART(X, W, N)                                                               \
+#define ARCPILOT_CM4_PART(X, W, N) \
   ".set arcpilot_n, 12\n\t"                                                                      \
   ".rept (" N ") / 12\n\t" ARCPILOT_CM4_TERMS(X, W) ".endr\n\t"                                  \
   ".if (" N ") %% 12\n\t"                                                                        \
@@ -55,33 +55,38 @@ alignas(8) inline constexpr float kZeros[8] = {};
 
 // The row sum ((p0 + p4) + (p1 + p5)) + ((p2 + p6) + (p3 + p7)) + b into s0,
 // ReLU'd when RELU (v > 0 ? v : NaN ? v : +0), stored; s0-s7 back to +0.
-#define ARCPILOT_CM4_F32_ROW_END(B, Y, Z, RELU)                                                      \
-  "vadd.f32 s0, s0, s4\n\t"                                                                      \
-  "vadd.f32 s1, s1, s5\n\t"                                                                      \
-  "vadd.f32 s2, s2, s6\n\t"                                                                      \
-  "vadd.f32 s3, s3, s7\n\t"                                                                      \
-  "vadd.f32 s0, s0, s1\n\t"                                                                      \
-  "vadd.f32 s2, s2, s3\n\t"                                                                      \
-  "vadd.f32 s0, s0, s2\n\t"                                                                      \
-  "vldmia " B "!, {s1}\n\t"                                                                      \
-  "vadd.f32 s0, s0, s1\n\t"                                                                      \
-  ".if " RELU "\n\t"                                                                             \
-  "vldmia " Z ", {s1-s8}\n\t"                                                                    \
-  "vcmp.f32 s0, #0\n\t"                                                                          \
-  "vmrs APSR_nzcv, fpscr\n\t"                                                                    \
-  "it ls\n\t"                                                                                    \
-  "vmovls.f32 s0, s8\n\t"                                                                        \
-  "vstmia " Y "!, {s0}\n\t"                                                                      \
-  "vmov.f32 s0, s8\n\t"                                                                          \
-  ".else\n\t"                                                                                    \
-  "vstmia " Y "!, {s0}\n\t"                                                                      \
-  "vldmia " Z ", {s0-s7}\n\t"                                                                    \
+#define ARCPILOT_CM4_F32_ROW_END(B, Y, Z, RELU) \
+  "vadd.f32 s0, s0, s4\n\t"                     \
+  "vadd.f32 s1, s1, s5\n\t"                     \
+  "vadd.f32 s2, s2, s6\n\t"                     \
+  "vadd.f32 s3, s3, s7\n\t"                     \
+  "vadd.f32 s0, s0, s1\n\t"                     \
+  "vadd.f32 s2, s2, s3\n\t"                     \
+  "vadd.f32 s0, s0, s2\n\t"                     \
+  "vldmia " B                                   \
+  "!, {s1}\n\t"                                 \
+  "vadd.f32 s0, s0, s1\n\t"                     \
+  ".if " RELU                                   \
+  "\n\t"                                        \
+  "vldmia " Z                                   \
+  ", {s1-s8}\n\t"                               \
+  "vcmp.f32 s0, #0\n\t"                         \
+  "vmrs APSR_nzcv, fpscr\n\t"                   \
+  "it ls\n\t"                                   \
+  "vmovls.f32 s0, s8\n\t"                       \
+  "vstmia " Y                                   \
+  "!, {s0}\n\t"                                 \
+  "vmov.f32 s0, s8\n\t"                         \
+  ".else\n\t"                                   \
+  "vstmia " Y                                   \
+  "!, {s0}\n\t"                                 \
+  "vldmia " Z                                   \
+  ", {s0-s7}\n\t"                               \
   ".endif\n\t"
 
-#define ARCPILOT_CM4_F32_CLOBBERS                                                                   \
-  "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13", "s14", "s15", \
-      "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24", "s25", "s26", "s27", "s28", "s29", \
-      "s30", "s31", "cc", "memory"
+#define ARCPILOT_CM4_F32_CLOBBERS                                                                                     \
+  "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13", "s14", "s15", "s16", "s17", \
+      "s18", "s19", "s20", "s21", "s22", "s23", "s24", "s25", "s26", "s27", "s28", "s29", "s30", "s31", "cc", "memory"
 
 }  // namespace detail
 

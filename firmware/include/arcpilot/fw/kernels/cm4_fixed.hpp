@@ -60,12 +60,18 @@ struct Requant {
 // SAT "ssat T, #16," and FIX "eor" (plain) or "usat T, #15," and "bic" (ReLU):
 // when the shifted value does not fit 32 bits its sign picks the bound.
 #define ARCPILOT_CM4_ROW_END(LO, HI, T, K, RS, RS32, SAT, FIX) \
-  "lsr " LO ", " LO ", " RS "\n\t"                             \
-  "lsl " T ", " HI ", " RS32 "\n\t"                            \
-  "orr " LO ", " LO ", " T "\n\t"                              \
-  "asr " HI ", " HI ", " RS "\n\t"                             \
-  "movw " K ", #0x7fff\n\t" SAT " " LO "\n\t"                  \
-  "cmp " HI ", " LO ", asr #31\n\t"                            \
+  "lsr " LO ", " LO ", " RS                                    \
+  "\n\t"                                                       \
+  "lsl " T ", " HI ", " RS32                                   \
+  "\n\t"                                                       \
+  "orr " LO ", " LO ", " T                                     \
+  "\n\t"                                                       \
+  "asr " HI ", " HI ", " RS                                    \
+  "\n\t"                                                       \
+  "movw " K ", #0x7fff\n\t" SAT " " LO                         \
+  "\n\t"                                                       \
+  "cmp " HI ", " LO                                            \
+  ", asr #31\n\t"                                              \
   "it ne\n\t" FIX "ne " T ", " K ", " HI ", asr #31\n\t"
 
 }  // namespace detail
@@ -132,8 +138,8 @@ struct Requant {
 
 // y = relu?(requantize(W x * 2^ka + b * 2^kb, sum, out)), W [Out][In].
 template <std::size_t In, std::size_t Out, bool Relu>
-void dense_fixed(const std::int16_t* w, const std::int16_t* b, int ka, int kb, int sum, int out,
-                 const std::int16_t* x, std::int16_t* y) {
+void dense_fixed(const std::int16_t* w, const std::int16_t* b, int ka, int kb, int sum, int out, const std::int16_t* x,
+                 std::int16_t* y) {
   static_assert(In % 2 == 0 && 2 * In < 4096);
   detail::Requant q;
   if (!q.set(kb, ka, sum, out)) {
@@ -162,39 +168,54 @@ void dense_fixed(const std::int16_t* w, const std::int16_t* b, int ka, int kb, i
 }
 
 // Four-word blocks of one part (w at W, x at X, acc LO:HI): N words.
-#define ARCPILOT_CM4_PART4(W, X, N)                                                            \
-  ".rept (" N ") / 4\n\t"                                                                    \
-  "ldmia " X "!, {r4-r7}\n\t"                                                                \
-  "ldmia " W "!, {r8-r11}\n\t"                                                               \
-  "smlald r12, lr, r4, r8\n\t"                                                               \
-  "smlald r12, lr, r5, r9\n\t"                                                               \
-  "smlald r12, lr, r6, r10\n\t"                                                              \
-  "smlald r12, lr, r7, r11\n\t"                                                              \
-  ".endr\n\t"                                                                                \
-  ".if (" N ") %% 4 == 1\n\t"                                                                 \
-  "ldr r4, [" X "], #4\n\t"                                                                  \
-  "ldr r8, [" W "], #4\n\t"                                                                  \
-  ".elseif (" N ") %% 4 == 2\n\t"                                                             \
-  "ldmia " X "!, {r4-r5}\n\t"                                                                \
-  "ldmia " W "!, {r8-r9}\n\t"                                                                \
-  ".elseif (" N ") %% 4 == 3\n\t"                                                             \
-  "ldmia " X "!, {r4-r6}\n\t"                                                                \
-  "ldmia " W "!, {r8-r10}\n\t"                                                               \
-  ".endif\n\t"                                                                               \
-  ".if (" N ") %% 4 >= 1\n\t"                                                                 \
-  "smlald r12, lr, r4, r8\n\t"                                                               \
-  ".endif\n\t"                                                                               \
-  ".if (" N ") %% 4 >= 2\n\t"                                                                 \
-  "smlald r12, lr, r5, r9\n\t"                                                               \
-  ".endif\n\t"                                                                               \
-  ".if (" N ") %% 4 == 3\n\t"                                                                 \
-  "smlald r12, lr, r6, r10\n\t"                                                              \
+#define ARCPILOT_CM4_PART4(W, X, N) \
+  ".rept (" N                       \
+  ") / 4\n\t"                       \
+  "ldmia " X                        \
+  "!, {r4-r7}\n\t"                  \
+  "ldmia " W                        \
+  "!, {r8-r11}\n\t"                 \
+  "smlald r12, lr, r4, r8\n\t"      \
+  "smlald r12, lr, r5, r9\n\t"      \
+  "smlald r12, lr, r6, r10\n\t"     \
+  "smlald r12, lr, r7, r11\n\t"     \
+  ".endr\n\t"                       \
+  ".if (" N                         \
+  ") %% 4 == 1\n\t"                 \
+  "ldr r4, [" X                     \
+  "], #4\n\t"                       \
+  "ldr r8, [" W                     \
+  "], #4\n\t"                       \
+  ".elseif (" N                     \
+  ") %% 4 == 2\n\t"                 \
+  "ldmia " X                        \
+  "!, {r4-r5}\n\t"                  \
+  "ldmia " W                        \
+  "!, {r8-r9}\n\t"                  \
+  ".elseif (" N                     \
+  ") %% 4 == 3\n\t"                 \
+  "ldmia " X                        \
+  "!, {r4-r6}\n\t"                  \
+  "ldmia " W                        \
+  "!, {r8-r10}\n\t"                 \
+  ".endif\n\t"                      \
+  ".if (" N                         \
+  ") %% 4 >= 1\n\t"                 \
+  "smlald r12, lr, r4, r8\n\t"      \
+  ".endif\n\t"                      \
+  ".if (" N                         \
+  ") %% 4 >= 2\n\t"                 \
+  "smlald r12, lr, r5, r9\n\t"      \
+  ".endif\n\t"                      \
+  ".if (" N                         \
+  ") %% 4 == 3\n\t"                 \
+  "smlald r12, lr, r6, r10\n\t"     \
   ".endif\n\t"
 
 // Gate rows from two parts: A1 (w1, x1, N1 words) << d, + c', + A2 (w2, x2).
 // r0 w1, r1 x1, r2 w2, r3 x2, r4-r7 x words, r8-r11 W words, r12:lr acc; the
 // stack: pb, y - b - 2, rs, rs32, b end, kb, 32 - kb, round, k, d, 32 - d.
-#define ARCPILOT_CM4_GATES_ASM(SAT, FIX)                                                       \
+#define ARCPILOT_CM4_GATES_ASM(SAT, FIX) \
   asm volatile(                                                                              \
       "ldr r4, [r0, #40]\n\t"                                                               \
       "push {r4}\n\t"                                                                        \
@@ -263,8 +284,8 @@ void gate_rows(const std::int16_t* w1, const std::int16_t* x1, const std::int16_
 // z = requantize(Wx x 2^kx + Wh h 2^kh + b 2^kb, sum, pre) over the G gate
 // rows; `first`: h is zero. The part with the larger shift goes first.
 template <std::size_t D, std::size_t U, std::size_t G>
-void gates_fixed(const std::int16_t* wx, const std::int16_t* wh, const std::int16_t* b, int kx, int kh, int kb,
-                 int sum, int pre, const std::int16_t* x, const std::int16_t* h, bool first, std::int16_t* z) {
+void gates_fixed(const std::int16_t* wx, const std::int16_t* wh, const std::int16_t* b, int kx, int kh, int kb, int sum,
+                 int pre, const std::int16_t* x, const std::int16_t* h, bool first, std::int16_t* z) {
   detail::Requant q;
   if (first) {
     // Wx x << kx, then c' (k = 0): kx and kb may both be positive here.
@@ -290,6 +311,48 @@ void gates_fixed(const std::int16_t* wx, const std::int16_t* wh, const std::int1
     detail::gate_rows<D, U, G>(wx, x, wh, h, b, q, kx - kh, z);
   } else {
     detail::gate_rows<U, D, G>(wh, h, wx, x, b, q, kh - kx, z);
+  }
+}
+
+// scalar::activate_q15; sigmoid's (32768 + t + 1) >> 1 <= 32768 saturates by
+// one USAT instead of a compare and a move.
+template <std::size_t N, bool Sigmoid>
+void activate_q15(const std::int16_t* in, std::int16_t* out, int frac) {
+  if constexpr (Sigmoid) {
+    for (std::size_t i = 0; i < N; ++i) {
+      const std::int32_t s = (32769 + std::int32_t{act::tanh_q15(in[i], frac + 1)}) >> 1;
+      std::int32_t q;
+      asm("usat %0, #15, %1" : "=r"(q) : "r"(s));
+      out[i] = static_cast<std::int16_t>(q);
+    }
+  } else {
+    for (std::size_t i = 0; i < N; ++i) out[i] = act::tanh_q15(in[i], frac);
+  }
+}
+
+// scalar::lstm_update_q15's integers in 32-bit steps. c: requantize(z_f c
+// 2^(15-cell) + z_i z_g, 30, cell) = sat((z_f c + ((z_i z_g + 2^(29-cell)) >>
+// (15-cell))) >> 15) by the nested floor above (the sum needs 33 bits: int64);
+// h: z_o tanh(c) + 2^(29-hidden) fits 32 bits.
+template <std::size_t U>
+[[gnu::always_inline]] inline void lstm_update_q15(const std::int16_t* z, std::int16_t* c, std::int16_t* h, bool first,
+                                                   int cell, int hidden) {
+  const auto sat = [](std::int32_t v) {
+    return static_cast<std::int16_t>(v > 32767 ? 32767 : (v < -32768 ? -32768 : v));
+  };
+  const int kc = 15 - cell;
+  const std::int32_t rc = std::int32_t{1} << (29 - cell);
+  for (std::size_t j = 0; j < U; ++j) {
+    std::int64_t v = (std::int32_t{z[j]} * z[2 * U + j] + rc) >> kc;
+    if (!first) v += std::int32_t{z[U + j]} * std::int32_t{c[j]};
+    c[j] = sat(static_cast<std::int32_t>(v >> 15));
+  }
+  std::int16_t tc[U];
+  activate_q15<U, false>(c, tc, cell);
+  const int kh = 30 - hidden;
+  const std::int32_t rh = std::int32_t{1} << (29 - hidden);
+  for (std::size_t j = 0; j < U; ++j) {
+    h[j] = sat((std::int32_t{z[3 * U + j]} * tc[j] + rh) >> kh);
   }
 }
 
