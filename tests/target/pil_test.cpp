@@ -174,6 +174,49 @@ TEST_F(PilTest, UnflashedImageAnswersInBoot) {
   EXPECT_THAT(said, testing::Not(testing::HasSubstr("FAULT")));
 }
 
+// A host that stops reading backs the UART up until the TX ring is full; the
+// frames that no longer fit are refused whole, so what arrives later is whole lines.
+TEST_F(PilTest, ABackedUpLinkNeverCutsALine) {
+  const fs::path sock = dir_.path() / "u.sock";
+  const fs::path log = dir_.path() / "qemu.log";
+  FirmwareProcess qemu;
+  qemu.start_command(qemu_command("qemu-system-arm", ARCPILOT_TARGET_IMAGE, sock), log);
+  int fd = -1;
+  for (int i = 0; i < 500 && fd < 0; ++i) {
+    fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    const int small = 1024;
+    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", sock.c_str());
+    if (connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+      close(fd);
+      fd = -1;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  ASSERT_GE(fd, 0) << slurp(log);
+  std::this_thread::sleep_for(std::chrono::seconds(4));  // heartbeats pile up: ~660 bytes/s
+  std::string text;
+  timeval tv{0, 100'000};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  for (const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(1500);
+       std::chrono::steady_clock::now() < end;) {
+    char buf[4096];
+    const ssize_t n = read(fd, buf, sizeof buf);
+    if (n > 0) text.append(buf, static_cast<std::size_t>(n));
+  }
+  close(fd);
+  qemu.stop();
+  const std::regex frame("t[0-9A-F]{3}[0-8]([0-9A-F]{2})*");
+  std::size_t lines = 0;
+  for (std::size_t at = 0, cr; (cr = text.find('\r', at)) != std::string::npos; at = cr + 1, ++lines) {
+    EXPECT_TRUE(std::regex_match(text.substr(at, cr - at), frame))
+        << "line " << lines << ": " << text.substr(at, cr - at);
+  }
+  EXPECT_GT(lines, 20u);
+}
+
 // Random bytes, overlong and binary lines, then an ordinary SLCAN host: the
 // image is still running and flies an episode as the host firmware does.
 TEST_F(PilTest, GarbageOnTheUartNeverStopsTheImage) {

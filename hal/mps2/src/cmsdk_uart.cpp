@@ -34,16 +34,18 @@ bool CmsdkUart::read(std::uint8_t& byte) {
   return true;
 }
 
-std::size_t CmsdkUart::write(const char* data, std::size_t n) {
+bool CmsdkUart::write(const char* data, std::size_t n) {
   const IrqGuard guard;
-  std::size_t queued = 0;
-  for (; queued < n && tx_head_ - tx_tail_ < kUartTxRing; ++queued) {
-    tx_[tx_head_ & (kUartTxRing - 1)] = static_cast<std::uint8_t>(data[queued]);
+  if (n > kUartTxRing - (tx_head_ - tx_tail_)) {
+    counters_.tx_refused += static_cast<std::uint32_t>(n);
+    return false;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    tx_[tx_head_ & (kUartTxRing - 1)] = static_cast<std::uint8_t>(data[i]);
     tx_head_ = tx_head_ + 1;
   }
-  counters_.tx_refused += static_cast<std::uint32_t>(n - queued);
   pump_tx();
-  return queued;
+  return true;
 }
 
 void CmsdkUart::pump_tx() {

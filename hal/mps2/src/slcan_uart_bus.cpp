@@ -9,7 +9,7 @@ namespace arcpilot::hal::mps2 {
 bool SlcanUartBus::send(const CanFrame& frame) {
   char text[slcan::kFrameTextMax];
   const std::size_t n = device_.open() ? slcan::encode_frame(frame, text, sizeof text) : 0;
-  if (n == 0 || uart_.write(text, n) != n) {
+  if (n == 0 || !uart_.write(text, n)) {
     ++counters_.dropped;
     return false;
   }
@@ -28,7 +28,7 @@ RxStatus SlcanUartBus::receive(CanFrame& out, std::uint32_t timeout_us) {
       CanFrame frame{};
       bool ready = false;
       const std::size_t n = device_.feed(byte, reply, sizeof reply, frame, ready);
-      if (n != 0 && uart_.write(reply, n) != n) ++counters_.errors;
+      if (n != 0 && !uart_.write(reply, n)) ++counters_.errors;
       if (ready && filter_.accepts(frame)) {
         out = frame;
         ++counters_.rx;

@@ -15,7 +15,7 @@ struct UartCounters {
   std::uint32_t rx_bytes = 0;     // taken from the UART into the RX ring
   std::uint32_t tx_bytes = 0;     // handed to the UART
   std::uint32_t rx_dropped = 0;   // received while the RX ring was full
-  std::uint32_t tx_refused = 0;   // write() bytes that did not fit the TX ring
+  std::uint32_t tx_refused = 0;   // write() bytes refused: the whole write did not fit the TX ring
   std::uint32_t hw_overruns = 0;  // the UART's own RX overrun flag
 };
 
@@ -30,8 +30,9 @@ class CmsdkUart {
   void start(std::uintptr_t base, std::uint32_t rx_irq, std::uint32_t baud);
   bool read(std::uint8_t& byte);  // the oldest received byte; false when none waits
   bool rx_empty() const { return rx_head_ == rx_tail_; }
-  // Queues what fits of data[0, n) and returns that count; the rest is counted refused.
-  std::size_t write(const char* data, std::size_t n);
+  // Queues all of data[0, n), or nothing (counted refused) when it does not fit:
+  // a line on the wire is never cut.
+  bool write(const char* data, std::size_t n);
   UartCounters counters() const { return counters_; }
 
   void on_rx_irq();  // the RX and TX interrupt handlers call these
