@@ -39,6 +39,7 @@ using testing::ThrowsMessage;
 using tools::ElfImage;
 
 constexpr std::size_t kTicks = 300;
+constexpr std::size_t kTrackTicks = 200;  // the capture and orbit after them (TRACK)
 
 // A scratch directory per test, removed afterwards.
 class TargetTest : public ::testing::Test {
@@ -69,8 +70,14 @@ class TargetTest : public ::testing::Test {
   test::TempDir dir_{"arcpilot-target"};
 };
 
+// How often the host Controller was in TRACK, and the orbit tracker flew.
+struct TrackCounts {
+  std::size_t track = 0, tracker_flew = 0;
+};
+
 // The host Controller over the same records: what the image must print.
-std::vector<TickLine> expected_lines(const std::vector<std::uint8_t>& blob, const std::vector<GoldenRecord>& recs) {
+std::vector<TickLine> expected_lines(const std::vector<std::uint8_t>& blob, const std::vector<GoldenRecord>& recs,
+                                     TrackCounts* counts = nullptr) {
   const auto controller = std::make_unique<fw::Controller>();  // large: off the stack
   auto& c = *controller;
   EXPECT_EQ(c.init(blob), fw::BlobError::kOk);
@@ -81,6 +88,10 @@ std::vector<TickLine> expected_lines(const std::vector<std::uint8_t>& blob, cons
       continue;
     }
     const auto cmd = r.kind == golden::Kind::kFresh ? c.step(r.set) : c.step_stale(r.set.tick);
+    if (counts != nullptr && r.kind == golden::Kind::kFresh && c.status().flight_mode == fw::FlightMode::kTrack) {
+      ++counts->track;
+      counts->tracker_flew += c.status().tracker_flew ? 1u : 0u;
+    }
     out.push_back({cmd.tick, std::bit_cast<std::uint32_t>(c.status().last_action),
                    std::bit_cast<std::uint32_t>(cmd.a_lat_mps2), static_cast<std::uint32_t>(cmd.mode),
                    c.status().faults});
@@ -107,11 +118,12 @@ std::size_t count_differing(const std::vector<TickLine>& a, const std::vector<Ti
 }
 
 void golden_case(TargetTest& t, NumberType type, arch::Algorithm algo = arch::Algorithm::kArc) {
-  const auto recs = make_flight_sequence(7, kTicks);
+  const auto recs = make_budget_sequence(7, kTicks, kTrackTicks);
   const auto golden = serialise_golden(recs);
   const auto blob_a = tools::make_random_blob(101, type, algo);
   const auto blob_b = tools::make_random_blob(202, type, algo);
-  const auto want_a = expected_lines(blob_a, recs);
+  TrackCounts track;
+  const auto want_a = expected_lines(blob_a, recs, &track);
   const auto want_b = expected_lines(blob_b, recs);
   ASSERT_GT(count_differing(want_a, want_b), kTicks / 2) << "the two blobs must command differently";
   // The sequence exercises the state machine: ACTIVE, FAILSAFE and a fault.
@@ -122,12 +134,17 @@ void golden_case(TargetTest& t, NumberType type, arch::Algorithm algo = arch::Al
   }
   EXPECT_GT(active, kTicks / 2);
   EXPECT_GT(failsafe, 0u);
+  // ... and the orbit: captured, TRACK most of it, the tracker flying some steps
+  // and its guard overruling it in others.
+  EXPECT_GT(track.track, kTrackTicks / 2);
+  EXPECT_GT(track.tracker_flew, 0u);
+  EXPECT_LT(track.tracker_flew, track.track);
 
   const auto img_a = t.flashed("a.elf", blob_a, golden);
   const auto log_a = t.run(img_a, golden::kExitOk);
   EXPECT_EQ(log_a.boot_blob, "ok");
   EXPECT_EQ(log_a.boot_state, "STANDBY");
-  ASSERT_EQ(log_a.rearms.size(), 1u);
+  ASSERT_EQ(log_a.rearms.size(), 2u);  // mid-flight, and before the orbit
   expect_match(want_a, log_a.ticks);
 
   // Blob B patched into the image that already holds A: no rebuild, B's outputs.

@@ -42,6 +42,7 @@ struct Options {
   std::string qemu = ARCPILOT_DEFAULT_QEMU;
   std::uint64_t seed = 1;
   std::size_t ticks = 300;
+  std::size_t track_ticks = 200;
 };
 
 // A failure while a stop signal is pending (objcopy or QEMU got the terminal's
@@ -165,7 +166,7 @@ void run(const Options& o) {
       // Run the self-test with this blob for stack and step figures.
       if (o.qemu.empty()) continue;
       const auto flashed = *scratch / (f32 ? "f32.elf" : "fixed.elf");
-      const auto golden = target::serialise_golden(target::make_flight_sequence(o.seed, o.ticks));
+      const auto golden = target::serialise_golden(target::make_budget_sequence(o.seed, o.ticks, o.track_ticks));
       tools::flash_blob_into_image(o.image, bytes, flashed);
       tools::patch_image_section(flashed, ".golden", "__golden_window_size", golden, flashed);
       check_stop();
@@ -283,7 +284,11 @@ void add_budget_commands(CLI::App& app) {
       ->capture_default_str()
       ->transform(tools::integer_in<std::uint64_t>());
   cmd->add_option("--ticks", opt->ticks, "length of the self-test sensor sequence")
-      ->transform(tools::integer_in(std::size_t{1}, std::size_t{target::golden::kMaxRecords}))
+      ->transform(tools::integer_in(std::size_t{1}, std::size_t{target::golden::kMaxRecords / 2}))
+      ->capture_default_str();
+  cmd->add_option("--track-ticks", opt->track_ticks,
+                  "length of the capture-and-orbit sequence after it (TRACK steps; 0: none)")
+      ->transform(tools::integer_in(std::size_t{0}, std::size_t{target::golden::kMaxRecords / 2 - 1}))
       ->capture_default_str();
   // Bad input anywhere in the run (tools::Error): one line, exit 2.
   cmd->callback([opt] {
