@@ -28,18 +28,48 @@ float point_segment_distance2(Vec p, Vec a, Vec b) {
 
 float point_segment_distance(Vec p, Vec a, Vec b) { return std::sqrt(point_segment_distance2(p, a, b)); }
 
-// 0 when p-q and a-b cross; else the least of the four end-to-segment distances.
-float segment_distance(Vec p, Vec q, Vec a, Vec b) {
+// The box tests below only skip what surely passes: a box gap beyond a limit plus
+// this slack (m) keeps the exact distance beyond the limit whatever the rounding.
+constexpr float kSlack = 0.5f;
+
+float lo(float a, float b) { return a < b ? a : b; }
+float hi(float a, float b) { return a < b ? b : a; }
+
+// Squared gap between the boxes [ax0, ax1] x [ay0, ay1] and [bx0, bx1] x [by0, by1].
+float box_gap2(float ax0, float ax1, float ay0, float ay1, float bx0, float bx1, float by0, float by1) {
+  const float gx = hi(hi(bx0 - ax1, ax0 - bx1), 0.0f);
+  const float gy = hi(hi(by0 - ay1, ay0 - by1), 0.0f);
+  return gx * gx + gy * gy;
+}
+
+// point_segment_distance2(p, a, b) <= lim * lim (lim2), the box test first.
+bool within(Vec p, Vec a, Vec b, float lim, float lim2) {
+  const float s = lim + kSlack;
+  if (p.x < lo(a.x, b.x) - s || p.x > hi(a.x, b.x) + s || p.y < lo(a.y, b.y) - s || p.y > hi(a.y, b.y) + s) {
+    return false;
+  }
+  return point_segment_distance2(p, a, b) <= lim2;
+}
+
+bool crossing(Vec p, Vec q, Vec a, Vec b) {
   const float d1 = cross(q - p, a - p);
   const float d2 = cross(q - p, b - p);
   const float d3 = cross(b - a, p - a);
   const float d4 = cross(b - a, q - a);
-  if (((d1 > 0.0f && d2 < 0.0f) || (d1 < 0.0f && d2 > 0.0f)) &&
-      ((d3 > 0.0f && d4 < 0.0f) || (d3 < 0.0f && d4 > 0.0f))) {
-    return 0.0f;
-  }
+  return ((d1 > 0.0f && d2 < 0.0f) || (d1 < 0.0f && d2 > 0.0f)) &&
+         ((d3 > 0.0f && d4 < 0.0f) || (d3 < 0.0f && d4 > 0.0f));
+}
+
+// 0 when p-q and a-b cross; else the least of the four end-to-segment distances.
+float segment_distance(Vec p, Vec q, Vec a, Vec b) {
+  if (crossing(p, q, a, b)) return 0.0f;
   return std::fmin(std::fmin(point_segment_distance(p, a, b), point_segment_distance(q, a, b)),
                    std::fmin(point_segment_distance(a, p, q), point_segment_distance(b, p, q)));
+}
+
+// The fixed actions a_n = -1 .. +1.
+float candidate(std::size_t k) {
+  return -1.0f + 2.0f * static_cast<float>(k) / static_cast<float>(arch::kTrackCandidates - 1);
 }
 
 }  // namespace
@@ -60,6 +90,12 @@ void OrbitTracker::configure(const FlightParams& p) {
   step_m_ = p.speed_mps * p.dt_s;
   apothem_m_ = 0.5f * step_m_ / std::tan(0.5f * p.action_max_rad);
   circum_m_ = 0.5f * step_m_ / std::sin(0.5f * p.action_max_rad);
+  // The chord stays within V dt of here, an orbit within 2 R: beyond both (and the
+  // clearances, with slack) a surface cannot fail a check.
+  const float reach = hi(step_m_ + static_cast<float>(cfg::kTrackChordClear),
+                         2.0f * circum_m_ + static_cast<float>(cfg::kTrackOrbitClear)) +
+                      2.0f * kSlack;
+  reach2_ = reach * reach;
   reset();
 }
 
@@ -71,24 +107,28 @@ void OrbitTracker::reset() {
   vy_ = 0;
 }
 
-void OrbitTracker::remember_hits(const SensorSet& s, bool continuous) {
+void OrbitTracker::remember_hits(const SensorSet& s, bool continuous, float cos_psi, float sin_psi) {
   if (!continuous) hits_n_ = 0;
-  // The memory is kept relative to the UAV: this tick's move shifts it back.
   // The memory is kept relative to the UAV: this tick's move shifts it back, and
   // what no escape orbit from here can reach is forgotten.
-  const Vec move{s.speed_mps * p_.dt_s * std::cos(s.psi_rad), s.speed_mps * p_.dt_s * std::sin(s.psi_rad)};
+  const Vec move{s.speed_mps * p_.dt_s * cos_psi, s.speed_mps * p_.dt_s * sin_psi};
   const Vec here{0.0f, 0.0f};
   const float keep = static_cast<float>(cfg::kTrackKeep);
   std::size_t kept = 0;
   for (std::size_t i = 0; i < hits_n_; ++i) {
     const Seg g{hits_[i].a - move, hits_[i].b - move};
-    if (point_segment_distance2(here, g.a, g.b) <= keep * keep) hits_[kept++] = g;
+    const float d2 = point_segment_distance2(here, g.a, g.b);
+    if (d2 <= keep * keep) {
+      near2_[kept] = d2;
+      hits_[kept++] = g;
+    }
   }
   hits_n_ = kept;
   std::array<Vec, arch::kRays> at{};
   std::array<bool, arch::kRays> hit{};
   for (std::size_t i = 0; i < arch::kRays; ++i) {
     hit[i] = s.ranges_m[i] < p_.ray_range_m;
+    if (!hit[i]) continue;  // a ray that saw nothing has no point
     const float b = s.psi_rad + static_cast<float>(cfg::ray_angle(i));
     at[i] = {s.ranges_m[i] * std::cos(b), s.ranges_m[i] * std::sin(b)};
   }
@@ -114,18 +154,22 @@ void OrbitTracker::push(const Seg& g) {
   const Vec here{0.0f, 0.0f};
   std::size_t farthest = 0;
   float far_d2 = -1.0f;
+  const float merge = static_cast<float>(cfg::kTrackMerge);
   for (std::size_t i = 0; i < hits_n_; ++i) {
     const Seg& h = hits_[i];
-    if (point_segment_distance2(g.a, h.a, h.b) <= merge2 && point_segment_distance2(g.b, h.a, h.b) <= merge2) return;
-    const float d2 = point_segment_distance2(here, h.a, h.b);
+    if (within(g.a, h.a, h.b, merge, merge2) && within(g.b, h.a, h.b, merge, merge2)) return;
+    const float d2 = near2_[i];
     if (d2 > far_d2) {
       far_d2 = d2;
       farthest = i;
     }
   }
+  const float g_d2 = point_segment_distance2(here, g.a, g.b);
   if (hits_n_ < arch::kTrackHits) {
+    near2_[hits_n_] = g_d2;
     hits_[hits_n_++] = g;
-  } else if (point_segment_distance2(here, g.a, g.b) < far_d2) {
+  } else if (g_d2 < far_d2) {
+    near2_[farthest] = g_d2;
     hits_[farthest] = g;  // full: the farthest gives way to a nearer one
   }
 }
@@ -142,13 +186,27 @@ bool OrbitTracker::passes(float psi, float a) const {
   // from here; the path lies in the annulus rho..R around it.
   const Vec left = (0.5f * step) * u + apothem_m_ * n;
   const Vec right = (0.5f * step) * u - apothem_m_ * n;
+  // Box gaps beyond these (squared) pass the chord and the orbit checks.
+  const float chord_skip = need_chord + kSlack;
+  const float orbit_skip = circum_m_ + need_orbit + kSlack;
+  const float cx0 = lo(0.0f, end.x), cx1 = hi(0.0f, end.x), cy0 = lo(0.0f, end.y), cy1 = hi(0.0f, end.y);
   bool left_ok = true;
   bool right_ok = true;
   for (std::size_t i = 0; i < hits_n_ && (left_ok || right_ok); ++i) {
+    if (near2_[i] > reach2_) continue;
     const Seg& g = hits_[i];
-    if (segment_distance({0.0f, 0.0f}, end, g.a, g.b) < need_chord) return false;
-    left_ok = left_ok && annulus_clearance(left, g) >= need_orbit;
-    right_ok = right_ok && annulus_clearance(right, g) >= need_orbit;
+    const float gx0 = lo(g.a.x, g.b.x), gx1 = hi(g.a.x, g.b.x), gy0 = lo(g.a.y, g.b.y), gy1 = hi(g.a.y, g.b.y);
+    if (box_gap2(cx0, cx1, cy0, cy1, gx0, gx1, gy0, gy1) > chord_skip * chord_skip) {
+      if (crossing({0.0f, 0.0f}, end, g.a, g.b)) return false;
+    } else if (segment_distance({0.0f, 0.0f}, end, g.a, g.b) < need_chord) {
+      return false;
+    }
+    if (left_ok && box_gap2(left.x, left.x, left.y, left.y, gx0, gx1, gy0, gy1) <= orbit_skip * orbit_skip) {
+      left_ok = annulus_clearance(left, g) >= need_orbit;
+    }
+    if (right_ok && box_gap2(right.x, right.x, right.y, right.y, gx0, gx1, gy0, gy1) <= orbit_skip * orbit_skip) {
+      right_ok = annulus_clearance(right, g) >= need_orbit;
+    }
   }
   return left_ok || right_ok;
 }
@@ -163,15 +221,17 @@ float OrbitTracker::annulus_clearance(Vec c, const Seg& g) const {
 
 void OrbitTracker::observe(const SensorSet& s) {
   const bool continuous = have_prev_ && s.tick == prev_tick_ + 1u;
-  remember_hits(s, continuous);
+  const float cos_psi = std::cos(s.psi_rad);
+  const float sin_psi = std::sin(s.psi_rad);
+  remember_hits(s, continuous, cos_psi, sin_psi);
   const float rx = s.d0_m * std::cos(s.chi_rad);
   const float ry = s.d0_m * std::sin(s.chi_rad);
   // Target motion: its displacement is the change of its relative position plus the
   // UAV's own move since the previous tick (eq. 14: along this tick's heading).
   if (continuous) {
     const float moved = s.speed_mps * p_.dt_s;
-    const float wx = (rx - prev_rx_ + moved * std::cos(s.psi_rad)) / p_.dt_s;
-    const float wy = (ry - prev_ry_ + moved * std::sin(s.psi_rad)) / p_.dt_s;
+    const float wx = (rx - prev_rx_ + moved * cos_psi) / p_.dt_s;
+    const float wy = (ry - prev_ry_ + moved * sin_psi) / p_.dt_s;
     const float g = static_cast<float>(cfg::kTrackVelocityGain);
     vx_ += g * (wx - vx_);
     vy_ += g * (wy - vy_);
@@ -194,18 +254,27 @@ TrackCommand OrbitTracker::act(const SensorSet& s) {
   // The wanted action if it keeps an escape orbit clear of the remembered surfaces,
   // else the nearest of the fixed actions that does.
   if (passes(s.psi_rad, want)) return {want / p_.action_max_rad, true};
-  TrackCommand best{0.0f, false};
-  float best_gap = 3.0f * p_.action_max_rad;
+  // Nearest first (ties: the lower k), so the first that passes is the answer.
+  const float gap_max = 3.0f * p_.action_max_rad;
+  std::array<float, arch::kTrackCandidates> gap{};
+  std::array<std::size_t, arch::kTrackCandidates> order{};
+  std::size_t n = 0;
   for (std::size_t k = 0; k < arch::kTrackCandidates; ++k) {
-    const float a_n = -1.0f + 2.0f * static_cast<float>(k) / static_cast<float>(arch::kTrackCandidates - 1);
-    const float a = a_n * p_.action_max_rad;
-    const float gap = std::fabs(a - want);
-    if (gap < best_gap && passes(s.psi_rad, a)) {
-      best = {a_n, true};
-      best_gap = gap;
+    const float g = std::fabs(candidate(k) * p_.action_max_rad - want);
+    if (!(g < gap_max)) continue;
+    std::size_t j = n++;
+    for (; j > 0 && gap[j - 1] > g; --j) {
+      gap[j] = gap[j - 1];
+      order[j] = order[j - 1];
     }
+    gap[j] = g;
+    order[j] = k;
   }
-  return best;
+  for (std::size_t j = 0; j < n; ++j) {
+    const float a_n = candidate(order[j]);
+    if (passes(s.psi_rad, a_n * p_.action_max_rad)) return {a_n, true};
+  }
+  return {0.0f, false};
 }
 
 float OrbitTracker::desired(float psi, float px, float py) const {

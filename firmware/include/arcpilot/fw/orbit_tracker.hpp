@@ -95,7 +95,7 @@ class OrbitTracker {
     Vec a;
     Vec b;  // == a: a lone hit
   };
-  void remember_hits(const SensorSet& s, bool continuous);
+  void remember_hits(const SensorSet& s, bool continuous, float cos_psi, float sin_psi);
   void push(const Seg& g);
   // Whether heading change a keeps the tick's chord and one full-turn orbit after
   // it their clearances from every remembered surface (stops at the first miss).
@@ -107,6 +107,7 @@ class OrbitTracker {
   float step_m_ = 0;     // V dt
   float apothem_m_ = 0;  // rho
   float circum_m_ = 0;   // R
+  float reach2_ = 0;     // squared distance beyond which a surface passes every check of passes()
   int side_ = 0;
   bool have_prev_ = false;
   std::uint32_t prev_tick_ = 0;
@@ -115,6 +116,7 @@ class OrbitTracker {
   float vx_ = 0;  // estimated target velocity, m/s
   float vy_ = 0;
   std::array<Seg, arch::kTrackHits> hits_{};  // surfaces seen, within cfg::kTrackKeep
+  std::array<float, arch::kTrackHits> near2_{};  // hits_[i]'s squared distance from here, this tick
   std::size_t hits_n_ = 0;
 };
 
