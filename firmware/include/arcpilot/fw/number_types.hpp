@@ -121,7 +121,7 @@ struct Fixed {
 
   template <class Q>
   static void input(const Observation& o, value* x, const Q& q) {
-    for (std::size_t i = 0; i < arch::kObsDim; ++i) x[i] = fx::from_float(o[i], q.in);
+    kern::input_q15<arch::kObsDim>(o.data(), x, q.in);
   }
 
   template <std::size_t In, std::size_t Out, bool Relu>

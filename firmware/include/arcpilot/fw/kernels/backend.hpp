@@ -6,7 +6,8 @@
 //   Cortex-M4F (DSP extension)               cm4_f32.hpp (VLDM blocks, VFMA rows),
 //                                            cm4_fixed.hpp (LDM/SMLALD rows fused
 //                                            with their requantisation, the cell
-//                                            update, sigmoid); tanh scalar
+//                                            update, sigmoid, input conversion by
+//                                            VCVT); tanh scalar
 //   anything else (e.g. -march=x86-64)       scalar_f32.hpp, scalar_fixed.hpp
 // The layers call kernels::selected only; tests/policy checks each compiled
 // backend against the scalar one.
@@ -40,6 +41,7 @@ using avx2::matvec_exact;
 using avx2::requantize_sums;
 using avx2::activate_q15;
 using avx2::lstm_update_q15;
+using scalar::input_q15;
 #elif defined(ARCPILOT_KERNELS_CM4)
 inline constexpr const char* kName = "cm4";
 using cm4::dense_f32;
@@ -52,6 +54,7 @@ using cm4::matvec_exact;
 using scalar::requantize_sums;
 using cm4::activate_q15;
 using cm4::lstm_update_q15;
+using cm4::input_q15;
 #else
 inline constexpr const char* kName = "scalar";
 using scalar::dense_f32;
@@ -62,6 +65,7 @@ using scalar::matvec_exact;
 using scalar::requantize_sums;
 using scalar::activate_q15;
 using scalar::lstm_update_q15;
+using scalar::input_q15;
 #endif
 
 #if !defined(ARCPILOT_KERNELS_CM4)

@@ -314,6 +314,23 @@ void gates_fixed(const std::int16_t* wx, const std::int16_t* wh, const std::int1
   }
 }
 
+// fx::from_float: y = x 2^frac is exact, VCVT with one fraction bit gives
+// m = trunc(2y) (NaN -> 0, saturating), and half away from zero is
+// (m + 1 + (m < 0 ? -1 : 0)) >> 1; SSAT #18 first keeps the sum in range.
+template <std::size_t N>
+void input_q15(const float* in, std::int16_t* out, int frac) {
+  const float scale = static_cast<float>(std::int32_t{1} << frac);
+  for (std::size_t i = 0; i < N; ++i) {
+    float y = in[i] * scale;
+    asm("vcvt.s32.f32 %0, %0, #1" : "+t"(y));
+    std::int32_t m;
+    asm("vmov %0, %1\n\tssat %0, #18, %0" : "=r"(m) : "t"(y));
+    std::int32_t t = (m + 1 + (m >> 31)) >> 1;
+    asm("ssat %0, #16, %0" : "+r"(t));
+    out[i] = static_cast<std::int16_t>(t);
+  }
+}
+
 // scalar::activate_q15; sigmoid's (32768 + t + 1) >> 1 <= 32768 saturates by
 // one USAT instead of a compare and a move.
 template <std::size_t N, bool Sigmoid>

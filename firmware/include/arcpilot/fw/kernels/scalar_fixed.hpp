@@ -11,6 +11,12 @@
 
 namespace arcpilot::fw::kernels::scalar {
 
+// out[i] = fx::from_float(in[i], frac): the network's input conversion.
+template <std::size_t N>
+void input_q15(const float* in, std::int16_t* out, int frac) {
+  for (std::size_t i = 0; i < N; ++i) out[i] = fx::from_float(in[i], frac);
+}
+
 // y[j] = sum_i W[j][i] * x[i], exactly (the int64 sum). W is row-major
 // [Out][In], any alignment of 2. x is split as 256 * hi + lo with hi in
 // [-128, 127] and lo in [0, 255]. Then |W * hi| <= 2^22 and |W * lo| <=
