@@ -115,7 +115,7 @@ class OrbitTracker {
   float prev_ry_ = 0;
   float vx_ = 0;  // estimated target velocity, m/s
   float vy_ = 0;
-  std::array<Seg, arch::kTrackHits> hits_{};  // surfaces seen, within cfg::kTrackKeep
+  std::array<Seg, arch::kTrackHits> hits_{};     // surfaces seen, within cfg::kTrackKeep
   std::array<float, arch::kTrackHits> near2_{};  // hits_[i]'s squared distance from here, this tick
   std::size_t hits_n_ = 0;
 };
