@@ -47,3 +47,11 @@ add_test(NAME vcan.SilOverSocketCanEqualsLoopback
     $<TARGET_FILE:arcpilot> $<TARGET_FILE:arcpilot-fw> ${PROJECT_SOURCE_DIR}/sil/scenarios
     ${CMAKE_CURRENT_BINARY_DIR}/scratch/sil)
 set_tests_properties(vcan.SilOverSocketCanEqualsLoopback PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES})
+
+# The board image flies the SIL over Linux's own slcan driver: qemu-system-arm on the
+# host, its UART0 the VM's ttyS1, slcand makes it slcan0 (sil_slcan.py, docs/VCAN.md).
+add_test(NAME vcan.SilOverSlcanEqualsLoopback
+  COMMAND ${ARCPILOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/sil_slcan.py ${ARCPILOT_VCAN_RUNNER}
+    $<TARGET_FILE:arcpilot> ${ARCPILOT_TARGET_IMAGE} ${PROJECT_SOURCE_DIR}/firmware/weights/arc-fixed.bin
+    ${PROJECT_SOURCE_DIR}/sil/scenarios ${ARCPILOT_QEMU_ARM} ${CMAKE_CURRENT_BINARY_DIR}/scratch/slcan)
+set_tests_properties(vcan.SilOverSlcanEqualsLoopback PROPERTIES ${ARCPILOT_VCAN_TEST_PROPERTIES} TIMEOUT 480)
