@@ -136,4 +136,21 @@ TEST(Runner, RejectsAMissingFileBeforeStartingAnything) {
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
+// A serial socket that nobody listens on (a plain file, then a missing path) is
+// refused before QEMU starts, naming the path; with --host it is a usage error.
+TEST(Runner, RejectsASerialSocketWithoutAServer) {
+  const fs::path scratch = scratch_dir();
+  const fs::path plain = scratch / "not-a-socket";
+  std::ofstream(plain) << "x";
+  for (const fs::path& p : {plain, scratch / "no-such-socket"}) {
+    const Captured r = run_runner({"--serial-socket", p.string()}, {"true"}, scratch);
+    EXPECT_EQ(r.exit_code, kRunnerFailure) << r.err;
+    EXPECT_NE(r.err.find("--serial-socket " + p.string() + ": no socket listens there"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  const Captured h = run_runner({"--host", "--serial-socket", plain.string()}, {"true"}, scratch);
+  EXPECT_NE(h.exit_code, 0);
+  EXPECT_NE(h.err.find("--serial-socket needs the VM"), std::string::npos) << h.err;
+}
+
 }  // namespace
