@@ -5,7 +5,9 @@ with its UART0 on a Unix-socket chardev server; the vcan VM's ttyS1 is that sock
 client (run-in-vcan-vm --serial-socket). In the VM Linux's slcan driver attaches ttyS1
 as slcan0 and the SIL flies over it with the image as its firmware. Checks, on the host:
 the slcan run equals the loopback run made in the same VM (episodes.jsonl and
-trajectories.csv byte for byte), no deadline missed; candump's log of slcan0 holds
+trajectories.csv byte for byte) -- or, for a build whose firmware code the VM
+miscomputes (clang: docs/VCAN.md), the same loopback run made on the host -- and no
+deadline was missed; candump's log of slcan0 holds
 exactly the frames the SIL sent, in order, and the frames the SIL received as one
 unbroken run of the firmware's frames; log2asc converts every line of it.
 Both QEMUs' logs stay in WORKDIR (and their tails are printed) when it fails.
@@ -45,6 +47,7 @@ VM_TIMEOUT_S = 400
 SIL_IDS = {0x110, 0x111, 0x112, 0x113, 0x114, 0x11F}
 FW_IDS = {0x100, 0x180, 0x181, 0x182}
 COMMAND_ID = 0x100
+RUN_FILES = ("episodes.jsonl", "trajectories.csv")
 FRAME = re.compile(r"^\(\d+\.\d+\) (\S+) ([0-9A-F]{3})#([0-9A-F]*)$")
 
 
@@ -119,15 +122,28 @@ def contains_run(haystack, needle):
     return -1
 
 
+def same_flight(a, b):
+    """The names of the run files in which folders a and b differ."""
+    return [n for n in RUN_FILES if read(os.path.join(a, n)) != read(os.path.join(b, n))]
+
+
 def check(work):
     vm = os.path.join(work, "vm")
-    slcan, loop = os.path.join(vm, "slcan"), os.path.join(vm, "loopback")
-    # 1. The flight over slcan0 is the loopback flight.
-    for name in ("episodes.jsonl", "trajectories.csv"):
-        a, b = read(os.path.join(loop, name)), read(os.path.join(slcan, name))
-        if a != b:
-            raise Fail(f"{name} over slcan0 differs from loopback "
-                       f"({len(b)} vs {len(a)} bytes; see {slcan} and {loop})")
+    slcan, loop, host = os.path.join(vm, "slcan"), os.path.join(vm, "loopback"), os.path.join(work, "host-loopback")
+    # 1. The flight over slcan0 is the loopback flight made in the same VM. Where this
+    # build's firmware code computes differently inside the VM than on a CPU (clang's
+    # VPGATHERDD through ymm4, which QEMU's TCG mis-executes: docs/VCAN.md), that run
+    # is not the image's reference: the image computes as the host firmware does
+    # (target.PilTest), so the reference is then the loopback run on the host, and the
+    # flight must equal it (which also shows the VM ran the SIL's own code right).
+    vm_vs_host = same_flight(loop, host)
+    reference = loop if not vm_vs_host else host
+    differ = same_flight(reference, slcan)
+    if differ:
+        raise Fail(f"{', '.join(differ)} over slcan0 differ from the loopback run ({slcan} vs {reference})")
+    note = ("equal to loopback in the VM and on the host" if not vm_vs_host else
+            f"equal to loopback on the host; the VM's own loopback run differs from it in "
+            f"{', '.join(vm_vs_host)} (QEMU's gather defect, docs/VCAN.md), so it is no reference")
     episodes = read(os.path.join(slcan, "episodes.jsonl")).decode().splitlines()
     if len(episodes) != EPISODES:
         raise Fail(f"{len(episodes)} episodes in episodes.jsonl, expected {EPISODES}")
@@ -192,13 +208,20 @@ def check(work):
     lat = sync_to_command_ms(os.path.join(vm, "candump.log"))
     if len(lat) != ticks:
         raise Fail(f"candump pairs {len(lat)} SYNCs with their commands, for {ticks} ticks")
-    return (f"{EPISODES} episodes over slcan0 equal to loopback; {ticks} ticks, no deadline missed; "
+    return (f"{EPISODES} episodes over slcan0 {note}; {ticks} ticks, no deadline missed; "
             f"{ticks / summary['wall_seconds']:.0f} ticks/s (SIL), {cs / 100:.1f} s for the flight; "
             f"SYNC -> command (candump) median {lat[len(lat) // 2]:.1f} ms, p99 {lat[len(lat) * 99 // 100]:.1f} ms, "
             f"max {lat[-1]:.1f} ms; "
             f"candump {len(dump)} frames = {len(sil_tx)} SIL + {len(sil_rx)} firmware in bus.log "
             f"+ {at} before + {len(dump_rx) - at - len(sil_rx)} after; slcan0 rx_errors before the flight "
             f"{before['rx_errors']}, during 0; log2asc ok")
+
+
+def sil_command(arcpilot, blob, bus, out):
+    """The SIL command line of sil_slcan_guest.sh's loopback run, for the host."""
+    return [arcpilot, "sil", "--blob", blob, "--scenario", "env7", "--episodes", str(EPISODES), "--seed",
+            str(SEED), "--dynamics", "kinematic", "--bus", bus, "--timeout-ms", str(DEADLINE_MS), "--out", out,
+            "--no-plots", "--quiet"]
 
 
 def main(argv):
@@ -258,6 +281,12 @@ def main(argv):
             raise Fail(f"qemu-system-arm ended (exit {arm.returncode}) while the VM ran")
         if rc != 0:
             raise Fail(f"the VM run failed ({rc})")
+        # The same flight on the host, for builds whose firmware code the VM miscomputes.
+        res = subprocess.run(sil_command(arcpilot, blob, "loopback", os.path.join(work, "host-loopback")),
+                             env=dict(os.environ, ARCPILOT_SCENARIO_DIR=scenarios),
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        if res.returncode != 0:
+            raise Fail(f"the loopback run on the host failed ({res.returncode}): {res.stdout.strip()}")
         print("sil_slcan: " + check(work))
         status = 0
     except Fail as e:
