@@ -3,7 +3,8 @@
 # the board image's UART0 is this VM's ttyS1; Linux's own slcan driver attaches it as
 # slcan0 (can-utils' slcand), the SIL flies over socketcan:slcan0 with the image as
 # its firmware while candump records slcan0, then the same episodes over the loopback
-# bus in this same VM (the reference: docs/VCAN.md on why it must be computed here).
+# bus in this same VM (the reference; docs/VCAN.md on why here, and when the host's
+# own loopback run replaces it).
 # usage: sil_slcan_guest.sh ARCPILOT BLOB SCENARIO_DIR OUT EPISODES SEED DEADLINE_MS
 # OUT is a 9p share; everything written there is on the host afterwards. Exit code: the
 # first failing step's (the SIL's own code when it fails), after the logs are saved.
