@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <utility>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -58,21 +59,24 @@ void run_plan(const PlanArgs& a) {
          {"episodes", c.total_episodes()},
          {"units", c.units.size()},
          {"unit_episodes", c.unit_episodes}};
-  // Seconds per episode of each dynamics model, timed on the first cell that uses it.
-  std::map<sil::DynamicsKind, double> per_episode;
+  // Seconds per episode of each dynamics model, with and without bus faults
+  // (those fly over the loopback bus), timed on the first cell of each.
+  using Kind = std::pair<sil::DynamicsKind, bool>;
+  const auto kind = [&](const sil::CampaignCell& cell) { return Kind{cell.dynamics, c.faults[cell.faults].any()}; };
+  std::map<Kind, double> per_episode;
   if (a.calibrate) {
     for (std::size_t i = 0; i < c.cells.size(); ++i) {
-      if (per_episode.count(c.cells[i].dynamics)) continue;
+      if (per_episode.count(kind(c.cells[i]))) continue;
       const sil::WorkUnit u{i, 0, std::min(kCalibrationEpisodes, c.episodes)};
       const auto t0 = std::chrono::steady_clock::now();
       (void)checked("plan", 1, [&] { return sil::run_work_unit(c, u, &tools::stop_signal()); });
-      per_episode[c.cells[i].dynamics] =
+      per_episode[kind(c.cells[i])] =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / (u.end - u.begin);
     }
   }
   double core_seconds = 0;
   for (const sil::CampaignCell& cell : c.cells) {
-    if (per_episode.count(cell.dynamics)) core_seconds += per_episode[cell.dynamics] * c.episodes;
+    if (per_episode.count(kind(cell))) core_seconds += per_episode[kind(cell)] * c.episodes;
   }
   const double wall = core_seconds / (static_cast<double>(a.jobs) * a.shards);
   if (a.calibrate) {
@@ -84,8 +88,12 @@ void run_plan(const PlanArgs& a) {
     return;
   }
   std::printf("campaign %s (%s, sha256 %.12s…)\n", c.name.c_str(), a.file.c_str(), c.sha256.c_str());
-  std::printf("  %zu blobs x %zu scenarios x %zu dynamics x %zu modes = %zu cells\n", c.blobs.size(),
-              c.scenarios.size(), c.dynamics.size(), c.modes.size(), c.cells.size());
+  std::string axes = std::to_string(c.blobs.size()) + " blobs x " + std::to_string(c.scenarios.size()) +
+                     " scenarios x " + std::to_string(c.dynamics.size()) + " dynamics x " +
+                     std::to_string(c.modes.size()) + " modes";
+  if (c.tracker_axis) axes += " x " + std::to_string(c.trackers.size()) + " trackers";
+  if (c.faults_axis) axes += " x " + std::to_string(c.faults.size()) + " fault specs";
+  std::printf("  %s = %zu cells\n", axes.c_str(), c.cells.size());
   std::printf("  %u episodes per cell, %llu in all; %zu work units of up to %u episodes\n", c.episodes,
               static_cast<unsigned long long>(c.total_episodes()), c.units.size(), c.unit_episodes);
   for (std::size_t i = 0; i < c.cells.size() && i < kPlanCellsShown; ++i) {
@@ -94,8 +102,9 @@ void run_plan(const PlanArgs& a) {
   if (c.cells.size() > kPlanCellsShown) std::printf("  ... and %zu more cells\n", c.cells.size() - kPlanCellsShown);
   if (a.calibrate) {
     for (const auto& [k, s] : per_episode) {
-      std::printf("  %s: %.2f ms per episode (timed on %u episodes of its first cell)\n", sil::dynamics_name(k),
-                  1e3 * s, std::min(kCalibrationEpisodes, c.episodes));
+      std::printf("  %s%s: %.2f ms per episode (timed on %u episodes of its first cell)\n",
+                  sil::dynamics_name(k.first), k.second ? " with bus faults" : "", 1e3 * s,
+                  std::min(kCalibrationEpisodes, c.episodes));
     }
     std::printf("  estimate: %s of one core; %s wall with %u shard(s) x %u job(s)\n",
                 sil::format_hms(core_seconds).c_str(), sil::format_hms(wall).c_str(), a.shards, a.jobs);

@@ -22,6 +22,7 @@ struct SilArgs {
   std::string dynamics = "kinematic";
   std::string mode = "capture";
   std::string tracker = "orbit";
+  std::string faults;
   std::string out;
   bool json = false;
   bool quiet = false;
@@ -37,6 +38,11 @@ void run(SilArgs& a) {
   if (!sil::parse_dynamics(a.dynamics, a.opt.dynamics)) fail("--dynamics must be kinematic or ode, not " + a.dynamics);
   if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
   if (!fw::parse_tracker(a.tracker, a.opt.tracker)) fail("--tracker must be policy or orbit, not " + a.tracker);
+  try {
+    a.opt.faults = sil::parse_fault_spec(a.faults);
+  } catch (const tools::Error& e) {
+    fail(e.what());
+  }
   if (!a.opt.image.empty() && a.opt.target.empty()) fail("--image needs --target " + std::string(sil::kTargetBoard));
   if (!a.out.empty()) a.opt.out_dir = a.out;
   a.opt.plots = !a.no_plots;
@@ -65,6 +71,16 @@ void run(SilArgs& a) {
       static_cast<unsigned long long>(r.missed_deadlines),
       r.summary.wall_seconds > 0 ? static_cast<double>(r.summary.ticks) / r.summary.wall_seconds : 0.0,
       r.max_inference_us);
+  if (!r.faults.is_null()) {
+    for (const char* d : {"sil_to_fw", "fw_to_sil"}) {
+      const auto& c = r.faults.at(d);
+      std::printf("faults %s %s: %llu frames, %llu dropped, %llu corrupted, %llu duplicated, %llu reordered, %llu delayed\n",
+                  r.faults.at("spec").get<std::string>().c_str(), d, c.at("frames").get<unsigned long long>(),
+                  c.at("dropped").get<unsigned long long>(), c.at("corrupted").get<unsigned long long>(),
+                  c.at("duplicated").get<unsigned long long>(), c.at("reordered").get<unsigned long long>(),
+                  c.at("delayed").get<unsigned long long>());
+    }
+  }
 }
 
 }  // namespace
@@ -92,6 +108,9 @@ void add_sil_commands(CLI::App& app) {
   s->add_option("--fw", a->opt.fw_binary, "arcpilot-fw binary (default: next to arcpilot)");
   s->add_option("--timeout-ms", a->opt.timeout_ms, "Per-tick deadline for the command")
       ->transform(tools::integer_in<std::uint32_t>(1, kMaxTimeoutMs));
+  s->add_option("--faults", a->faults,
+                "Bus faults, both directions, seeded by --seed: drop=P,corrupt=P,delay=TICKS,duplicate=P,reorder=P "
+                "(P in 0..1, TICKS in 0..100; default none)");
   s->add_flag("--realtime", a->opt.realtime, "Pace ticks by the wall clock (a real board on a real bus)");
   s->add_option("--out", a->out, "Write episodes.jsonl, summary.json, trajectories.csv, bus.log, plots here");
   s->add_option("--trajectory-episodes", a->opt.trajectory_episodes, "Episodes with trajectory rows in --out")

@@ -54,3 +54,8 @@ add_test(NAME Campaign.ThreeShardsMergeToTheUnshardedRun
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/campaign_shards_cli.sh $<TARGET_FILE:arcpilot> ${PROJECT_SOURCE_DIR}
     ${CMAKE_CURRENT_BINARY_DIR}/campaign-shards)
 set_tests_properties(Campaign.ThreeShardsMergeToTheUnshardedRun PROPERTIES LABELS integration)
+
+# The fault-injection bus and the --faults parser (in process: unit).
+add_executable(sil_fault_bus_tests fault_bus_test.cpp)
+target_link_libraries(sil_fault_bus_tests PRIVATE arcpilot_sil GTest::gmock GTest::gtest_main arcpilot_warnings)
+gtest_discover_tests(sil_fault_bus_tests PROPERTIES LABELS unit)

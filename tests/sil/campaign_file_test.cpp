@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <nlohmann/json.hpp>
 
 #include <fstream>
 #include <sstream>
@@ -148,13 +149,41 @@ TEST(CampaignFile, RefusesBadFilesWithFileAndLine) {
   expect_error(replaced("[\"kinematic\", \"ode\"]", "[\"kinematic\", \"rigid\"]"), 9,
                "dynamics must be kinematic or ode, not \"rigid\"");
   expect_error(kBase + "mode = \"orbit\"\n", 10, "mode must be capture or tracking, not \"orbit\"");
-  expect_error(kBase + "shield = [\"on\"]\n", 10, "the 'shield' axis is not supported yet");
-  expect_error(kBase + "tracker = \"orbit\"\n", 10, "the 'tracker' axis is not supported yet");
-  expect_error(kBase + "\nfaults = [\"bus-drop\"]\n", 11, "the 'faults' axis is not supported yet");
+  expect_error(kBase + "shield = [\"on\"]\n", 10, "the 'shield' axis waits for issue 12");
+  expect_error(kBase + "shield = [\"off\"]\n", 10, "every cell flies without a shield");
+  expect_error(kBase + "tracker = \"orbit\"\ntracker = \"policy\"\n", 11, "");  // TOML: a key twice
+  expect_error(kBase + "tracker = [\"orbit\", \"ring\"]\n", 10, "tracker must be orbit or policy, not \"ring\"");
+  expect_error(kBase + "\nfaults = [\"bus-drop\"]\n", 11,
+               "faults \"bus-drop\": 'bus-drop' is not KEY=VALUE (keys: drop, corrupt, delay, duplicate, reorder)");
+  expect_error(kBase + "faults = [\"none\",\n  \"drop=1.5\"]\n", 11,
+               "faults \"drop=1.5\": drop must be a probability in 0..1");
+  expect_error(kBase + "faults = [\"jitter=0.1\"]\n", 10, "faults \"jitter=0.1\": unknown key 'jitter'");
+  expect_error(kBase + "faults = [\"delay=101\"]\n", 10, "delay must be a whole number of ticks in 0..100");
+  expect_error(kBase + "faults = [\"drop=0.1,drop=0.2\"]\n", 10, "'drop' given twice");
+  expect_error(kBase + "faults = [\"none\", \"drop=0\"]\n", 10,
+               "faults \"drop=0\" is the same as \"none\" (none)");
+  expect_error(kBase + "faults = []\n", 10, "'faults' must not be empty");
   EXPECT_THAT([] { (void)load(std::string(kCampaignMaxFileBytes + 1, ' ')); },
               ThrowsMessage<tools::Error>(HasSubstr("c.toml: 1048577 bytes is larger than a campaign file may be")));
   EXPECT_THAT([] { (void)load_campaign("/nonexistent/c.toml"); },
               ThrowsMessage<tools::Error>(StartsWith("/nonexistent/c.toml: cannot open campaign file")));
+}
+
+// The optional axes: cells as their cross product, innermost, labels that name
+// them; a campaign without them keeps its labels.
+TEST(CampaignFile, TrackerAndFaultsAxes) {
+  const Campaign c = load(kBase + "tracker = [\"orbit\", \"policy\"]\nfaults = [\"none\", \"delay=2,drop=.25\"]\n");
+  ASSERT_EQ(c.cells.size(), 16u);  // 4 x 2 trackers x 2 fault specs
+  EXPECT_EQ(c.cell_label(0), "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture tracker=orbit faults=none");
+  EXPECT_EQ(c.cell_label(3),
+            "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture tracker=policy faults=delay=2,drop=.25");
+  EXPECT_EQ(c.cells[3].tracker, fw::TrackerKind::kPolicy);
+  EXPECT_EQ(c.faults[c.cells[3].faults].text(), "drop=0.25,delay=2");
+  EXPECT_FALSE(c.faults[c.cells[2].faults].any());
+  // A unit with faults costs more (it flies over the bus).
+  EXPECT_DOUBLE_EQ(unit_cost(c, c.units[3 * 3]), 4 * kUnitCostFaults);
+  EXPECT_EQ(load(kBase).cell_label(0), "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture");
+  EXPECT_FALSE(load(kBase).faults_axis);
 }
 
 // The example of docs/CAMPAIGN_FORMAT.md, byte for byte, as the doc counts it.
@@ -340,6 +369,55 @@ TEST(CampaignRun, ResultsDoNotDependOnTheSplit) {
   o1.jobs = 2;
   (void)run_campaign_shard(one, o1);
   EXPECT_EQ(read_text(dir / "units-of-1" / "episodes.jsonl"), read_text(dir / "whole" / "episodes.jsonl"));
+}
+
+// A faults cell's episodes are a function of (seed, cell, episode): another
+// unit size and shards give the same bytes; the counts add up in the summary.
+TEST(CampaignRun, FaultCellsDoNotDependOnTheSplit) {
+  test::TempDir dir("campaign-faults");
+  std::string text = replaced("[\"env1\", \"env7\"]", "[\"env7\"]");
+  text.replace(text.find("[\"kinematic\", \"ode\"]"), 20,
+               "\"kinematic\"\nfaults = [\"none\", \"drop=0.2,reorder=0.1,corrupt=0.05,delay=1\"]");
+  const Campaign c = load(text);
+  ASSERT_EQ(c.cells.size(), 2u);
+  ShardRunOptions whole;
+  whole.plots = false;
+  whole.out = dir / "whole";
+  (void)run_campaign_shard(c, whole);
+  std::string text3 = text;
+  text3.replace(text3.find("unit_episodes = 4"), 17, "unit_episodes = 3");
+  const Campaign c3 = load(text3);
+  std::vector<fs::path> shards;
+  for (std::uint32_t k = 1; k <= 2; ++k) {
+    ShardRunOptions o;
+    o.plots = false;
+    o.shard = {k, 2};
+    o.out = dir / "s";
+    o.out += std::to_string(k);
+    (void)run_campaign_shard(c3, o);
+    shards.push_back(o.out);
+  }
+  EXPECT_EQ(merge_campaign_shards(shards, dir / "merged", false), "");
+  EXPECT_EQ(read_text(dir / "merged" / "episodes.jsonl"), read_text(dir / "whole" / "episodes.jsonl"));
+  const auto summary = nlohmann::json::parse(read_text(dir / "whole" / "summary.json"));
+  const auto merged = nlohmann::json::parse(read_text(dir / "merged" / "summary.json"));
+  // The counts too (the file hash differs with the unit size).
+  EXPECT_EQ(merged.at("cells"), summary.at("cells"));
+  const auto& cell = summary.at("cells").at(1);
+  EXPECT_EQ(cell.at("faults").at("spec"), "drop=0.2,corrupt=0.05,delay=1,reorder=0.1");
+  const auto& tx = cell.at("faults").at("sil_to_fw");
+  EXPECT_GT(tx.at("dropped").get<std::uint64_t>(), 0u);
+  EXPECT_GT(tx.at("corrupted").get<std::uint64_t>(), 0u);
+  EXPECT_GT(tx.at("reordered").get<std::uint64_t>(), 0u);
+  // Every frame is dropped or goes through the delay line, but for one an
+  // episode may leave in the reorder slot.
+  const std::uint64_t passed = tx.at("delayed").get<std::uint64_t>() + tx.at("dropped").get<std::uint64_t>();
+  const std::uint64_t in = tx.at("frames").get<std::uint64_t>() + tx.at("duplicated").get<std::uint64_t>();
+  EXPECT_LE(passed, in);
+  EXPECT_GE(passed + 10, in);
+  EXPECT_GT(cell.at("faults").at("fw_to_sil").at("dropped").get<std::uint64_t>(), 0u);
+  EXPECT_EQ(summary.at("cells").at(0).at("faults").at("sil_to_fw").at("frames"), 0u);
+  EXPECT_EQ(summary.at("cells").at(0).at("faults").at("spec"), "none");
 }
 
 TEST(CampaignRun, ResumesSkippingFinishedUnits) {

@@ -208,5 +208,68 @@ TEST(SilCampaign, FirmwareThatHangsOrDiesIsReportedAndLogsKept) {
   }
 }
 
+// Bus faults: the same seed flies the same episodes with the same faults; the
+// faults are counted, logged, and the candump log holds what reached the wire.
+TEST(SilCampaign, FaultsAreSeededCountedAndLogged) {
+  TempDir tmp;
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
+  CampaignOptions o = options(blob, "loopback");
+  o.faults = parse_fault_spec("drop=0.3,corrupt=0.05,duplicate=0.05,reorder=0.05,delay=1");
+  o.out_dir = tmp.path() / "a";
+  const CampaignResult a = run_campaign(o, nullptr);
+  o.out_dir = tmp.path() / "b";
+  const CampaignResult b = run_campaign(o, nullptr);
+  expect_same_episodes(a, b);
+  EXPECT_EQ(a.faults, b.faults);
+  EXPECT_EQ(a.missed_deadlines, b.missed_deadlines);
+  const auto& tx = a.faults.at("sil_to_fw");
+  const auto& rx = a.faults.at("fw_to_sil");
+  EXPECT_GT(tx.at("dropped").get<std::uint64_t>(), 0u);
+  EXPECT_GT(rx.at("dropped").get<std::uint64_t>(), 0u);
+  EXPECT_GT(a.missed_deadlines, 0u);
+  EXPECT_GT(a.late_commands, 0u);  // delay=1: every answer comes a tick late
+  EXPECT_EQ(a.to_json().at("faults").at("spec"), "drop=0.3,corrupt=0.05,delay=1,duplicate=0.05,reorder=0.05");
+
+  // faults.log: a header and one row per fault, each direction's count.
+  std::ifstream log(tmp.path() / "a" / "faults.log");
+  std::string line;
+  ASSERT_TRUE(std::getline(log, line));
+  EXPECT_EQ(line, "tick,direction,fault,id,detail");
+  std::uint64_t tx_drops = 0;
+  while (std::getline(log, line)) tx_drops += line.find(",sil_to_fw,drop,") != std::string::npos ? 1u : 0u;
+  EXPECT_EQ(tx_drops, tx.at("dropped").get<std::uint64_t>());
+  // bus.log: the SIL's frames as they went on the wire: sent minus dropped plus duplicated.
+  std::ifstream bus(tmp.path() / "a" / "bus.log");
+  std::uint64_t sil_frames = 0;
+  while (std::getline(bus, line)) {
+    for (const char* id : {" 110#", " 111#", " 112#", " 113#", " 114#", " 11F#"}) {
+      sil_frames += line.find(id) != std::string::npos ? 1u : 0u;
+    }
+  }
+  const std::uint64_t on_wire = tx.at("frames").get<std::uint64_t>() - tx.at("dropped").get<std::uint64_t>() +
+                                tx.at("duplicated").get<std::uint64_t>();
+  // Up to one tick's frames are still in the delay line at the end.
+  EXPECT_LE(sil_frames, on_wire);
+  EXPECT_GE(sil_frames + 12, on_wire);
+
+  // Another seed, other faults.
+  o.seed = 12;
+  o.out_dir.reset();
+  EXPECT_NE(run_campaign(o, nullptr).faults, a.faults);
+}
+
+// "none" is no fault bus at all: the run of today, byte for byte.
+TEST(SilCampaign, NoFaultsIsTheRunWithoutTheFlag) {
+  TempDir tmp;
+  const fs::path blob = write_blob(tmp.path(), 5, fw::NumberType::kF32);
+  CampaignOptions o = options(blob, "loopback");
+  const CampaignResult plain = run_campaign(o, nullptr);
+  o.faults = parse_fault_spec("none");
+  const CampaignResult none = run_campaign(o, nullptr);
+  expect_same_episodes(plain, none);
+  EXPECT_TRUE(none.faults.is_null());
+  EXPECT_FALSE(none.to_json().contains("faults"));
+}
+
 }  // namespace
 }  // namespace arcpilot::sil

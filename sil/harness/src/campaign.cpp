@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -34,6 +35,10 @@ nlohmann::json CampaignResult::to_json() const {
   j["max_inference_us"] = max_inference_us;
   j["bus"] = bus;
   j["dynamics"] = dynamics;
+  if (!faults.is_null()) {
+    j["faults"] = faults;
+    j["late_commands"] = late_commands;
+  }
   return j;
 }
 
@@ -84,8 +89,8 @@ struct InProcessApp {
 // no summary.json: that file exists only for a complete run.
 struct RunFiles {
   tools::OutputDir dir;
-  tools::StagedFile episodes, trajectories, bus_log, scenario, firmware_log, summary;
-  std::ofstream jsonl, traj;
+  tools::StagedFile episodes, trajectories, bus_log, scenario, firmware_log, summary, faults_log;
+  std::ofstream jsonl, traj, faults;
   CandumpLog candump;
 
   explicit RunFiles(const fs::path& d)
@@ -95,17 +100,19 @@ struct RunFiles {
         bus_log(dir / "bus.log"),
         scenario(dir / "scenario.toml"),
         firmware_log(dir / "firmware.log"),
-        summary(dir / "summary.json") {}
+        summary(dir / "summary.json"),
+        faults_log(dir / "faults.log") {}
 
-  void open(const world::Layout& layout, const std::string& bus) {
-    for (const char* f : {"episodes.jsonl", "trajectories.csv", "bus.log", "scenario.toml", "summary.json"}) {
+  void open(const world::Layout& layout, const std::string& bus, bool with_faults) {
+    for (const char* f : {"episodes.jsonl", "trajectories.csv", "bus.log", "scenario.toml", "summary.json", "faults.log"}) {
       if (fs::is_directory(dir / f)) throw CampaignError((dir / f).string() + ": is a directory, not a file to write");
     }
     jsonl.open(episodes.temp_path());
     traj.open(trajectories.temp_path());
     std::ofstream(scenario.temp_path()) << world::scenario_to_toml(layout);
     const auto cannot_write = [this] { throw CampaignError("cannot write into " + dir.path().string()); };
-    if (!jsonl || !traj || !fs::exists(scenario.temp_path())) cannot_write();
+    if (with_faults) faults.open(faults_log.temp_path());
+    if (!jsonl || !traj || !fs::exists(scenario.temp_path()) || (with_faults && !faults)) cannot_write();
     try {
       candump.open(bus_log.temp_path(), log_iface(bus));
     } catch (const tools::Error&) {
@@ -118,9 +125,10 @@ struct RunFiles {
   void commit_logs() {
     jsonl.close();
     traj.close();
+    if (faults.is_open()) faults.close();
     const bool bus_ok = candump.close();
-    if (!jsonl || !traj || !bus_ok) throw CampaignError("cannot write into " + dir.path().string());
-    for (tools::StagedFile* f : {&episodes, &trajectories, &bus_log, &scenario, &firmware_log}) {
+    if (!jsonl || !traj || !faults || !bus_ok) throw CampaignError("cannot write into " + dir.path().string());
+    for (tools::StagedFile* f : {&episodes, &trajectories, &bus_log, &scenario, &firmware_log, &faults_log}) {
       if (fs::exists(f->temp_path())) f->commit();
     }
     dir.keep();
@@ -198,7 +206,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   std::optional<RunFiles> files;
   if (opt.out_dir) {
     campaign_step([&] { files.emplace(*opt.out_dir); });
-    files->open(layout, bus_name);
+    files->open(layout, bus_name, opt.faults.any());
   }
   // The board image listens on its UART socket before the bus can connect to it.
   FirmwareProcess child;
@@ -249,10 +257,21 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     campaign_step([&] { child.start(fw_bin, opt.bus, blob, fw_log, {"--tracker", fw::tracker_name(opt.tracker)}); });
   }
 
+  // Faults sit between the SIL and the bus; the start-up handshake below is
+  // clean (FaultBus::arm), so a lost first Status is not a dead firmware.
+  const bool faulty = opt.faults.any();
+  FaultBus fault_bus(*bus, opt.faults, fault_seed(opt.seed));
   LockstepOptions lo;
   lo.timeout_us = opt.timeout_ms * 1000;
   lo.realtime = opt.realtime;
-  Lockstep lockstep(*bus, lo, pump, files ? &files->candump : nullptr);
+  lo.hold_late_commands = faulty;
+  lo.log_sends = !faulty;
+  Lockstep lockstep(faulty ? static_cast<hal::CanBus&>(fault_bus) : *bus, lo, pump,
+                    files ? &files->candump : nullptr);
+  if (faulty) {
+    fault_bus.set_tap([&lockstep](const hal::CanFrame& f) { lockstep.log_wire(f); });
+    if (files) fault_bus.set_log(&files->faults);
+  }
   // Wait for the firmware in slices, so that a child that dies at once or a stop
   // signal ends the wait early.
   const auto startup_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(opt.startup_timeout_ms);
@@ -283,7 +302,12 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   }
 
   // 3. The run.
-  BusFirmware bus_fc(lockstep);
+  fault_bus.arm();
+  // With faults, misses in a row are the faults' doing: the in-process firmware
+  // cannot hang (no check), a process gets a wider margin.
+  const std::uint32_t max_misses =
+      !faulty ? 10u : (pump ? std::numeric_limits<std::uint32_t>::max() : kFaultMaxConsecutiveMisses);
+  BusFirmware bus_fc(lockstep, max_misses);
   StoppableFirmware fc(bus_fc, opt.stop);
   std::unique_ptr<Dynamics> dyn = make_dynamics(opt.dynamics, layout, fw::FlightParams{});
   EpisodeOptions eo;
@@ -345,6 +369,10 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   res.summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.missed_deadlines = lockstep.counters().missed_deadlines;
   res.max_inference_us = lockstep.counters().max_inference_us;
+  if (faulty) {
+    res.faults = fault_bus.to_json();
+    res.late_commands = lockstep.counters().late_commands;
+  }
   if (progress) *progress << '\n';
   child.stop();
   target.stop();
@@ -358,6 +386,46 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     });
   }
   return res;
+}
+
+}  // namespace arcpilot::sil
+
+namespace arcpilot::sil {
+
+EpisodeResult run_faulty_episode(const world::Layout& layout, Dynamics& dyn, const tools::AlignedBlob& flash,
+                                 fw::TrackerKind tracker, const FaultSpec& faults, std::uint64_t episode,
+                                 const EpisodeOptions& eo, std::array<FaultCounters, 2>* counts) {
+  std::string err;
+  std::unique_ptr<hal::host::LinuxCanBus> bus = hal::host::open_bus("loopback", err);
+  if (!bus) throw CampaignError("loopback: " + err);
+  if (!bus->set_filter(fw::proto::kIdBase, fw::proto::kIdMask)) throw CampaignError("loopback: filter refused");
+  InProcessApp local;
+  // FAILSAFE and back is what faults do: thousands of warnings would say nothing.
+  local.log.set_threshold(hal::LogLevel::kError);
+  local.bus = bus->open_peer(err);
+  if (!local.bus) throw CampaignError("loopback: " + err);
+  fw::FlightAppConfig cfg;
+  cfg.poll_timeout_us = 0;
+  cfg.status_period_us = 0;
+  local.app = std::make_unique<fw::FlightApp>(*local.bus, local.clock, local.log, *local.ctrl, cfg);
+  local.ctrl->set_tracker(tracker);
+  (void)local.app->init(flash.bytes());
+  FaultBus fault_bus(*bus, faults, fault_seed(eo.seed, episode));
+  LockstepOptions lo;
+  lo.hold_late_commands = true;
+  Lockstep lockstep(fault_bus, lo, [&local] { local.app->poll(); });
+  if (!lockstep.wait_for_status(1'000'000) || lockstep.last_status().state == fw::FwState::kBoot) {
+    throw CampaignError("the firmware refuses to arm: " + std::string(fw::blob_error_message(static_cast<fw::BlobError>(
+                                                              lockstep.last_status().blob_error))));
+  }
+  fault_bus.arm();
+  BusFirmware fc(lockstep, std::numeric_limits<std::uint32_t>::max());
+  const EpisodeResult r = run_episode(layout, dyn, fc, episode, eo);
+  if (counts != nullptr) {
+    (*counts)[0] += fault_bus.counters(FaultDir::kToFirmware);
+    (*counts)[1] += fault_bus.counters(FaultDir::kToSil);
+  }
+  return r;
 }
 
 }  // namespace arcpilot::sil

@@ -169,10 +169,10 @@ Campaign parse(const toml::table& root, const fs::path& base) {
                  {"format", "version", "name", "description", "seed", "episodes", "unit_episodes", "blobs", "scenarios",
                   "dynamics", "mode", "shield", "tracker", "faults"},
                  "the file");
-  for (const char* axis : {"shield", "tracker", "faults"}) {
-    if (const toml::node* n = root.get(axis)) {
-      tr::fail(*n, "the '" + std::string(axis) + "' axis is not supported yet (docs/CAMPAIGN_FORMAT.md)");
-    }
+  if (const toml::node* n = root.get("shield")) {
+    tr::fail(*n,
+             "the 'shield' axis waits for issue 12 (the runtime-assurance shield is not in this firmware yet): leave it "
+             "out, every cell flies without a shield (docs/CAMPAIGN_FORMAT.md)");
   }
   Campaign c;
   c.name = tr::text_value(tr::require(root, "name", "the file"), "name", kCampaignNameMaxBytes, true);
@@ -212,14 +212,50 @@ Campaign parse(const toml::table& root, const fs::path& base) {
   } else {
     c.modes.push_back(EvalMode::kCapture);
   }
-  const std::size_t cells = c.blobs.size() * c.scenarios.size() * c.dynamics.size() * c.modes.size();
+  if (const toml::node* t = root.get("tracker")) {
+    c.tracker_axis = true;
+    c.trackers.clear();
+    for (const Entry& e : string_list(*t, "tracker")) {
+      fw::TrackerKind k;
+      if (!fw::parse_tracker(e.text, k)) tr::fail(*e.at, "tracker must be orbit or policy, not \"" + e.text + "\"");
+      c.trackers.push_back(k);
+    }
+  }
+  if (const toml::node* f = root.get("faults")) {
+    c.faults_axis = true;
+    c.faults.clear();
+    c.fault_labels.clear();
+    for (const Entry& e : string_list(*f, "faults")) {
+      FaultSpec spec;
+      try {
+        spec = parse_fault_spec(e.text);
+      } catch (const tools::Error& ex) {
+        std::string why = ex.what();
+        if (why.starts_with("--faults: ")) why = why.substr(10);
+        tr::fail(*e.at, "faults \"" + e.text + "\": " + why);
+      }
+      for (std::size_t i = 0; i < c.faults.size(); ++i) {
+        if (c.faults[i] == spec) {
+          tr::fail(*e.at, "faults \"" + e.text + "\" is the same as \"" + c.fault_labels[i] + "\" (" + spec.text() + ")");
+        }
+      }
+      c.faults.push_back(spec);
+      c.fault_labels.push_back(e.text);
+    }
+  }
+  const std::size_t cells = c.blobs.size() * c.scenarios.size() * c.dynamics.size() * c.modes.size() *
+                            c.trackers.size() * c.faults.size();
   if (cells > kCampaignMaxCells) {
     tr::fail(scen, std::to_string(cells) + " cells (at most " + std::to_string(kCampaignMaxCells) + ")");
   }
   for (std::size_t b = 0; b < c.blobs.size(); ++b) {
     for (std::size_t s = 0; s < c.scenarios.size(); ++s) {
       for (DynamicsKind d : c.dynamics) {
-        for (EvalMode m : c.modes) c.cells.push_back({b, s, d, m});
+        for (EvalMode m : c.modes) {
+          for (fw::TrackerKind t : c.trackers) {
+            for (std::size_t f = 0; f < c.faults.size(); ++f) c.cells.push_back({b, s, d, m, t, f});
+          }
+        }
       }
     }
   }
@@ -241,8 +277,11 @@ Campaign parse(const toml::table& root, const fs::path& base) {
 
 std::string Campaign::cell_label(std::size_t i) const {
   const CampaignCell& c = cells.at(i);
-  return "blob=" + blobs[c.blob].label + " scenario=" + scenarios[c.scenario].label +
-         " dynamics=" + dynamics_name(c.dynamics) + " mode=" + mode_name(c.mode);
+  std::string s = "blob=" + blobs[c.blob].label + " scenario=" + scenarios[c.scenario].label +
+                  " dynamics=" + dynamics_name(c.dynamics) + " mode=" + mode_name(c.mode);
+  if (tracker_axis) s += std::string(" tracker=") + fw::tracker_name(c.tracker);
+  if (faults_axis) s += " faults=" + fault_labels[c.faults];
+  return s;
 }
 
 Campaign load_campaign_text(std::string_view text, std::string_view name, const fs::path& base) {
@@ -277,7 +316,8 @@ Shard parse_shard(std::string_view text) {
 double unit_cost(const Campaign& c, const WorkUnit& u) {
   const CampaignCell& cell = c.cells.at(u.cell);
   return static_cast<double>(u.end - u.begin) * (cell.dynamics == DynamicsKind::kOde ? kUnitCostOde : 1.0) *
-         (cell.mode == EvalMode::kTracking ? kUnitCostTracking : 1.0);
+         (cell.mode == EvalMode::kTracking ? kUnitCostTracking : 1.0) *
+         (c.faults[cell.faults].any() ? kUnitCostFaults : 1.0);
 }
 
 std::vector<std::size_t> shard_units(const Campaign& c, Shard shard) {

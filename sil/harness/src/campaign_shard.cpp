@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "arcpilot/sil/campaign.hpp"
 #include "arcpilot/sil/flight_computer.hpp"
 #include "arcpilot/sil/plot.hpp"
 #include "arcpilot/sil/summary.hpp"
@@ -51,10 +53,17 @@ json campaign_json(const Campaign& c) {
   }
   json cells = json::array();
   for (const CampaignCell& cell : c.cells) {
-    cells.push_back({{"blob", c.blobs[cell.blob].label},
-                     {"scenario", c.scenarios[cell.scenario].label},
-                     {"dynamics", dynamics_name(cell.dynamics)},
-                     {"mode", mode_name(cell.mode)}});
+    json j{{"blob", c.blobs[cell.blob].label},
+           {"scenario", c.scenarios[cell.scenario].label},
+           {"dynamics", dynamics_name(cell.dynamics)},
+           {"mode", mode_name(cell.mode)}};
+    // Only with the axis: a campaign without it keeps the bytes it always had.
+    if (c.tracker_axis) j["tracker"] = fw::tracker_name(cell.tracker);
+    if (c.faults_axis) {
+      j["faults"] = c.fault_labels[cell.faults];
+      j["fault_spec"] = c.faults[cell.faults].text();
+    }
+    cells.push_back(std::move(j));
   }
   json units = json::array();
   for (const WorkUnit& u : c.units) units.push_back({u.cell, u.begin, u.end});
@@ -103,8 +112,10 @@ ShardDir read_shard_dir(const fs::path& dir) {
 
 std::size_t unit_count(const json& campaign) { return campaign.at("units").size(); }
 
-// The unit's episodes, checked against the campaign's plan of it.
-std::vector<EpisodeResult> read_unit(const fs::path& dir, const json& campaign, std::size_t u) {
+// The unit's episodes, checked against the campaign's plan of it; `faults`
+// gets the unit's fault counts (its header's, for a cell with faults).
+std::vector<EpisodeResult> read_unit(const fs::path& dir, const json& campaign, std::size_t u,
+                                     std::array<FaultCounters, 2>* faults = nullptr) {
   const std::string name = "units/" + unit_name(u);
   const json& spec = campaign.at("units").at(u);
   std::istringstream in(tools::read_input_text(dir / name, "work unit", kMaxUnitBytes));
@@ -122,6 +133,24 @@ std::vector<EpisodeResult> read_unit(const fs::path& dir, const json& campaign, 
   if (!head.is_object() || head.value("unit", json()) != u ||
       head.value("file_sha256", json()) != campaign.at("file_sha256")) {
     dir_error(dir, name + " belongs to another unit or campaign");
+  }
+  if (faults != nullptr && head.contains("faults")) {
+    try {
+      for (std::size_t d = 0; d < 2; ++d) {
+        const json& j = head.at("faults").at(fault_dir_name(static_cast<FaultDir>(d)));
+        FaultCounters k;
+        k.frames = j.at("frames").get<std::uint64_t>();
+        k.dropped = j.at("dropped").get<std::uint64_t>();
+        k.corrupted = j.at("corrupted").get<std::uint64_t>();
+        k.duplicated = j.at("duplicated").get<std::uint64_t>();
+        k.reordered = j.at("reordered").get<std::uint64_t>();
+        k.delayed = j.at("delayed").get<std::uint64_t>();
+        k.overflow = j.at("overflow").get<std::uint64_t>();
+        (*faults)[d] += k;
+      }
+    } catch (const json::exception& e) {
+      dir_error(dir, name + ":1: fault counts: " + e.what());
+    }
   }
   const auto want = spec.at(2).get<std::uint32_t>() - spec.at(1).get<std::uint32_t>();
   if (eps.size() != want) {
@@ -162,10 +191,15 @@ bool locked_by_other(const fs::path& dir) {
   return busy;
 }
 
-void write_unit(const Campaign& c, const fs::path& dir, std::size_t u, const std::vector<EpisodeResult>& eps) {
+void write_unit(const Campaign& c, const fs::path& dir, std::size_t u, const std::vector<EpisodeResult>& eps,
+                const std::array<FaultCounters, 2>& faults) {
   const WorkUnit& w = c.units[u];
-  std::string text =
-      json{{"unit", u}, {"cell", w.cell}, {"begin", w.begin}, {"end", w.end}, {"file_sha256", c.sha256}}.dump() + "\n";
+  json head{{"unit", u}, {"cell", w.cell}, {"begin", w.begin}, {"end", w.end}, {"file_sha256", c.sha256}};
+  if (c.faults[c.cells[w.cell].faults].any()) {
+    head["faults"] = {{fault_dir_name(FaultDir::kToFirmware), faults[0].to_json()},
+                      {fault_dir_name(FaultDir::kToSil), faults[1].to_json()}};
+  }
+  std::string text = head.dump() + "\n";
   for (const EpisodeResult& r : eps) text += episode_record(r).dump() + "\n";
   tools::write_file_atomically(dir / "units" / unit_name(u), text);
 }
@@ -210,11 +244,12 @@ struct Progress {
 void work(const Campaign& c, const fs::path& dir, const std::vector<std::size_t>& pending, Shared& sh,
           const std::atomic<int>* stop, Progress* bar) {
   for (std::size_t i; (i = sh.next.fetch_add(1)) < pending.size();) {
-    const std::vector<EpisodeResult> eps = run_work_unit(c, c.units[pending[i]], stop, &sh.episodes);
+    std::array<FaultCounters, 2> faults{};
+    const std::vector<EpisodeResult> eps = run_work_unit(c, c.units[pending[i]], stop, &sh.episodes, &faults);
     std::uint64_t ticks = 0;
     for (const EpisodeResult& r : eps) ticks += r.steps;
     sh.ticks += ticks;
-    write_unit(c, dir, pending[i], eps);
+    write_unit(c, dir, pending[i], eps, faults);
     if (bar != nullptr) bar->show(sh.episodes.load());
   }
 }
@@ -309,9 +344,13 @@ std::string write_results(const std::vector<ShardDir>& shards, const fs::path& o
   }
   const json& cells = campaign.at("cells");
   std::vector<Summary> sums(cells.size());
+  std::vector<std::array<FaultCounters, 2>> fault_sums(cells.size());
+  const bool tracker_axis = cells.at(0).contains("tracker");
+  const bool faults_axis = cells.at(0).contains("faults");
   for (std::size_t i = 0; i < cells.size(); ++i) {
     sums[i].scenario = cells[i].at("scenario").get<std::string>();
     (void)parse_mode(cells[i].at("mode").get<std::string>(), sums[i].mode);
+    if (tracker_axis) (void)fw::parse_tracker(cells[i].at("tracker").get<std::string>(), sums[i].tracker);
   }
   tools::OutputDir dir(out);
   tools::StagedFile episodes(dir / "episodes.jsonl");
@@ -320,7 +359,7 @@ std::string write_results(const std::vector<ShardDir>& shards, const fs::path& o
     for (std::size_t u = 0; u < n_units; ++u) {
       const ShardDir& s = *owner[u];
       const std::size_t cell = campaign.at("units").at(u).at(0).get<std::size_t>();
-      for (const EpisodeResult& r : read_unit(s.dir, campaign, u)) {
+      for (const EpisodeResult& r : read_unit(s.dir, campaign, u, &fault_sums[cell])) {
         sums[cell].add(r);
         json j = episode_json(r);
         j["cell"] = cell;
@@ -335,9 +374,10 @@ std::string write_results(const std::vector<ShardDir>& shards, const fs::path& o
                {"seed", campaign.at("seed")},     {"episodes_per_cell", campaign.at("episodes")},
                {"blobs", campaign.at("blobs")}};
   json jcells = json::array();
-  std::string table =
-      "| cell | blob | scenario | dynamics | mode | episodes | success % [95 % CI] | collision % | timeout % | "
-      "mean steps |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  std::string table = std::string("| cell | blob | scenario | dynamics | mode | ") + (tracker_axis ? "tracker | " : "") +
+                      (faults_axis ? "faults | " : "") +
+                      "episodes | success % [95 % CI] | collision % | timeout % | mean steps |\n|---|---|---|---|---|" +
+                      (tracker_axis ? "---|" : "") + (faults_axis ? "---|" : "") + "---|---|---|---|---|\n";
   for (std::size_t i = 0; i < cells.size(); ++i) {
     json j = sums[i].to_json();
     // Wall time differs from run to run; the summary holds results only.
@@ -346,9 +386,22 @@ std::string write_results(const std::vector<ShardDir>& shards, const fs::path& o
     j["cell"] = i;
     j["blob"] = cells[i].at("blob");
     j["dynamics"] = cells[i].at("dynamics");
+    std::string extra;
+    if (tracker_axis) {
+      j["tracker"] = cells[i].at("tracker");
+      extra += cells[i].at("tracker").get<std::string>() + " | ";
+    }
+    if (faults_axis) {
+      const std::string spec = cells[i].at("fault_spec").get<std::string>();
+      j["faults"] = {{"label", cells[i].at("faults")},
+                     {"spec", spec},
+                     {fault_dir_name(FaultDir::kToFirmware), fault_sums[i][0].to_json()},
+                     {fault_dir_name(FaultDir::kToSil), fault_sums[i][1].to_json()}};
+      extra += spec + " | ";
+    }
     const auto [lo, hi] = wilson_interval(sums[i].successes, sums[i].episodes);
     table += "| " + std::to_string(i) + " | " + cells[i].at("blob").get<std::string>() + " | " + sums[i].scenario +
-             " | " + cells[i].at("dynamics").get<std::string>() + " | " + mode_name(sums[i].mode) + " | " +
+             " | " + cells[i].at("dynamics").get<std::string>() + " | " + mode_name(sums[i].mode) + " | " + extra +
              std::to_string(sums[i].episodes) + " | " + pct(sums[i].success_rate()) + " [" + pct(lo) + ", " + pct(hi) +
              "] | " + pct(j.at("collision_rate").get<double>()) + " | " + pct(j.at("timeout_rate").get<double>()) +
              " | " + fixed1(j.at("mean_steps").get<double>()) + " |\n";
@@ -420,16 +473,38 @@ std::string format_hms(double seconds) {
 }
 
 std::vector<EpisodeResult> run_work_unit(const Campaign& c, const WorkUnit& u, const std::atomic<int>* stop,
-                                         std::atomic<std::uint64_t>* episodes_done) {
+                                         std::atomic<std::uint64_t>* episodes_done,
+                                         std::array<FaultCounters, 2>* faults) {
   const CampaignCell& cell = c.cells.at(u.cell);
   const world::Layout& layout = c.scenarios[cell.scenario].layout;
   const std::vector<std::uint8_t> blob = tools::read_blob_file(c.blobs[cell.blob].path.string());
+  const FaultSpec& spec = c.faults[cell.faults];
+  if (spec.any()) {
+    // Over a bus: a fresh firmware per episode (run_faulty_episode).
+    const tools::AlignedBlob flash(blob);
+    std::unique_ptr<Dynamics> dyn = make_dynamics(cell.dynamics, layout, fw::FlightParams{});
+    EpisodeOptions eo;
+    eo.seed = c.seed;
+    eo.mode = cell.mode;
+    std::vector<EpisodeResult> out;
+    for (std::uint32_t e = u.begin; e < u.end; ++e) {
+      if (stop != nullptr && stop->load() != 0) throw tools::Stopped(stop->load());
+      try {
+        out.push_back(run_faulty_episode(layout, *dyn, flash, cell.tracker, spec, e, eo, faults));
+      } catch (const CampaignError& ex) {
+        throw tools::Error(c.blobs[cell.blob].path.string() + ": " + ex.what());
+      }
+      if (episodes_done != nullptr) ++*episodes_done;
+    }
+    return out;
+  }
   // A fresh firmware and world per unit: a unit's results do not depend on
   // which units ran before it in the same process.
   InProcessFirmware fc(blob);
   if (fc.error() != fw::BlobError::kOk) {
     throw tools::Error(c.blobs[cell.blob].path.string() + ": blob rejected: " + fw::blob_error_message(fc.error()));
   }
+  if (c.tracker_axis) fc.set_tracker(cell.tracker);
   std::unique_ptr<Dynamics> dyn = make_dynamics(cell.dynamics, layout, fw::FlightParams{});
   EpisodeOptions eo;
   eo.seed = c.seed;

@@ -19,6 +19,11 @@ void Lockstep::send(const hal::CanFrame& f) {
   } else {
     ++counters_.send_failures;
   }
+  if (log_ && opt_.log_sends) log_->write(f, log_time_us());
+  if (opt_.log_sends) ++frame_in_tick_;
+}
+
+void Lockstep::log_wire(const hal::CanFrame& f) {
   if (log_) log_->write(f, log_time_us());
   ++frame_in_tick_;
 }
@@ -95,8 +100,20 @@ fw::Command Lockstep::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms
       ++frame_in_tick_;
       if (cmd.tick == bus_tick) {
         held_ = fw::Command{s.tick, cmd.a_lat_mps2, cmd.mode};
+        held_tick_ = bus_tick;
+        have_held_ = true;
         missed_ = false;
         break;
+      }
+      // Older than this tick and newer than the one held (mod 2^32).
+      const auto age = static_cast<std::int32_t>(bus_tick - cmd.tick);
+      if (opt_.hold_late_commands && age > 0 &&
+          (!have_held_ || static_cast<std::int32_t>(cmd.tick - held_tick_) > 0)) {
+        held_ = fw::Command{s.tick, cmd.a_lat_mps2, cmd.mode};
+        held_tick_ = cmd.tick;
+        have_held_ = true;
+        ++counters_.late_commands;
+        continue;
       }
       ++counters_.foreign_frames;  // an answer to an older tick
       continue;

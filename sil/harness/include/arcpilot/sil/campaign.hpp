@@ -4,6 +4,7 @@
 // results, logs and plots.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -14,7 +15,9 @@
 
 #include "arcpilot/sil/dynamics.hpp"
 #include "arcpilot/sil/episode.hpp"
+#include "arcpilot/sil/fault_bus.hpp"
 #include "arcpilot/sil/summary.hpp"
+#include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/error.hpp"
 
 namespace arcpilot::sil {
@@ -53,6 +56,9 @@ struct CampaignOptions {
   bool realtime = false;
   std::uint32_t trajectory_episodes = 20;  // the first episodes get trajectory rows
   bool plots = true;
+  // Bus faults between the SIL and the firmware (none: the bus as it is),
+  // seeded from `seed`; counted in the summary, logged to faults.log.
+  FaultSpec faults;
   // A signal number set from a signal handler (0: run on); checked every tick.
   const std::atomic<int>* stop = nullptr;
 };
@@ -66,10 +72,20 @@ struct CampaignResult {
   std::uint32_t max_inference_us = 0;
   std::string bus;
   std::string dynamics;
-  nlohmann::json to_json() const;  // eval's keys + missed_deadlines, bus, dynamics
+  std::uint64_t late_commands = 0;
+  nlohmann::json faults;           // FaultBus::to_json, null without faults
+  nlohmann::json to_json() const;  // eval's keys + missed_deadlines, bus, dynamics (+ faults, late_commands)
 };
 
 // `progress` gets a live line per episode (nullptr: quiet).
 CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress);
+
+// A campaign cell's episode with bus faults: a fresh firmware (FlightApp in
+// process, loopback bus) for this episode alone and the fault stream
+// fault_seed(seed, episode), so the result is a function of (seed, cell,
+// episode) only. `counts` (optional) gets the episode's faults added.
+EpisodeResult run_faulty_episode(const world::Layout& layout, Dynamics& dyn, const tools::AlignedBlob& flash,
+                                 fw::TrackerKind tracker, const FaultSpec& faults, std::uint64_t episode,
+                                 const EpisodeOptions& eo, std::array<FaultCounters, 2>* counts = nullptr);
 
 }  // namespace arcpilot::sil

@@ -13,6 +13,7 @@
 
 #include "arcpilot/sil/dynamics.hpp"
 #include "arcpilot/sil/episode.hpp"
+#include "arcpilot/sil/fault_bus.hpp"
 #include "arcpilot/tools/error.hpp"
 #include "arcpilot/world/layout.hpp"
 
@@ -30,6 +31,9 @@ inline constexpr std::size_t kCampaignMaxUnits = 10'000'000;       // cells x un
 // about 7.4 times slower than kinematic; tracking flies 500 ticks, capture ~80).
 inline constexpr double kUnitCostOde = 8.0;
 inline constexpr double kUnitCostTracking = 6.0;
+// A cell with bus faults flies the firmware over the loopback bus, a fresh
+// FlightApp per episode (campaign.hpp, run_faulty_episode).
+inline constexpr double kUnitCostFaults = 3.0;
 
 struct CampaignBlob {
   std::string label;           // as written in the file
@@ -45,6 +49,8 @@ struct CampaignCell {
   std::size_t blob = 0, scenario = 0;
   DynamicsKind dynamics = DynamicsKind::kKinematic;
   EvalMode mode = EvalMode::kCapture;
+  fw::TrackerKind tracker = fw::TrackerKind::kOrbit;
+  std::size_t faults = 0;  // index into Campaign::faults
 };
 
 // [begin, end) episodes of one cell.
@@ -64,13 +70,20 @@ struct Campaign {
   std::vector<CampaignScenario> scenarios;
   std::vector<DynamicsKind> dynamics;
   std::vector<EvalMode> modes;
-  // Cross product, blob-major: blob, scenario, dynamics, mode.
+  // The optional axes; absent, a cell flies the orbit tracker without faults
+  // and its labels and JSON say nothing of them (as before they existed).
+  bool tracker_axis = false, faults_axis = false;
+  std::vector<fw::TrackerKind> trackers{fw::TrackerKind::kOrbit};
+  std::vector<FaultSpec> faults{FaultSpec{}};
+  std::vector<std::string> fault_labels{"none"};  // as written in the file
+  // Cross product, blob-major: blob, scenario, dynamics, mode, tracker, faults.
   std::vector<CampaignCell> cells;
   // Cell-major, each cell's episodes in order, unit_episodes at a time.
   std::vector<WorkUnit> units;
 
   std::uint64_t total_episodes() const { return static_cast<std::uint64_t>(episodes) * cells.size(); }
-  // "blob=... scenario=... dynamics=... mode=...": what a cell is, for tables and JSON.
+  // "blob=... scenario=... dynamics=... mode=..." (+ " tracker=... faults=..."
+  // with those axes): what a cell is, for tables and JSON.
   std::string cell_label(std::size_t cell) const;
 };
 

@@ -8,6 +8,7 @@
 // (1/1) writes them into its own folder when it ends.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -52,9 +53,11 @@ std::string format_hms(double seconds);
 
 ShardRunResult run_campaign_shard(const Campaign& c, const ShardRunOptions& opt);
 
-// One unit's episodes, in episode order: what a worker runs.
+// One unit's episodes, in episode order: what a worker runs. A cell with bus
+// faults flies over the loopback bus; `faults` gets its fault counts added.
 std::vector<EpisodeResult> run_work_unit(const Campaign& c, const WorkUnit& u, const std::atomic<int>* stop = nullptr,
-                                         std::atomic<std::uint64_t>* episodes_done = nullptr);
+                                         std::atomic<std::uint64_t>* episodes_done = nullptr,
+                                         std::array<FaultCounters, 2>* faults = nullptr);
 
 // Refuses shards of different campaigns (file or blob hashes), shards given
 // twice, missing shards and unfinished ones, each with the folder it is about.

@@ -19,6 +19,13 @@ struct LockstepOptions {
   std::uint32_t timeout_us = 500'000;  // per tick, for the command
   bool realtime = false;               // pace ticks by the wall clock (a real board)
   double dt_s = 1.0;
+  // Bus faults (fault_bus.hpp): a command that comes after its tick's deadline
+  // is still the newest the SIL has, so it is held from then on (the tick is
+  // still a miss). Off: only the tick's own command counts (no late answers
+  // can exist without faults on the loopback bus).
+  bool hold_late_commands = false;
+  // False: the bus below logs what it put on the wire itself (log_wire).
+  bool log_sends = true;
 };
 
 struct LockstepCounters {
@@ -28,6 +35,7 @@ struct LockstepCounters {
   std::uint64_t frames_received = 0;
   std::uint64_t foreign_frames = 0;  // frames that were not for us (other IDs, old ticks)
   std::uint64_t send_failures = 0;
+  std::uint64_t late_commands = 0;  // held after their deadline (hold_late_commands)
   std::uint32_t max_inference_us = 0;  // the slowest control step the firmware reported (Health)
 };
 
@@ -49,6 +57,8 @@ class Lockstep {
   const fw::proto::HealthMsg& last_health() const { return health_; }
   bool command_missed() const { return missed_; }
   std::uint32_t consecutive_misses() const { return consecutive_misses_; }
+  // A frame on the wire, at the log's clock (for a bus that changes frames).
+  void log_wire(const hal::CanFrame& f);
 
  private:
   void send(const hal::CanFrame& f);
@@ -61,6 +71,8 @@ class Lockstep {
   CandumpLog* log_;
   LockstepCounters counters_;
   fw::Command held_{};
+  std::uint32_t held_tick_ = 0;  // bus tick of held_
+  bool have_held_ = false;
   fw::proto::StatusMsg status_{};
   fw::proto::HealthMsg health_{};
   bool missed_ = false;
