@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
-#include <utility>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "arcpilot/sil/campaign_file.hpp"
 #include "arcpilot/sil/campaign_shard.hpp"
@@ -102,9 +102,8 @@ void run_plan(const PlanArgs& a) {
   if (c.cells.size() > kPlanCellsShown) std::printf("  ... and %zu more cells\n", c.cells.size() - kPlanCellsShown);
   if (a.calibrate) {
     for (const auto& [k, s] : per_episode) {
-      std::printf("  %s%s: %.2f ms per episode (timed on %u episodes of its first cell)\n",
-                  sil::dynamics_name(k.first), k.second ? " with bus faults" : "", 1e3 * s,
-                  std::min(kCalibrationEpisodes, c.episodes));
+      std::printf("  %s%s: %.2f ms per episode (timed on %u episodes of its first cell)\n", sil::dynamics_name(k.first),
+                  k.second ? " with bus faults" : "", 1e3 * s, std::min(kCalibrationEpisodes, c.episodes));
     }
     std::printf("  estimate: %s of one core; %s wall with %u shard(s) x %u job(s)\n",
                 sil::format_hms(core_seconds).c_str(), sil::format_hms(wall).c_str(), a.shards, a.jobs);

@@ -74,11 +74,12 @@ void run(SilArgs& a) {
   if (!r.faults.is_null()) {
     for (const char* d : {"sil_to_fw", "fw_to_sil"}) {
       const auto& c = r.faults.at(d);
-      std::printf("faults %s %s: %llu frames, %llu dropped, %llu corrupted, %llu duplicated, %llu reordered, %llu delayed\n",
-                  r.faults.at("spec").get<std::string>().c_str(), d, c.at("frames").get<unsigned long long>(),
-                  c.at("dropped").get<unsigned long long>(), c.at("corrupted").get<unsigned long long>(),
-                  c.at("duplicated").get<unsigned long long>(), c.at("reordered").get<unsigned long long>(),
-                  c.at("delayed").get<unsigned long long>());
+      std::printf(
+          "faults %s %s: %llu frames, %llu dropped, %llu corrupted, %llu duplicated, %llu reordered, %llu delayed\n",
+          r.faults.at("spec").get<std::string>().c_str(), d, c.at("frames").get<unsigned long long>(),
+          c.at("dropped").get<unsigned long long>(), c.at("corrupted").get<unsigned long long>(),
+          c.at("duplicated").get<unsigned long long>(), c.at("reordered").get<unsigned long long>(),
+          c.at("delayed").get<unsigned long long>());
     }
   }
 }

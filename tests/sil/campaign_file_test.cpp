@@ -160,8 +160,7 @@ TEST(CampaignFile, RefusesBadFilesWithFileAndLine) {
   expect_error(kBase + "faults = [\"jitter=0.1\"]\n", 10, "faults \"jitter=0.1\": unknown key 'jitter'");
   expect_error(kBase + "faults = [\"delay=101\"]\n", 10, "delay must be a whole number of ticks in 0..100");
   expect_error(kBase + "faults = [\"drop=0.1,drop=0.2\"]\n", 10, "'drop' given twice");
-  expect_error(kBase + "faults = [\"none\", \"drop=0\"]\n", 10,
-               "faults \"drop=0\" is the same as \"none\" (none)");
+  expect_error(kBase + "faults = [\"none\", \"drop=0\"]\n", 10, "faults \"drop=0\" is the same as \"none\" (none)");
   expect_error(kBase + "faults = []\n", 10, "'faults' must not be empty");
   EXPECT_THAT([] { (void)load(std::string(kCampaignMaxFileBytes + 1, ' ')); },
               ThrowsMessage<tools::Error>(HasSubstr("c.toml: 1048577 bytes is larger than a campaign file may be")));
@@ -174,7 +173,8 @@ TEST(CampaignFile, RefusesBadFilesWithFileAndLine) {
 TEST(CampaignFile, TrackerAndFaultsAxes) {
   const Campaign c = load(kBase + "tracker = [\"orbit\", \"policy\"]\nfaults = [\"none\", \"delay=2,drop=.25\"]\n");
   ASSERT_EQ(c.cells.size(), 16u);  // 4 x 2 trackers x 2 fault specs
-  EXPECT_EQ(c.cell_label(0), "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture tracker=orbit faults=none");
+  EXPECT_EQ(c.cell_label(0),
+            "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture tracker=orbit faults=none");
   EXPECT_EQ(c.cell_label(3),
             "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture tracker=policy faults=delay=2,drop=.25");
   EXPECT_EQ(c.cells[3].tracker, fw::TrackerKind::kPolicy);

@@ -104,7 +104,8 @@ struct RunFiles {
         faults_log(dir / "faults.log") {}
 
   void open(const world::Layout& layout, const std::string& bus, bool with_faults) {
-    for (const char* f : {"episodes.jsonl", "trajectories.csv", "bus.log", "scenario.toml", "summary.json", "faults.log"}) {
+    for (const char* f :
+         {"episodes.jsonl", "trajectories.csv", "bus.log", "scenario.toml", "summary.json", "faults.log"}) {
       if (fs::is_directory(dir / f)) throw CampaignError((dir / f).string() + ": is a directory, not a file to write");
     }
     jsonl.open(episodes.temp_path());
@@ -266,8 +267,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   lo.realtime = opt.realtime;
   lo.hold_late_commands = faulty;
   lo.log_sends = !faulty;
-  Lockstep lockstep(faulty ? static_cast<hal::CanBus&>(fault_bus) : *bus, lo, pump,
-                    files ? &files->candump : nullptr);
+  Lockstep lockstep(faulty ? static_cast<hal::CanBus&>(fault_bus) : *bus, lo, pump, files ? &files->candump : nullptr);
   if (faulty) {
     fault_bus.set_tap([&lockstep](const hal::CanFrame& f) { lockstep.log_wire(f); });
     if (files) fault_bus.set_log(&files->faults);

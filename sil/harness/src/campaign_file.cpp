@@ -170,9 +170,10 @@ Campaign parse(const toml::table& root, const fs::path& base) {
                   "dynamics", "mode", "shield", "tracker", "faults"},
                  "the file");
   if (const toml::node* n = root.get("shield")) {
-    tr::fail(*n,
-             "the 'shield' axis waits for issue 12 (the runtime-assurance shield is not in this firmware yet): leave it "
-             "out, every cell flies without a shield (docs/CAMPAIGN_FORMAT.md)");
+    tr::fail(
+        *n,
+        "the 'shield' axis waits for issue 12 (the runtime-assurance shield is not in this firmware yet): leave it "
+        "out, every cell flies without a shield (docs/CAMPAIGN_FORMAT.md)");
   }
   Campaign c;
   c.name = tr::text_value(tr::require(root, "name", "the file"), "name", kCampaignNameMaxBytes, true);
@@ -236,15 +237,16 @@ Campaign parse(const toml::table& root, const fs::path& base) {
       }
       for (std::size_t i = 0; i < c.faults.size(); ++i) {
         if (c.faults[i] == spec) {
-          tr::fail(*e.at, "faults \"" + e.text + "\" is the same as \"" + c.fault_labels[i] + "\" (" + spec.text() + ")");
+          tr::fail(*e.at,
+                   "faults \"" + e.text + "\" is the same as \"" + c.fault_labels[i] + "\" (" + spec.text() + ")");
         }
       }
       c.faults.push_back(spec);
       c.fault_labels.push_back(e.text);
     }
   }
-  const std::size_t cells = c.blobs.size() * c.scenarios.size() * c.dynamics.size() * c.modes.size() *
-                            c.trackers.size() * c.faults.size();
+  const std::size_t cells =
+      c.blobs.size() * c.scenarios.size() * c.dynamics.size() * c.modes.size() * c.trackers.size() * c.faults.size();
   if (cells > kCampaignMaxCells) {
     tr::fail(scen, std::to_string(cells) + " cells (at most " + std::to_string(kCampaignMaxCells) + ")");
   }

@@ -374,8 +374,8 @@ std::string write_results(const std::vector<ShardDir>& shards, const fs::path& o
                {"seed", campaign.at("seed")},     {"episodes_per_cell", campaign.at("episodes")},
                {"blobs", campaign.at("blobs")}};
   json jcells = json::array();
-  std::string table = std::string("| cell | blob | scenario | dynamics | mode | ") + (tracker_axis ? "tracker | " : "") +
-                      (faults_axis ? "faults | " : "") +
+  std::string table = std::string("| cell | blob | scenario | dynamics | mode | ") +
+                      (tracker_axis ? "tracker | " : "") + (faults_axis ? "faults | " : "") +
                       "episodes | success % [95 % CI] | collision % | timeout % | mean steps |\n|---|---|---|---|---|" +
                       (tracker_axis ? "---|" : "") + (faults_axis ? "---|" : "") + "---|---|---|---|---|\n";
   for (std::size_t i = 0; i < cells.size(); ++i) {

@@ -62,7 +62,8 @@ FaultSpec parse_fault_spec(std::string_view text) {
   std::size_t pos = 0;
   for (;;) {
     const std::size_t comma = text.find(',', pos);
-    const std::string_view item = text.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
+    const std::string_view item =
+        text.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
     if (item.empty()) bad("empty item in " + q(all) + " (expected KEY=VALUE,KEY=VALUE)");
     const std::size_t eq = item.find('=');
     if (eq == std::string_view::npos) {
@@ -101,8 +102,8 @@ FaultSpec parse_fault_spec(std::string_view text) {
 const char* fault_dir_name(FaultDir d) { return d == FaultDir::kToFirmware ? "sil_to_fw" : "fw_to_sil"; }
 
 nlohmann::json FaultCounters::to_json() const {
-  return {{"frames", frames},         {"dropped", dropped},     {"corrupted", corrupted}, {"duplicated", duplicated},
-          {"reordered", reordered},   {"delayed", delayed},     {"overflow", overflow}};
+  return {{"frames", frames},       {"dropped", dropped}, {"corrupted", corrupted}, {"duplicated", duplicated},
+          {"reordered", reordered}, {"delayed", delayed}, {"overflow", overflow}};
 }
 
 FaultCounters& FaultCounters::operator+=(const FaultCounters& o) {

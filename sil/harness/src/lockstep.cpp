@@ -107,8 +107,7 @@ fw::Command Lockstep::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms
       }
       // Older than this tick and newer than the one held (mod 2^32).
       const auto age = static_cast<std::int32_t>(bus_tick - cmd.tick);
-      if (opt_.hold_late_commands && age > 0 &&
-          (!have_held_ || static_cast<std::int32_t>(cmd.tick - held_tick_) > 0)) {
+      if (opt_.hold_late_commands && age > 0 && (!have_held_ || static_cast<std::int32_t>(cmd.tick - held_tick_) > 0)) {
         held_ = fw::Command{s.tick, cmd.a_lat_mps2, cmd.mode};
         held_tick_ = cmd.tick;
         have_held_ = true;

@@ -11,9 +11,9 @@
 #include <string>
 #include <string_view>
 
+#include <nlohmann/json.hpp>
 #include "arcpilot/hal/can.hpp"
 #include "arcpilot/tools/rng.hpp"
-#include <nlohmann/json.hpp>
 
 namespace arcpilot::sil {
 

@@ -35,7 +35,7 @@ struct LockstepCounters {
   std::uint64_t frames_received = 0;
   std::uint64_t foreign_frames = 0;  // frames that were not for us (other IDs, old ticks)
   std::uint64_t send_failures = 0;
-  std::uint64_t late_commands = 0;  // held after their deadline (hold_late_commands)
+  std::uint64_t late_commands = 0;     // held after their deadline (hold_late_commands)
   std::uint32_t max_inference_us = 0;  // the slowest control step the firmware reported (Health)
 };
 
