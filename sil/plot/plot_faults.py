@@ -3,7 +3,8 @@
 success and collision rate, with 95 % Wilson intervals, against the frame-drop
 rate and against the delay, one line per scenario; and prints the numbers as a
 Markdown table. Cells with other faults than a drop alone or a delay alone are
-left out; "none" is drop 0 and delay 0.
+left out; "none" is drop 0 and delay 0. The layouts of one family (family:dense:0,
+family:dense:1, ...) are pooled into one line, "family:dense (N layouts)".
 
 usage: plot_faults.py SUMMARY.json DROP.png DELAY.png
 Exit codes: 0 done, 2 bad arguments or input, 3 matplotlib missing.
@@ -39,12 +40,34 @@ def axis_of(spec):
     return []
 
 
+def group_of(scenario):
+    parts = scenario.split(":")
+    return ":".join(parts[:-1]) if parts[0] == "family" else scenario
+
+
+def pooled(cells):
+    """One cell of the summed episodes of `cells` (same fault spec)."""
+    n = sum(c["episodes"] for c in cells)
+    out = dict(cells[0])
+    out["episodes"] = n
+    for key in ("success_rate", "collision_rate", "timeout_rate"):
+        out[key] = sum(c[key] * c["episodes"] for c in cells) / n
+    return out
+
+
 def series(cells):
-    """{axis: {scenario: [(x, cell), ...]}}"""
-    out = {"drop": {}, "delay": {}}
+    """{axis: {scenario or family: [(x, cell), ...]}}"""
+    groups = {}
     for c in cells:
-        for axis, x in axis_of(c["faults"]["spec"]):
-            out[axis].setdefault(c["scenario"], []).append((x, c))
+        groups.setdefault((group_of(c["scenario"]), c["faults"]["spec"]), []).append(c)
+    layouts = {}
+    for (g, _), cs in groups.items():
+        layouts[g] = len(cs)
+    out = {"drop": {}, "delay": {}}
+    for (g, spec), cs in groups.items():
+        name = g if g.split(":")[0] != "family" else f"{g} ({layouts[g]} layouts)"
+        for axis, x in axis_of(spec):
+            out[axis].setdefault(name, []).append((x, pooled(cs)))
     for axis in out.values():
         for pts in axis.values():
             pts.sort(key=lambda p: p[0])
@@ -109,9 +132,9 @@ def main(argv):
     plt = plotkit.pyplot("plot_faults.py")
     if plt is None:
         return plotkit.EXIT_NO_MATPLOTLIB
-    eps = summary.get("episodes_per_cell", "?")
+    eps = summary.get("episodes_per_cell", "?")  # per layout
     blob = summary["cells"][0]["blob"].rsplit("/", 1)[-1]
-    what = f'campaign {summary.get("campaign", "?")}: {blob}, {eps} episodes per point, shield off'
+    what = f'campaign {summary.get("campaign", "?")}: {blob}, {eps} episodes per layout and point, shield off'
     plot(plt, s["drop"], "frame-drop rate, each direction (%)", 100, what + " (shield on: issue 12)", argv[2])
     plot(plt, s["delay"], "delay, each direction (ticks)", 1, what + " (shield on: issue 12)", argv[3])
     return 0
