@@ -15,7 +15,10 @@ MAX_CELLS = 200  # beyond this a bar per cell is unreadable
 
 def label(cell):
     blob = cell["blob"].rsplit("/", 1)[-1]
-    return f'{cell["scenario"]}  {cell["dynamics"]}  {cell["mode"]}  {blob}'
+    extra = f'  {cell["tracker"]}' if "tracker" in cell else ""
+    if "faults" in cell:
+        extra += f'  {cell["faults"]["spec"]}'
+    return f'{cell["scenario"]}  {cell["dynamics"]}  {cell["mode"]}{extra}  {blob}'
 
 
 def main(argv):

@@ -86,6 +86,7 @@ fw::Command Lockstep::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms
   if (pump_) pump_();
   const auto deadline = Clock::now() + std::chrono::microseconds(opt_.timeout_us);
   missed_ = true;
+  bool late = false;
   for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - Clock::now()).count();
     if (left <= 0) break;
@@ -112,6 +113,7 @@ fw::Command Lockstep::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms
         held_tick_ = cmd.tick;
         have_held_ = true;
         ++counters_.late_commands;
+        late = true;
         continue;
       }
       ++counters_.foreign_frames;  // an answer to an older tick
@@ -121,7 +123,8 @@ fw::Command Lockstep::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms
   }
   if (missed_) {
     ++counters_.missed_deadlines;
-    ++consecutive_misses_;
+    // A late command held still shows a live firmware (hold_late_commands only).
+    consecutive_misses_ = late ? 0 : consecutive_misses_ + 1;
   } else {
     consecutive_misses_ = 0;
   }

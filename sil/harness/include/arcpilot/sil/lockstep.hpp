@@ -56,6 +56,7 @@ class Lockstep {
   const fw::proto::StatusMsg& last_status() const { return status_; }
   const fw::proto::HealthMsg& last_health() const { return health_; }
   bool command_missed() const { return missed_; }
+  // Ticks in a row without a command (with hold_late_commands a late one counts).
   std::uint32_t consecutive_misses() const { return consecutive_misses_; }
   // A frame on the wire, at the log's clock (for a bus that changes frames).
   void log_wire(const hal::CanFrame& f);
