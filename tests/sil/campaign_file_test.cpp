@@ -420,6 +420,28 @@ TEST(CampaignRun, FaultCellsDoNotDependOnTheSplit) {
   EXPECT_EQ(summary.at("cells").at(0).at("faults").at("spec"), "none");
 }
 
+// The tracker axis is passed to the firmware as `arcpilot sil --tracker`: in
+// tracking mode the two trackers fly the same starts to other results.
+TEST(CampaignRun, TrackerAxisReachesTheFirmware) {
+  test::TempDir dir("campaign-tracker");
+  std::string text = replaced("[\"env1\", \"env7\"]", "\"env1\"");
+  text.replace(text.find("[\"kinematic\", \"ode\"]"), 20,
+               "\"kinematic\"\nmode = \"tracking\"\ntracker = [\"orbit\", \"policy\"]");
+  text.replace(text.find("episodes = 10"), 13, "episodes = 3");
+  const Campaign c = load(text);
+  ASSERT_EQ(c.cells.size(), 2u);
+  ShardRunOptions o;
+  o.plots = false;
+  o.out = dir / "run";
+  (void)run_campaign_shard(c, o);
+  const auto summary = nlohmann::json::parse(read_text(dir / "run" / "summary.json"));
+  const auto& cells = summary.at("cells");
+  EXPECT_EQ(cells.at(0).at("tracker"), "orbit");
+  EXPECT_EQ(cells.at(1).at("tracker"), "policy");
+  EXPECT_NE(cells.at(0).at("tracking_ratio"), cells.at(1).at("tracking_ratio"));
+  EXPECT_THAT(read_text(dir / "run" / "summary.md"), HasSubstr("| tracking | policy | 3 |"));
+}
+
 TEST(CampaignRun, ResumesSkippingFinishedUnits) {
   test::TempDir dir("campaign-resume");
   const Campaign c = load(kBase);
