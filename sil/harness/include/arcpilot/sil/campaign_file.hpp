@@ -33,7 +33,7 @@ inline constexpr double kUnitCostOde = 8.0;
 inline constexpr double kUnitCostTracking = 6.0;
 // A cell with bus faults flies the firmware over the loopback bus, a fresh
 // FlightApp per episode (campaign.hpp, run_faulty_episode).
-inline constexpr double kUnitCostFaults = 3.0;
+inline constexpr double kUnitCostFaults = 1.5;
 
 struct CampaignBlob {
   std::string label;           // as written in the file
