@@ -176,7 +176,8 @@ TEST(CliFlags, EveryIntegerFlagRefusesBadValuesWithItsNameAndRange) {
       {train, "--checkpoint-every", "1..1000000", "0", "1000001"},
       {{kCli, "blob", "new", "--random", "--out", out}, "--seed", u64, "", "18446744073709551616"},
       {{kCli, "budget", "--image", ""}, "--seed", u64, "", "18446744073709551616"},
-      {{kCli, "budget", "--image", ""}, "--ticks", "1..8000", "0", "8001"},
+      {{kCli, "budget", "--image", ""}, "--ticks", "1..4000", "0", "4001"},
+      {{kCli, "budget", "--image", ""}, "--track-ticks", "0..3999", "", "4000"},
       {{kFw, "--bus", "loopback", "--flash", out}, "--status-period-ms", "0..60000", "", "60001"},
   };
   for (const IntFlag& f : flags) {

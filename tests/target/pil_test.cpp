@@ -210,7 +210,10 @@ TEST_F(PilTest, ABackedUpLinkNeverCutsALine) {
   qemu.stop();
   const std::regex frame("t[0-9A-F]{3}[0-8]([0-9A-F]{2})*");
   std::size_t lines = 0;
-  for (std::size_t at = 0, cr; (cr = text.find('\r', at)) != std::string::npos; at = cr + 1, ++lines) {
+  // QEMU drops what the UART sends while no client is connected, so the first
+  // line may be the tail of one the image sent before we connected.
+  for (std::size_t at = text.find('\r') + 1, cr; (cr = text.find('\r', at)) != std::string::npos;
+       at = cr + 1, ++lines) {
     EXPECT_TRUE(std::regex_match(text.substr(at, cr - at), frame))
         << "line " << lines << ": " << text.substr(at, cr - at);
   }
