@@ -331,19 +331,43 @@ void input_q15(const float* in, std::int16_t* out, int frac) {
   }
 }
 
+namespace detail {
+
+// act::tanh_q15's integers; the segment's upper end read from its own base
+// t1 = t0 + 1 (opaque, or the compiler folds it back): one add less per value.
+[[gnu::always_inline]] inline std::int16_t tanh_q15(std::int16_t x, int frac, const std::int16_t* t0,
+                                                    const std::int16_t* t1) {
+  const std::int32_t sign = x >> 15;
+  std::int32_t ax = (std::int32_t{x} ^ sign) - sign;
+  const std::int32_t lim = std::int32_t{1} << (3 + frac);
+  ax = ax < lim ? ax : lim;
+  const auto pos = static_cast<std::uint32_t>(ax) << (act::kTanhStepLog2 + 16 - frac);
+  const std::uint32_t idx = pos >> 16;
+  const auto f = static_cast<std::int32_t>(pos & 0xFFFFu);
+  const std::int32_t lo = t0[idx];
+  const std::int32_t hi = t1[idx];
+  const std::int32_t r = lo + (((hi - lo) * f + 0x8000) >> 16);
+  return static_cast<std::int16_t>((r ^ sign) - sign);
+}
+
+}  // namespace detail
+
 // scalar::activate_q15; sigmoid's (32768 + t + 1) >> 1 <= 32768 saturates by
 // one USAT instead of a compare and a move.
 template <std::size_t N, bool Sigmoid>
 void activate_q15(const std::int16_t* in, std::int16_t* out, int frac) {
+  const std::int16_t* t0 = act::kTanhQ15;
+  const std::int16_t* t1 = act::kTanhQ15 + 1;
+  asm("" : "+r"(t1));
   if constexpr (Sigmoid) {
     for (std::size_t i = 0; i < N; ++i) {
-      const std::int32_t s = (32769 + std::int32_t{act::tanh_q15(in[i], frac + 1)}) >> 1;
+      const std::int32_t s = (32769 + std::int32_t{detail::tanh_q15(in[i], frac + 1, t0, t1)}) >> 1;
       std::int32_t q;
       asm("usat %0, #15, %1" : "=r"(q) : "r"(s));
       out[i] = static_cast<std::int16_t>(q);
     }
   } else {
-    for (std::size_t i = 0; i < N; ++i) out[i] = act::tanh_q15(in[i], frac);
+    for (std::size_t i = 0; i < N; ++i) out[i] = detail::tanh_q15(in[i], frac, t0, t1);
   }
 }
 
