@@ -174,7 +174,7 @@ void OrbitTracker::push(const Seg& g) {
   }
 }
 
-bool OrbitTracker::passes(float psi, float a) const {
+bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill) const {
   const float h = psi + a;
   const Vec u{std::cos(h), std::sin(h)};
   const Vec n{-u.y, u.x};
@@ -192,20 +192,29 @@ bool OrbitTracker::passes(float psi, float a) const {
   const float cx0 = lo(0.0f, end.x), cx1 = hi(0.0f, end.x), cy0 = lo(0.0f, end.y), cy1 = hi(0.0f, end.y);
   bool left_ok = true;
   bool right_ok = true;
-  for (std::size_t i = 0; i < hits_n_ && (left_ok || right_ok); ++i) {
-    if (near2_[i] > reach2_) continue;
+  // The result is an AND over the surfaces, so any order gives it: the ones that
+  // failed a neighbouring heading first (they usually fail this one too), then all.
+  for (std::size_t j = 0; j < kill.size() + near.n && (left_ok || right_ok); ++j) {
+    const std::size_t i = j < kill.size() ? kill[j] : near.i[j - kill.size()];
+    if (i >= hits_n_) continue;  // no such killer yet
     const Seg& g = hits_[i];
     const float gx0 = lo(g.a.x, g.b.x), gx1 = hi(g.a.x, g.b.x), gy0 = lo(g.a.y, g.b.y), gy1 = hi(g.a.y, g.b.y);
     if (box_gap2(cx0, cx1, cy0, cy1, gx0, gx1, gy0, gy1) > chord_skip * chord_skip) {
-      if (crossing({0.0f, 0.0f}, end, g.a, g.b)) return false;
+      if (crossing({0.0f, 0.0f}, end, g.a, g.b)) {
+        kill[0] = static_cast<std::uint8_t>(i);
+        return false;
+      }
     } else if (segment_distance({0.0f, 0.0f}, end, g.a, g.b) < need_chord) {
+      kill[0] = static_cast<std::uint8_t>(i);
       return false;
     }
     if (left_ok && box_gap2(left.x, left.x, left.y, left.y, gx0, gx1, gy0, gy1) <= orbit_skip * orbit_skip) {
       left_ok = annulus_clearance(left, g) >= need_orbit;
+      if (!left_ok) kill[1] = static_cast<std::uint8_t>(i);
     }
     if (right_ok && box_gap2(right.x, right.x, right.y, right.y, gx0, gx1, gy0, gy1) <= orbit_skip * orbit_skip) {
       right_ok = annulus_clearance(right, g) >= need_orbit;
+      if (!right_ok) kill[2] = static_cast<std::uint8_t>(i);
     }
   }
   return left_ok || right_ok;
@@ -251,9 +260,16 @@ void OrbitTracker::observe(const SensorSet& s) {
 TrackCommand OrbitTracker::act(const SensorSet& s) {
   if (side_ == 0) side_ = wrap_angle(s.chi_rad - s.psi_rad) >= 0.0f ? 1 : -1;
   const float want = desired(s.psi_rad, prev_rx_ + vx_ * p_.dt_s, prev_ry_ + vy_ * p_.dt_s);
+  // Once per tick: the surfaces within reach of any check of passes().
+  Near near;
+  for (std::size_t i = 0; i < hits_n_; ++i) {
+    if (near2_[i] <= reach2_) near.i[near.n++] = static_cast<std::uint8_t>(i);
+  }
+  Killers kill;
+  kill.fill(static_cast<std::uint8_t>(arch::kTrackHits));
   // The wanted action if it keeps an escape orbit clear of the remembered surfaces,
   // else the nearest of the fixed actions that does.
-  if (passes(s.psi_rad, want)) return {want / p_.action_max_rad, true};
+  if (passes(s.psi_rad, want, near, kill)) return {want / p_.action_max_rad, true};
   // Nearest first (ties: the lower k), so the first that passes is the answer.
   const float gap_max = 3.0f * p_.action_max_rad;
   std::array<float, arch::kTrackCandidates> gap{};
@@ -272,7 +288,7 @@ TrackCommand OrbitTracker::act(const SensorSet& s) {
   }
   for (std::size_t j = 0; j < n; ++j) {
     const float a_n = candidate(order[j]);
-    if (passes(s.psi_rad, a_n * p_.action_max_rad)) return {a_n, true};
+    if (passes(s.psi_rad, a_n * p_.action_max_rad, near, kill)) return {a_n, true};
   }
   return {0.0f, false};
 }

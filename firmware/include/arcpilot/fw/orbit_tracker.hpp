@@ -97,9 +97,18 @@ class OrbitTracker {
   };
   void remember_hits(const SensorSet& s, bool continuous, float cos_psi, float sin_psi);
   void push(const Seg& g);
+  // hits_ indices within reach this tick.
+  static_assert(arch::kTrackHits < 256);
+  struct Near {
+    std::array<std::uint8_t, arch::kTrackHits> i{};
+    std::size_t n = 0;
+  };
+  // The surfaces that last failed the chord, the left and the right orbit
+  // (kTrackHits: none yet).
+  using Killers = std::array<std::uint8_t, 3>;
   // Whether heading change a keeps the tick's chord and one full-turn orbit after
   // it their clearances from every remembered surface (stops at the first miss).
-  bool passes(float psi, float a) const;
+  bool passes(float psi, float a, const Near& near, Killers& kill) const;
   float annulus_clearance(Vec c, const Seg& g) const;
   float desired(float psi, float px, float py) const;
 
