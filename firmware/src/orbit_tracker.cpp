@@ -155,10 +155,14 @@ void OrbitTracker::push(const Seg& g) {
   std::size_t farthest = 0;
   float far_d2 = -1.0f;
   const float merge = static_cast<float>(cfg::kTrackMerge);
+  // A copy lies within merge of both ends, so it is no farther from here than the
+  // nearer end plus merge: beyond that (with slack) no within() can hold.
+  const float copy = std::sqrt(std::fmin(norm2(g.a), norm2(g.b))) + merge + kSlack;
+  const float copy2 = copy * copy;
   for (std::size_t i = 0; i < hits_n_; ++i) {
     const Seg& h = hits_[i];
-    if (within(g.a, h.a, h.b, merge, merge2) && within(g.b, h.a, h.b, merge, merge2)) return;
     const float d2 = near2_[i];
+    if (d2 <= copy2 && within(g.a, h.a, h.b, merge, merge2) && within(g.b, h.a, h.b, merge, merge2)) return;
     if (d2 > far_d2) {
       far_d2 = d2;
       farthest = i;
