@@ -9,6 +9,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <span>
 
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/flight_app.hpp"
@@ -80,6 +81,20 @@ struct InProcessApp {
   std::unique_ptr<hal::host::LinuxCanBus> bus;
   std::unique_ptr<fw::FlightApp> app;
   std::unique_ptr<tools::AlignedBlob> flash;
+
+  // The firmware on the other end of the SIL's loopback bus, answering as soon
+  // as it is pumped. A rejected blob shows in its Status frames, as from a process.
+  void start(hal::host::LinuxCanBus& sil_bus, std::span<const std::uint8_t> flash_bytes, fw::TrackerKind tracker) {
+    std::string err;
+    bus = sil_bus.open_peer(err);
+    if (!bus) throw CampaignError("loopback: " + err);
+    fw::FlightAppConfig cfg;
+    cfg.poll_timeout_us = 0;
+    cfg.status_period_us = 0;
+    app = std::make_unique<fw::FlightApp>(*bus, clock, log, *ctrl, cfg);
+    ctrl->set_tracker(tracker);
+    (void)app->init(flash_bytes);
+  }
 };
 
 // The run's files in --out. They are written under temporary names while the run
@@ -248,16 +263,8 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   InProcessApp local;
   std::function<void()> pump;
   if (!on_target && opt.bus == "loopback") {
-    local.bus = bus->open_peer(err);
-    if (!local.bus) throw CampaignError("loopback: " + err);
-    fw::FlightAppConfig cfg;
-    cfg.poll_timeout_us = 0;
-    cfg.status_period_us = 0;
-    local.app = std::make_unique<fw::FlightApp>(*local.bus, local.clock, local.log, *local.ctrl, cfg);
     local.flash = std::make_unique<tools::AlignedBlob>(blob);
-    local.ctrl->set_tracker(opt.tracker);
-    // A rejected blob shows in the firmware's Status frames, as from a process.
-    (void)local.app->init(local.flash->bytes());
+    local.start(*bus, local.flash->bytes(), opt.tracker);
     pump = [&local] { local.app->poll(); };
   } else if (child_fw) {
     const fs::path fw_log = files ? files->firmware_log.temp_path() : fs::path{};
@@ -408,14 +415,7 @@ EpisodeResult run_faulty_episode(const world::Layout& layout, Dynamics& dyn, con
   InProcessApp local;
   // FAILSAFE and back is what faults do: thousands of warnings would say nothing.
   local.log.set_threshold(hal::LogLevel::kError);
-  local.bus = bus->open_peer(err);
-  if (!local.bus) throw CampaignError("loopback: " + err);
-  fw::FlightAppConfig cfg;
-  cfg.poll_timeout_us = 0;
-  cfg.status_period_us = 0;
-  local.app = std::make_unique<fw::FlightApp>(*local.bus, local.clock, local.log, *local.ctrl, cfg);
-  local.ctrl->set_tracker(tracker);
-  (void)local.app->init(flash.bytes());
+  local.start(*bus, flash.bytes(), tracker);
   FaultBus fault_bus(*bus, faults, fault_seed(eo.seed, episode));
   LockstepOptions lo;
   lo.hold_late_commands = true;
