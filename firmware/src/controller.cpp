@@ -45,6 +45,7 @@ void Controller::reset_episode() {
   status_.stale_ticks = 0;
   status_.flight_mode = FlightMode::kApproach;
   status_.tracker_flew = false;
+  status_.track_escaped = false;
   status_.faults = sm_.state() == FwState::kBoot ? std::uint16_t{kFaultBlob} : std::uint16_t{0};
   status_.faults_latched = status_.faults;
 }
@@ -68,20 +69,22 @@ Command Controller::step(const SensorSet& s) {
   } else {
     if (sm_.needs_new_history()) history_.reset();
     history_.push(o);
-    float a_n = policy_.act(history_.window());
-    status_.last_action = a_n;
     const FlightMode before = mode_.mode();
     status_.flight_mode = mode_.update(s.d0_m);
-    status_.tracker_flew = false;
-    if (status_.flight_mode == FlightMode::kTrack && tracker_ == TrackerKind::kOrbit) {
-      // Its memory and target estimate start with the orbit: APPROACH costs nothing more.
+    status_.tracker_flew = status_.flight_mode == FlightMode::kTrack && tracker_ == TrackerKind::kOrbit;
+    status_.track_escaped = false;
+    float a_n = 0.0f;
+    if (status_.tracker_flew) {
+      // The tracker flies every TRACK tick, its escape rule included, so the
+      // network does not run: a TRACK step costs the tracker alone.
       if (before != FlightMode::kTrack) orbit_.reset();
       orbit_.observe(s);
       const TrackCommand t = orbit_.act(s);
-      if (t.safe) {
-        a_n = t.a_n;
-        status_.tracker_flew = true;
-      }
+      a_n = t.a_n;
+      status_.track_escaped = !t.safe;
+    } else {
+      a_n = policy_.act(history_.window());
+      status_.last_action = a_n;
     }
     const LimitResult r = limiter_.from_action(a_n);
     faults = r.faults;

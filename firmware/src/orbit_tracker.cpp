@@ -294,7 +294,20 @@ TrackCommand OrbitTracker::act(const SensorSet& s) {
     const float a_n = candidate(order[j]);
     if (passes(s.psi_rad, a_n * p_.action_max_rad, near, kill)) return {a_n, true};
   }
-  return {0.0f, false};
+  return {escape(s, want), false};
+}
+
+float OrbitTracker::escape(const SensorSet& s, float want) const {
+  // Away from the near rays: the side of the ranges' repulsion (eq. 20's weights), full turn.
+  const float floor = static_cast<float>(cfg::kTrackEscapeNear);
+  float lateral = 0.0f;
+  for (std::size_t i = 0; i < arch::kRays; ++i) {
+    const float w = 1.0f / hi(s.ranges_m[i], floor) - 1.0f / p_.ray_range_m;
+    lateral += w * std::sin(static_cast<float>(cfg::ray_angle(i)));
+  }
+  if (lateral > 0.0f) return -1.0f;
+  if (lateral < 0.0f) return 1.0f;
+  return want >= 0.0f ? 1.0f : -1.0f;
 }
 
 float OrbitTracker::desired(float psi, float px, float py) const {

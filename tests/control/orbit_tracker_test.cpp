@@ -154,12 +154,35 @@ TEST(OrbitTracker, MovingTargetStaysMostlyWithinReach) {
 }
 
 // Walled in (every ray 6 m): no full-turn orbit is clear, so the tracker says so
-// and the controller lets the policy fly.
+// and flies its escape rule, a full turn.
 TEST(OrbitTracker, NoSafeOrbitWhenBoxedIn) {
   Flight f(0, -19.1, 0.0);
   f.ranges.fill(6.0f);
   fw::OrbitTracker t = configured();
-  EXPECT_FALSE(tick(t, f.sensors()).safe);
+  const fw::TrackCommand c = tick(t, f.sensors());
+  EXPECT_FALSE(c.safe);
+  EXPECT_EQ(std::fabs(c.a_n), 1.0f);
+}
+
+// The escape rule turns fully away from the side whose rays are nearer, and
+// towards the wanted turn when both sides weigh the same.
+TEST(OrbitTracker, EscapeTurnsAwayFromTheNearerSide) {
+  for (const double side : {1.0, -1.0}) {
+    Flight f(0, -19.1, 0.0);
+    for (std::size_t i = 0; i < f.ranges.size(); ++i) {
+      const double beta = cfg::ray_angle(i);  // > 0: left
+      f.ranges[i] = beta * side > 0 ? 4.0f : 7.0f;
+    }
+    fw::OrbitTracker t = configured();
+    const fw::TrackCommand c = tick(t, f.sensors());
+    ASSERT_FALSE(c.safe);
+    EXPECT_EQ(c.a_n, static_cast<float>(-side)) << "nearer side " << side;
+  }
+  // Symmetric walls: the target (centre 19.1 m to the left) decides, left.
+  Flight f(0, -19.1, 0.0);
+  f.ranges.fill(6.0f);
+  fw::OrbitTracker t = configured();
+  EXPECT_EQ(tick(t, f.sensors()).a_n, 1.0f);
 }
 
 // A wall ahead at 25 m across the orbit's path: the wanted full turn towards it
@@ -227,14 +250,25 @@ TEST(OrbitTracker, ControllerFliesTheTrackerInTrackOnly) {
   const fw::Command cmd = c->step(in.sensors());
   EXPECT_EQ(c->status().flight_mode, fw::FlightMode::kTrack);
   EXPECT_TRUE(c->status().tracker_flew);
+  EXPECT_FALSE(c->status().track_escaped);
   // What the tracker would fly from the same state, through the limiter.
   // (The limiter passes it unchanged: a full reversal is within its jerk limit.)
   fw::OrbitTracker ref = configured();
   const float a_n = tick(ref, in.sensors()).a_n;
   EXPECT_NEAR(cmd.a_lat_mps2, fw::lat_acc_from_action(a_n, fw::FlightParams{}), 1e-4f);
 
+  // TRACK does not run the network: the last inference is still APPROACH's.
+  const float approach_a_n = c->status().last_action;
+  Flight boxed = in;
+  boxed.tick = 3;
+  boxed.ranges.fill(6.0f);
+  (void)c->step(boxed.sensors());
+  EXPECT_TRUE(c->status().tracker_flew);
+  EXPECT_TRUE(c->status().track_escaped);  // no orbit is clear: the escape rule flies
+  EXPECT_EQ(c->status().last_action, approach_a_n);
+
   c->set_tracker(fw::TrackerKind::kPolicy);
-  in.tick = 3;
+  in.tick = 4;
   (void)c->step(in.sensors());
   EXPECT_EQ(c->status().flight_mode, fw::FlightMode::kTrack);
   EXPECT_FALSE(c->status().tracker_flew);

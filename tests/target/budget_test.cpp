@@ -79,13 +79,16 @@ TEST(SelftestLogTest, FiguresNeedTheCyclesAndStackLines) {
 TEST(BudgetFileTest, TheShippedFileDeclaresEverySpecBudget) {
   const BudgetFile b = load_budgets(ARCPILOT_BUDGETS_FILE);
   EXPECT_EQ(b.target_clock_hz, 168e6);
-  for (const char* id : {"host.control_step.f32", "host.control_step.fixed", "m4.flash.f32", "m4.flash.fixed",
-                         "m4.static_ram", "m4.stack", "m4.heap", "m4.control_step", "trainer.updates_per_s",
-                         "trainer.arc_300_episodes", "sil.ode_loopback", "sil.socket_process"})
+  for (const char* id :
+       {"host.control_step.f32", "host.control_step.fixed", "m4.flash.f32", "m4.flash.fixed", "m4.static_ram",
+        "m4.stack", "m4.heap", "m4.control_step", "m4.step_instructions.f32", "m4.step_instructions.fixed",
+        "trainer.updates_per_s", "trainer.arc_300_episodes", "sil.ode_loopback", "sil.socket_process"})
     EXPECT_NE(b.find(id), nullptr) << id;
   EXPECT_EQ(*b.find("m4.flash.f32")->max, 256);
   EXPECT_EQ(*b.find("m4.flash.fixed")->max, 160);
   EXPECT_EQ(*b.find("m4.heap")->max, 0);
+  EXPECT_EQ(*b.find("m4.step_instructions.f32")->max, 130000);
+  EXPECT_EQ(*b.find("m4.step_instructions.fixed")->max, 80000);
   EXPECT_EQ(*b.find("sil.ode_loopback")->min, 2000);
 }
 

@@ -72,7 +72,7 @@ class TargetTest : public ::testing::Test {
 
 // How often the host Controller was in TRACK, and the orbit tracker flew.
 struct TrackCounts {
-  std::size_t track = 0, tracker_flew = 0;
+  std::size_t track = 0, tracker_flew = 0, escaped = 0;
 };
 
 // The host Controller over the same records: what the image must print.
@@ -91,6 +91,7 @@ std::vector<TickLine> expected_lines(const std::vector<std::uint8_t>& blob, cons
     if (counts != nullptr && r.kind == golden::Kind::kFresh && c.status().flight_mode == fw::FlightMode::kTrack) {
       ++counts->track;
       counts->tracker_flew += c.status().tracker_flew ? 1u : 0u;
+      counts->escaped += c.status().track_escaped ? 1u : 0u;
     }
     out.push_back({cmd.tick, std::bit_cast<std::uint32_t>(c.status().last_action),
                    std::bit_cast<std::uint32_t>(cmd.a_lat_mps2), static_cast<std::uint32_t>(cmd.mode),
@@ -134,11 +135,12 @@ void golden_case(TargetTest& t, NumberType type, arch::Algorithm algo = arch::Al
   }
   EXPECT_GT(active, kTicks / 2);
   EXPECT_GT(failsafe, 0u);
-  // ... and the orbit: captured, TRACK most of it, the tracker flying some steps
-  // and its guard overruling it in others.
+  // ... and the orbit: captured, TRACK most of it, the tracker flying it, and its
+  // guard sending it to the escape rule in some steps.
   EXPECT_GT(track.track, kTrackTicks / 2);
-  EXPECT_GT(track.tracker_flew, 0u);
-  EXPECT_LT(track.tracker_flew, track.track);
+  EXPECT_EQ(track.tracker_flew, track.track);
+  EXPECT_GT(track.escaped, 0u);
+  EXPECT_LT(track.escaped, track.tracker_flew);
 
   const auto img_a = t.flashed("a.elf", blob_a, golden);
   const auto log_a = t.run(img_a, golden::kExitOk);

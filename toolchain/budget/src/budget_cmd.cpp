@@ -181,6 +181,8 @@ void run(const Options& o) {
       set_max("m4.control_step", ms,
               std::to_string(static_cast<long long>(sf.max_step_instructions)) + " instructions max (" +
                   (f32 ? "f32" : "fixed") + ", qemu -icount shift=0)");
+      set_max(f32 ? "m4.step_instructions.f32" : "m4.step_instructions.fixed", sf.max_step_instructions,
+              "qemu -icount shift=0, " + std::to_string(*log.steps) + " steps");
       set_max("m4.stack", static_cast<double>(sf.stack_used_bytes) / kKiB, "painted high-water mark, QEMU self-test");
       runs.push_back({{"blob", name},
                       {"number_type", f32 ? "f32" : "fixed"},

@@ -132,6 +132,7 @@ inline constexpr double kTrackJoin = 25.0;           // m: neighbouring ray hits
 inline constexpr double kTrackKeep = 60.0;           // m: surfaces farther than this are forgotten
 inline constexpr double kTrackMerge = 1.0;           // m: a surface this close to a remembered one is a copy
 inline constexpr double kTrackOrbitClear = 4.0;      // m: the escape orbit after it, likewise
+inline constexpr double kTrackEscapeNear = 2.0;      // m (d_min1): the escape rule weighs nearer ranges as this
 // State machine (SPEC §4).
 inline constexpr std::uint32_t kStaleTicks = 3;
 // Bus freshness (docs/PROTOCOL.md, "Freshness"). A SYNC is in sequence when its

@@ -31,7 +31,8 @@ struct Status {
   std::uint32_t inference_us = 0;         // duration of the latest step()'s compute path
   float last_action = 0;                  // a_n of the latest inference (NaN if it was NaN)
   FlightMode flight_mode = FlightMode::kApproach;
-  bool tracker_flew = false;  // the orbit tracker, not the policy, flew the latest step
+  bool tracker_flew = false;   // the orbit tracker, not the policy, flew the latest step
+  bool track_escaped = false;  // ... with its escape rule: no orbit was clear
 };
 
 class Controller {

@@ -21,8 +21,10 @@
 // and a full-turn escape orbit after it clear of the latest surfaces seen (ray
 // hits, neighbouring ones joined into segments; arch::kTrackHits of them,
 // dead-reckoned); else the nearest fixed action
-// (arch::kTrackCandidates) that does, else the policy flies. This is a guard for
-// the tracker's own geometry, not the runtime-assurance monitor (SPEC §7).
+// (arch::kTrackCandidates) that does; else a full turn away from the side the
+// ranges weigh nearer (eq. 20's weights). So the network never runs in TRACK.
+// This is a guard for the tracker's own geometry, not the runtime-assurance
+// monitor (SPEC §7).
 //
 // No heap; every loop is bounded by arch::kTrackHits, arch::kTrackCandidates or arch::kRays.
 #pragma once
@@ -62,8 +64,8 @@ class FlightModeSwitch {
   FlightMode mode_ = FlightMode::kApproach;
 };
 
-// safe = false: no action keeps an escape orbit clear of the remembered surfaces;
-// the controller lets the policy (trained to avoid obstacles) fly.
+// safe = false: no action keeps an escape orbit clear of the remembered surfaces,
+// and a_n is the escape rule's full turn.
 struct TrackCommand {
   float a_n = 0;
   bool safe = false;
@@ -111,6 +113,8 @@ class OrbitTracker {
   bool passes(float psi, float a, const Near& near, Killers& kill) const;
   float annulus_clearance(Vec c, const Seg& g) const;
   float desired(float psi, float px, float py) const;
+  // a_n when no action passes: a rule, so that TRACK never needs the network.
+  float escape(const SensorSet& s, float want) const;
 
   FlightParams p_{};
   float step_m_ = 0;     // V dt
