@@ -78,6 +78,8 @@ std::string dbc() {
     for (int v = 0; v < 4; ++v) put(out, {" ", std::to_string(v), " \"", kStateNames[v], "\""});
     put(out, {" ;\n"});
   }
+  put(out, {"VAL_ ", std::to_string(proto::id::kFlight), " Mode 0 \"APPROACH\" 1 \"TRACK\" ;\n"});
+  put(out, {"VAL_ ", std::to_string(proto::id::kFlight), " Pilot 0 \"POLICY\" 1 \"ORBIT\" 2 \"ESCAPE\" ;\n"});
   return out;
 }
 
@@ -142,6 +144,7 @@ nlohmann::json samples() {
   add(proto::encode(proto::StatusMsg{7, FwState::kBoot, 5, 0x0001}, f));
   add(proto::encode(proto::HealthMsg{7, 2500, 0xCBF43926u}, f));
   add(proto::encode(proto::DiagMsg{7, 65535, 1, 2}, f));
+  add(proto::encode(proto::FlightMsg{7, 1, proto::kPilotEscape, 412, 65535}, f));
   return out;
 }
 

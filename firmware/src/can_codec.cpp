@@ -214,6 +214,15 @@ EncodeStatus encode(const DiagMsg& m, hal::CanFrame& f) {
   return worst(st, put_int(f, sig(Msg::kDiag, 3), m.bus_errors));
 }
 
+EncodeStatus encode(const FlightMsg& m, hal::CanFrame& f) {
+  begin(f, Msg::kFlight);
+  EncodeStatus st = put_int(f, sig(Msg::kFlight, 0), m.tick16);
+  st = worst(st, put_int(f, sig(Msg::kFlight, 1), m.mode));
+  st = worst(st, put_int(f, sig(Msg::kFlight, 2), m.pilot));
+  st = worst(st, put_int(f, sig(Msg::kFlight, 3), m.track_ticks));
+  return worst(st, put_int(f, sig(Msg::kFlight, 4), m.escapes));
+}
+
 DecodeStatus decode(const hal::CanFrame& f, NavMsg& m) {
   const DecodeStatus st = expect(f, Msg::kNav);
   if (st != DecodeStatus::kOk) return st;
@@ -290,6 +299,17 @@ DecodeStatus decode(const hal::CanFrame& f, DiagMsg& m) {
   m.frames_rejected = get_u16(f, Msg::kDiag, 1);
   m.syncs_stale = get_u16(f, Msg::kDiag, 2);
   m.bus_errors = get_u16(f, Msg::kDiag, 3);
+  return st;
+}
+
+DecodeStatus decode(const hal::CanFrame& f, FlightMsg& m) {
+  const DecodeStatus st = expect(f, Msg::kFlight);
+  if (st != DecodeStatus::kOk) return st;
+  m.tick16 = get_u16(f, Msg::kFlight, 0);
+  m.mode = get_u8(f, Msg::kFlight, 1);
+  m.pilot = get_u8(f, Msg::kFlight, 2);
+  m.track_ticks = get_u16(f, Msg::kFlight, 3);
+  m.escapes = get_u16(f, Msg::kFlight, 4);
   return st;
 }
 

@@ -11,6 +11,10 @@ std::uint16_t bits_or(std::uint16_t a, std::uint16_t b) { return static_cast<std
 
 std::uint32_t saturating_us(std::uint64_t us) { return us > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(us); }
 
+void count(std::uint32_t& n, bool yes) {
+  if (yes && n != UINT32_MAX) ++n;
+}
+
 }  // namespace
 
 BlobError Controller::init(std::span<const std::uint8_t> flash) {
@@ -46,6 +50,8 @@ void Controller::reset_episode() {
   status_.flight_mode = FlightMode::kApproach;
   status_.tracker_flew = false;
   status_.track_escaped = false;
+  status_.track_ticks = 0;
+  status_.escapes = 0;
   status_.faults = sm_.state() == FwState::kBoot ? std::uint16_t{kFaultBlob} : std::uint16_t{0};
   status_.faults_latched = status_.faults;
 }
@@ -73,6 +79,7 @@ Command Controller::step(const SensorSet& s) {
     status_.flight_mode = mode_.update(s.d0_m);
     status_.tracker_flew = status_.flight_mode == FlightMode::kTrack && tracker_ == TrackerKind::kOrbit;
     status_.track_escaped = false;
+    count(status_.track_ticks, status_.flight_mode == FlightMode::kTrack);
     float a_n = 0.0f;
     if (status_.tracker_flew) {
       // The tracker flies every TRACK tick, its escape rule included, so the
@@ -82,6 +89,7 @@ Command Controller::step(const SensorSet& s) {
       const TrackCommand t = orbit_.act(s);
       a_n = t.a_n;
       status_.track_escaped = !t.safe;
+      count(status_.escapes, !t.safe);
     } else {
       a_n = policy_.act(history_.window());
       status_.last_action = a_n;

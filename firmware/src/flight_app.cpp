@@ -111,6 +111,11 @@ void FlightApp::send_status(bool with_diag) {
   send(f, proto::encode(
               proto::StatusMsg{last_sync_tick_, st.state, static_cast<std::uint8_t>(st.blob_error), st.faults}, f));
   send(f, proto::encode(proto::HealthMsg{low16(last_sync_tick_), sat16(st.inference_us), st.blob_crc}, f));
+  const std::uint8_t pilot =
+      !st.tracker_flew ? proto::kPilotPolicy : (st.track_escaped ? proto::kPilotEscape : proto::kPilotOrbit);
+  send(f, proto::encode(proto::FlightMsg{low16(last_sync_tick_), static_cast<std::uint8_t>(st.flight_mode), pilot,
+                                         low16(st.track_ticks), low16(st.escapes)},
+                        f));
   if (!with_diag) return;
   const DecoderCounters& dc = decoder_.counters();
   const hal::CanCounters bc = bus_.counters();

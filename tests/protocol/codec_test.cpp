@@ -102,6 +102,19 @@ TEST(ProtocolCodec, PhysicalEdgesRoundTrip) {
   EXPECT_EQ(st2.blob_error, 255);
   EXPECT_EQ(st2.faults, 0xFFFF);
 
+  proto::FlightMsg fl{65535, 1, proto::kPilotEscape, 65535, 7}, fl2;
+  ASSERT_EQ(proto::encode(fl, f), proto::EncodeStatus::kOk);
+  ASSERT_EQ(proto::decode(f, fl2), proto::DecodeStatus::kOk);
+  EXPECT_EQ(fl2.tick16, 65535);
+  EXPECT_EQ(fl2.mode, 1);
+  EXPECT_EQ(fl2.pilot, proto::kPilotEscape);
+  EXPECT_EQ(fl2.track_ticks, 65535);
+  EXPECT_EQ(fl2.escapes, 7);
+  // A pilot beyond the table clamps on the way out and is refused on the way in.
+  EXPECT_EQ(proto::encode(proto::FlightMsg{1, 0, 3, 0, 0}, f), proto::EncodeStatus::kClamped);
+  f.data[3] = 3;
+  EXPECT_EQ(proto::decode(f, fl2), proto::DecodeStatus::kOutOfRange);
+
   proto::HealthMsg h{65535, 65535, 0xDEADBEEFu}, h2;
   ASSERT_EQ(proto::encode(h, f), proto::EncodeStatus::kOk);
   ASSERT_EQ(proto::decode(f, h2), proto::DecodeStatus::kOk);

@@ -75,16 +75,58 @@ std::vector<std::uint32_t> ids(const std::vector<hal::CanFrame>& frames) {
 TEST(ProtocolFlightApp, InitSendsStatusAndEachSyncIsAnswered) {
   Rig rig(3);
   ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
-  EXPECT_EQ(ids(rig.drain()), (std::vector<std::uint32_t>{proto::id::kStatus, proto::id::kHealth, proto::id::kDiag}));
+  EXPECT_EQ(ids(rig.drain()),
+            (std::vector<std::uint32_t>{proto::id::kStatus, proto::id::kHealth, proto::id::kFlight, proto::id::kDiag}));
   rig.tick(1, proto::kSyncNewEpisode);
   const auto out = rig.drain();
-  ASSERT_EQ(ids(out), (std::vector<std::uint32_t>{proto::id::kCommand, proto::id::kStatus, proto::id::kHealth}));
+  ASSERT_EQ(ids(out), (std::vector<std::uint32_t>{proto::id::kCommand, proto::id::kStatus, proto::id::kHealth,
+                                                  proto::id::kFlight}));
   proto::CommandMsg cmd;
   ASSERT_EQ(proto::decode(out[0], cmd), proto::DecodeStatus::kOk);
   EXPECT_EQ(cmd.tick, 1u);
   EXPECT_EQ(cmd.mode, fw::FwState::kActive);
   EXPECT_EQ(rig.app->counters().syncs, 1u);
   EXPECT_EQ(rig.app->counters().episodes, 1u);
+}
+
+// The Flight frame after each command: APPROACH and the policy, then from the
+// capture TRACK, the orbit tracker or its escape rule, and the counts since the arm.
+TEST(ProtocolFlightApp, FlightFrameReportsTheModeAndWhoFlew) {
+  Rig rig(3);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  (void)rig.drain();
+  const auto flight_of = [](const std::vector<hal::CanFrame>& out) {
+    proto::FlightMsg m;
+    for (const auto& f : out) {
+      if (proto::decode(f, m) == proto::DecodeStatus::kOk) return m;
+    }
+    ADD_FAILURE() << "no Flight frame";
+    return m;
+  };
+  const auto fly = [&](std::uint32_t t, float d0, float range) {
+    fw::SensorSet s = arcpilot::test::make_set(t);
+    s.d0_m = d0;
+    s.ranges_m.fill(range);
+    for (const auto& f : arcpilot::test::sensor_frames(s)) EXPECT_TRUE(rig.sil->send(f));
+    EXPECT_TRUE(rig.sil->send(arcpilot::test::sync_frame(t, t == 1 ? proto::kSyncNewEpisode : 0)));
+    rig.app->poll();
+    return flight_of(rig.drain());
+  };
+  proto::FlightMsg m = fly(1, 300.0f, 50.0f);
+  EXPECT_EQ(m.tick16, 1u);
+  EXPECT_EQ(m.mode, 0u);
+  EXPECT_EQ(m.pilot, proto::kPilotPolicy);
+  EXPECT_EQ(m.track_ticks, 0u);
+  m = fly(2, 19.0f, 50.0f);  // captured, open ground: the orbit law flies
+  EXPECT_EQ(m.mode, 1u);
+  EXPECT_EQ(m.pilot, proto::kPilotOrbit);
+  EXPECT_EQ(m.track_ticks, 1u);
+  EXPECT_EQ(m.escapes, 0u);
+  m = fly(3, 19.0f, 6.0f);  // walled in: no orbit is clear
+  EXPECT_EQ(m.pilot, proto::kPilotEscape);
+  EXPECT_EQ(m.track_ticks, 2u);
+  EXPECT_EQ(m.escapes, 1u);
+  EXPECT_EQ(rig.controller.status().escapes, 1u);
 }
 
 TEST(ProtocolFlightApp, HeartbeatFollowsTheClock) {
@@ -98,7 +140,8 @@ TEST(ProtocolFlightApp, HeartbeatFollowsTheClock) {
   EXPECT_TRUE(rig.drain().empty());
   rig.clock.now += 1;
   rig.app->poll();
-  EXPECT_EQ(ids(rig.drain()), (std::vector<std::uint32_t>{proto::id::kStatus, proto::id::kHealth, proto::id::kDiag}));
+  EXPECT_EQ(ids(rig.drain()),
+            (std::vector<std::uint32_t>{proto::id::kStatus, proto::id::kHealth, proto::id::kFlight, proto::id::kDiag}));
   EXPECT_EQ(rig.app->counters().heartbeats, 1u);
 }
 
@@ -127,7 +170,7 @@ TEST(ProtocolFlightApp, RejectedFrameRaisesTheReportOnlyFault) {
   ASSERT_TRUE(rig.sil->send(bad));
   rig.tick(1, proto::kSyncNewEpisode);
   const auto out = rig.drain();
-  ASSERT_EQ(out.size(), 3u);
+  ASSERT_EQ(out.size(), 4u);
   proto::StatusMsg st;
   ASSERT_EQ(proto::decode(out[1], st), proto::DecodeStatus::kOk);
   EXPECT_NE(st.faults & fw::kFaultBusDecode, 0);
@@ -144,7 +187,7 @@ TEST(ProtocolFlightApp, EmptyFlashStaysInBootAndAnswers) {
   rig.drain();
   rig.tick(1, proto::kSyncNewEpisode);
   const auto out = rig.drain();
-  ASSERT_EQ(out.size(), 3u);
+  ASSERT_EQ(out.size(), 4u);
   proto::CommandMsg cmd;
   ASSERT_EQ(proto::decode(out[0], cmd), proto::DecodeStatus::kOk);
   EXPECT_EQ(cmd.mode, fw::FwState::kBoot);
@@ -192,7 +235,7 @@ TEST(ProtocolFlightApp, WatchdogTurnsActiveToLoiterAndTheNextSetFliesAgain) {
   rig.app->poll();
   const auto beat = rig.drain();
   ASSERT_EQ(ids(beat), (std::vector<std::uint32_t>{proto::id::kCommand, proto::id::kStatus, proto::id::kHealth,
-                                                   proto::id::kDiag}));
+                                                   proto::id::kFlight, proto::id::kDiag}));
   EXPECT_EQ(command_of(beat)->a_lat_mps2, loiter->a_lat_mps2);
   EXPECT_EQ(rig.app->counters().watchdog_trips, 1u);
   // Fresh data returns: ACTIVE, and the heartbeat carries no command any more.

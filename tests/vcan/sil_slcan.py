@@ -25,6 +25,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 EPISODES = 20
 SEED = 17
@@ -43,9 +44,17 @@ DEADLINE_MS = 2000
 VM_CPUS = 1
 # Boot (~10 s), the slcan flight, the loopback flight; under ctest's TIMEOUT.
 VM_TIMEOUT_S = 400
-# IDs by sender (firmware/include/arcpilot/fw/protocol.hpp).
-SIL_IDS = {0x110, 0x111, 0x112, 0x113, 0x114, 0x11F}
-FW_IDS = {0x100, 0x180, 0x181, 0x182}
+# IDs by sender, from the DBC that protocol.hpp generates (dbc_test keeps it current).
+DBC = Path(__file__).resolve().parents[2] / "firmware" / "protocol" / "arcpilot.dbc"
+
+
+def ids_of(sender):
+    return {int(m.group(1)) for m in re.finditer(r"^BO_ (\d+) \w+: \d+ (\w+)$", DBC.read_text(), re.M)
+            if m.group(2) == sender}
+
+
+SIL_IDS = ids_of("SIL")
+FW_IDS = ids_of("FW")
 COMMAND_ID = 0x100
 RUN_FILES = ("episodes.jsonl", "trajectories.csv")
 FRAME = re.compile(r"^\(\d+\.\d+\) (\S+) ([0-9A-F]{3})#([0-9A-F]*)$")

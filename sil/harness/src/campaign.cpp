@@ -34,6 +34,8 @@ nlohmann::json CampaignResult::to_json() const {
   nlohmann::json j = summary.to_json();
   j["missed_deadlines"] = missed_deadlines;
   j["max_inference_us"] = max_inference_us;
+  j["fw_track_ticks"] = fw_track_ticks;
+  j["fw_escapes"] = fw_escapes;
   j["bus"] = bus;
   j["dynamics"] = dynamics;
   if (!faults.is_null()) {
@@ -382,6 +384,8 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   res.summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.missed_deadlines = lockstep.counters().missed_deadlines;
   res.max_inference_us = lockstep.counters().max_inference_us;
+  res.fw_track_ticks = lockstep.counters().track_reported;
+  res.fw_escapes = lockstep.counters().escapes_reported;
   if (faulty) {
     res.faults = fault_bus.to_json();
     res.late_commands = lockstep.counters().late_commands;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <thread>
 
+#include "arcpilot/fw/orbit_tracker.hpp"
+
 namespace arcpilot::sil {
 
 namespace proto = fw::proto;
@@ -34,11 +36,15 @@ void Lockstep::note_received(const hal::CanFrame& f) {
   ++frame_in_tick_;
   proto::StatusMsg st;
   proto::HealthMsg he;
-  if (proto::decode(f, st) == proto::DecodeStatus::kOk)
+  proto::FlightMsg fl;
+  if (proto::decode(f, st) == proto::DecodeStatus::kOk) {
     status_ = st;
-  else if (proto::decode(f, he) == proto::DecodeStatus::kOk) {
+  } else if (proto::decode(f, he) == proto::DecodeStatus::kOk) {
     health_ = he;
     if (he.inference_us > counters_.max_inference_us) counters_.max_inference_us = he.inference_us;
+  } else if (proto::decode(f, fl) == proto::DecodeStatus::kOk) {
+    counters_.track_reported += fl.mode == static_cast<std::uint8_t>(fw::FlightMode::kTrack) ? 1u : 0u;
+    counters_.escapes_reported += fl.pilot == proto::kPilotEscape ? 1u : 0u;
   }
 }
 

@@ -73,6 +73,17 @@ struct DiagMsg {
   std::uint16_t syncs_stale = 0;
   std::uint16_t bus_errors = 0;
 };
+// Pilot: who flew the step.
+inline constexpr std::uint8_t kPilotPolicy = 0;
+inline constexpr std::uint8_t kPilotOrbit = 1;
+inline constexpr std::uint8_t kPilotEscape = 2;
+struct FlightMsg {
+  std::uint16_t tick16 = 0;
+  std::uint8_t mode = 0;  // FlightMode
+  std::uint8_t pilot = kPilotPolicy;
+  std::uint16_t track_ticks = 0;
+  std::uint16_t escapes = 0;
+};
 
 inline constexpr std::uint16_t tick16(std::uint32_t tick) { return static_cast<std::uint16_t>(tick & 0xFFFFu); }
 
@@ -94,6 +105,7 @@ EncodeStatus encode(const CommandMsg& m, hal::CanFrame& f);
 EncodeStatus encode(const StatusMsg& m, hal::CanFrame& f);
 EncodeStatus encode(const HealthMsg& m, hal::CanFrame& f);
 EncodeStatus encode(const DiagMsg& m, hal::CanFrame& f);
+EncodeStatus encode(const FlightMsg& m, hal::CanFrame& f);
 
 // A tick's sensor frames as a SIL sends them: NavState, TargetRel, RangesA/B/C,
 // each stamped with the low 16 bits of `tick` (the set's own tick is ignored).
@@ -110,5 +122,6 @@ DecodeStatus decode(const hal::CanFrame& f, CommandMsg& m);
 DecodeStatus decode(const hal::CanFrame& f, StatusMsg& m);
 DecodeStatus decode(const hal::CanFrame& f, HealthMsg& m);
 DecodeStatus decode(const hal::CanFrame& f, DiagMsg& m);
+DecodeStatus decode(const hal::CanFrame& f, FlightMsg& m);
 
 }  // namespace arcpilot::fw::proto

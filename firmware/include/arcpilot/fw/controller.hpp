@@ -31,8 +31,10 @@ struct Status {
   std::uint32_t inference_us = 0;         // duration of the latest step()'s compute path
   float last_action = 0;                  // a_n of the latest inference (NaN if it was NaN)
   FlightMode flight_mode = FlightMode::kApproach;
-  bool tracker_flew = false;   // the orbit tracker, not the policy, flew the latest step
-  bool track_escaped = false;  // ... with its escape rule: no orbit was clear
+  bool tracker_flew = false;      // the orbit tracker, not the policy, flew the latest step
+  bool track_escaped = false;     // ... with its escape rule: no orbit was clear
+  std::uint32_t track_ticks = 0;  // steps in TRACK since the arm (reset_episode / init), saturating
+  std::uint32_t escapes = 0;      // steps the escape rule flew since the arm, saturating
 };
 
 class Controller {

@@ -51,6 +51,8 @@ inline constexpr std::uint32_t kSync = 0x11F;
 inline constexpr std::uint32_t kStatus = 0x180;
 inline constexpr std::uint32_t kHealth = 0x181;
 inline constexpr std::uint32_t kDiag = 0x182;
+// 0x183 is left for the runtime-assurance monitor's frame.
+inline constexpr std::uint32_t kFlight = 0x184;
 }  // namespace id
 
 // Every protocol ID matches (id & kIdMask) == kIdBase: one acceptance filter.
@@ -73,7 +75,7 @@ inline constexpr std::int64_t kRange = 65000;    // 65.000 m at 1 mm; 0xFFFF.. l
 }  // namespace detail
 
 // clang-format off
-inline constexpr std::array<SignalDef, 35> kSignals{{
+inline constexpr std::array<SignalDef, 40> kSignals{{
   // 0: Command (FW -> SIL)
   {"Tick", 0, 4, false, 1, 0, detail::kU32, "", "SYNC tick this command answers"},
   {"ALat", 4, 3, true, 1000000, -8000000, 8000000, "m/s^2", "lateral acceleration, + turns left"},
@@ -119,11 +121,17 @@ inline constexpr std::array<SignalDef, 35> kSignals{{
   {"FramesRejected", 2, 2, false, 1, 0, detail::kU16, "", "frames the decoder rejected, mod 65536"},
   {"SyncsStale", 4, 2, false, 1, 0, detail::kU16, "", "SYNCs without a fresh sensor set, mod 65536"},
   {"BusErrors", 6, 2, false, 1, 0, detail::kU16, "", "bus errors and drops, mod 65536"},
+  // 35: Flight (FW -> SIL)
+  {"Tick16", 0, 2, false, 1, 0, detail::kU16, "", "low 16 bits of the last SYNC tick"},
+  {"Mode", 2, 1, false, 1, 0, 1, "", "flight mode: 0 APPROACH, 1 TRACK (FlightMode)"},
+  {"Pilot", 3, 1, false, 1, 0, 2, "", "who flew the step: 0 policy, 1 orbit tracker, 2 its escape rule"},
+  {"TrackTicks", 4, 2, false, 1, 0, detail::kU16, "", "steps in TRACK since the episode's arm, mod 65536"},
+  {"Escapes", 6, 2, false, 1, 0, detail::kU16, "", "steps the escape rule flew since the arm, mod 65536"},
 }};
 
 // Message index (position in kMessages).
 enum class Msg : std::uint8_t {
-  kCommand = 0, kNav, kTarget, kRangesA, kRangesB, kRangesC, kSync, kStatus, kHealth, kDiag, kCount
+  kCommand = 0, kNav, kTarget, kRangesA, kRangesB, kRangesC, kSync, kStatus, kHealth, kDiag, kFlight, kCount
 };
 inline constexpr std::size_t kMessageCount = static_cast<std::size_t>(Msg::kCount);
 
@@ -138,6 +146,7 @@ inline constexpr std::array<MessageDef, kMessageCount> kMessages{{
   {"Status", id::kStatus, kDlc, Node::kFirmware, 24, 4, "firmware state and faults"},
   {"Health", id::kHealth, kDlc, Node::kFirmware, 28, 3, "inference time and blob identity"},
   {"Diag", id::kDiag, kDlc, Node::kFirmware, 31, 4, "bus decoder counters"},
+  {"Flight", id::kFlight, kDlc, Node::kFirmware, 35, 5, "flight mode and who flew the step"},
 }};
 // clang-format on
 

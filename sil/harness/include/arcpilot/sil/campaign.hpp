@@ -70,6 +70,9 @@ struct CampaignResult {
   // The slowest control step the firmware reported. Under --icount (the board
   // image, 1 ns of virtual time per instruction) x1000 = instructions per step.
   std::uint32_t max_inference_us = 0;
+  // TRACK steps and escape-rule steps as the firmware's Flight frames reported them.
+  std::uint64_t fw_track_ticks = 0;
+  std::uint64_t fw_escapes = 0;
   std::string bus;
   std::string dynamics;
   std::uint64_t late_commands = 0;

@@ -37,6 +37,10 @@ struct LockstepCounters {
   std::uint64_t send_failures = 0;
   std::uint64_t late_commands = 0;     // held after their deadline (hold_late_commands)
   std::uint32_t max_inference_us = 0;  // the slowest control step the firmware reported (Health)
+  // Flight frames read that report TRACK, and the escape rule flying. A tick's
+  // frame is read during the next tick, so the run's last one is not counted.
+  std::uint64_t track_reported = 0;
+  std::uint64_t escapes_reported = 0;
 };
 
 class Lockstep {
