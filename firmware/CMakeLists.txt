@@ -14,6 +14,7 @@ add_library(arcpilot_firmware STATIC
   src/history.cpp
   src/limiter.cpp
   src/state_machine.cpp
+  src/det_math.cpp
   src/orbit_tracker.cpp
   src/controller.cpp
   # CAN protocol: codec, bus decoder, and the main loop over the HAL

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "arcpilot/fw/det_math.hpp"
 #include "arcpilot/fw/observation.hpp"
 
 namespace arcpilot::fw {
@@ -67,6 +68,10 @@ float segment_distance(Vec p, Vec q, Vec a, Vec b) {
                    std::fmin(point_segment_distance(a, p, q), point_segment_distance(b, p, q)));
 }
 
+// The arc airframe's heading change for action a: the limiter's a_lat = 2 V tan(a / 2) / dt
+// held for the tick.
+float turn_of(float a) { return 2.0f * det::tan(0.5f * a); }
+
 // The fixed actions a_n = -1 .. +1.
 float candidate(std::size_t k) {
   return -1.0f + 2.0f * static_cast<float>(k) / static_cast<float>(arch::kTrackCandidates - 1);
@@ -88,8 +93,8 @@ FlightMode FlightModeSwitch::update(float d0_m) {
 void OrbitTracker::configure(const FlightParams& p) {
   p_ = p;
   step_m_ = p.speed_mps * p.dt_s;
-  apothem_m_ = 0.5f * step_m_ / std::tan(0.5f * p.action_max_rad);
-  circum_m_ = 0.5f * step_m_ / std::sin(0.5f * p.action_max_rad);
+  apothem_m_ = 0.5f * step_m_ / det::tan(0.5f * p.action_max_rad);
+  circum_m_ = 0.5f * step_m_ / det::sin(0.5f * p.action_max_rad);
   // The chord stays within V dt of here, an orbit within 2 R: beyond both (and the
   // clearances, with slack) a surface cannot fail a check.
   const float reach = hi(step_m_ + static_cast<float>(cfg::kTrackChordClear),
@@ -103,15 +108,16 @@ void OrbitTracker::reset() {
   side_ = 0;
   hits_n_ = 0;
   have_prev_ = false;
-  vx_ = 0;
-  vy_ = 0;
+  model_ = kKinematic;
+  vx_.fill(0.0f);
+  vy_.fill(0.0f);
+  err_.fill(0.0f);
 }
 
-void OrbitTracker::remember_hits(const SensorSet& s, bool continuous, float cos_psi, float sin_psi) {
+void OrbitTracker::remember_hits(const SensorSet& s, bool continuous, Vec move) {
   if (!continuous) hits_n_ = 0;
   // The memory is kept relative to the UAV: this tick's move shifts it back, and
   // what no escape orbit from here can reach is forgotten.
-  const Vec move{s.speed_mps * p_.dt_s * cos_psi, s.speed_mps * p_.dt_s * sin_psi};
   const Vec here{0.0f, 0.0f};
   const float keep = static_cast<float>(cfg::kTrackKeep);
   std::size_t kept = 0;
@@ -130,7 +136,7 @@ void OrbitTracker::remember_hits(const SensorSet& s, bool continuous, float cos_
     hit[i] = s.ranges_m[i] < p_.ray_range_m;
     if (!hit[i]) continue;  // a ray that saw nothing has no point
     const float b = s.psi_rad + static_cast<float>(cfg::ray_angle(i));
-    at[i] = {s.ranges_m[i] * std::cos(b), s.ranges_m[i] * std::sin(b)};
+    at[i] = {s.ranges_m[i] * det::cos(b), s.ranges_m[i] * det::sin(b)};
   }
   // Two neighbouring hits close together are one surface (a wall, an obstacle's
   // face): the segment between them stands for the part no ray sampled.
@@ -179,17 +185,32 @@ void OrbitTracker::push(const Seg& g) {
 }
 
 bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill) const {
-  const float h = psi + a;
-  const Vec u{std::cos(h), std::sin(h)};
-  const Vec n{-u.y, u.x};
   const float step = p_.speed_mps * p_.dt_s;
-  const Vec end = step * u;  // the tick's move: 0 -> end
+  // The tick's move 0 -> end, and the full-turn orbits from the state after it,
+  // whose path lies in the annulus rho..R around their centres. Eq. 14: a straight
+  // move along psi + a, centres (s/2) u' + side rho n' from here. The arc model:
+  // the arc's chord (it bulges s delta / 8 < 0.1 m), centres end + side rho n'.
+  Vec end;
+  Vec left;
+  Vec right;
+  if (model_ == kArc) {
+    const float delta = turn_of(a);
+    const float h = psi + delta;
+    const Vec n{-det::sin(h), det::cos(h)};
+    end = std::fabs(delta) < 1e-4f ? Vec{step * n.y, -step * n.x}
+                                   : (step / delta) * Vec{-n.x - det::sin(psi), det::cos(psi) - n.y};
+    left = end + apothem_m_ * n;
+    right = end - apothem_m_ * n;
+  } else {
+    const float h = psi + a;
+    const Vec u{det::cos(h), det::sin(h)};
+    const Vec n{-u.y, u.x};
+    end = step * u;
+    left = (0.5f * step) * u + apothem_m_ * n;
+    right = (0.5f * step) * u - apothem_m_ * n;
+  }
   const float need_chord = static_cast<float>(cfg::kTrackChordClear);
   const float need_orbit = static_cast<float>(cfg::kTrackOrbitClear);
-  // Full-turn orbits from the state after the move: centre (s/2) u' + side rho n'
-  // from here; the path lies in the annulus rho..R around it.
-  const Vec left = (0.5f * step) * u + apothem_m_ * n;
-  const Vec right = (0.5f * step) * u - apothem_m_ * n;
   // Box gaps beyond these (squared) pass the chord and the orbit checks.
   const float chord_skip = need_chord + kSlack;
   const float orbit_skip = circum_m_ + need_orbit + kSlack;
@@ -234,28 +255,49 @@ float OrbitTracker::annulus_clearance(Vec c, const Seg& g) const {
 
 void OrbitTracker::observe(const SensorSet& s) {
   const bool continuous = have_prev_ && s.tick == prev_tick_ + 1u;
-  const float cos_psi = std::cos(s.psi_rad);
-  const float sin_psi = std::sin(s.psi_rad);
-  remember_hits(s, continuous, cos_psi, sin_psi);
-  const float rx = s.d0_m * std::cos(s.chi_rad);
-  const float ry = s.d0_m * std::sin(s.chi_rad);
+  const float cos_psi = det::cos(s.psi_rad);
+  const float sin_psi = det::sin(s.psi_rad);
+  const float rx = s.d0_m * det::cos(s.chi_rad);
+  const float ry = s.d0_m * det::sin(s.chi_rad);
   // Target motion: its displacement is the change of its relative position plus the
-  // UAV's own move since the previous tick (eq. 14: along this tick's heading).
+  // UAV's own move since the previous tick: along this tick's heading (eq. 14), or
+  // the chord of the arc from the previous heading to this one.
   if (continuous) {
     const float moved = s.speed_mps * p_.dt_s;
-    const float wx = (rx - prev_rx_ + moved * cos_psi) / p_.dt_s;
-    const float wy = (ry - prev_ry_ + moved * sin_psi) / p_.dt_s;
-    const float g = static_cast<float>(cfg::kTrackVelocityGain);
-    vx_ += g * (wx - vx_);
-    vy_ += g * (wy - vy_);
-    const float v = std::sqrt(vx_ * vx_ + vy_ * vy_);
-    const float vmax = static_cast<float>(cfg::kTrackTargetSpeedMax);
-    if (v > vmax) {
-      vx_ *= vmax / v;
-      vy_ *= vmax / v;
+    const float turn = wrap_angle(s.psi_rad - prev_psi_);
+    std::array<Vec, 2> move{};
+    move[kKinematic] = {moved * cos_psi, moved * sin_psi};
+    if (std::fabs(turn) < 1e-4f) {
+      move[kArc] = move[kKinematic];
+    } else {
+      const float r = moved / turn;  // signed turn radius
+      move[kArc] = {r * (sin_psi - det::sin(prev_psi_)), r * (det::cos(prev_psi_) - cos_psi)};
     }
+    const float g = static_cast<float>(cfg::kTrackVelocityGain);
+    const float forget = static_cast<float>(cfg::kTrackModelForget);
+    const float vmax = static_cast<float>(cfg::kTrackTargetSpeedMax);
+    for (std::size_t m = 0; m < 2; ++m) {
+      const float ex = (rx - prev_rx_ + move[m].x) / p_.dt_s - vx_[m];
+      const float ey = (ry - prev_ry_ + move[m].y) / p_.dt_s - vy_[m];
+      err_[m] = forget * err_[m] + (1.0f - forget) * (ex * ex + ey * ey);
+      vx_[m] += g * ex;
+      vy_[m] += g * ey;
+      const float v = std::sqrt(vx_[m] * vx_[m] + vy_[m] * vy_[m]);
+      if (v > vmax) {
+        vx_[m] *= vmax / v;
+        vy_[m] *= vmax / v;
+      }
+    }
+    // Hysteresis: a target's bounce jolts both estimates alike and must not flip it.
+    const float h = static_cast<float>(cfg::kTrackModelSwitch);
+    if (err_[kArc] < h * err_[kKinematic]) model_ = kArc;
+    if (err_[kKinematic] < h * err_[kArc]) model_ = kKinematic;
+    remember_hits(s, true, move[model_]);
+  } else {
+    remember_hits(s, false, {});
   }
   have_prev_ = true;
+  prev_psi_ = s.psi_rad;
   prev_tick_ = s.tick;
   prev_rx_ = rx;
   prev_ry_ = ry;
@@ -263,7 +305,7 @@ void OrbitTracker::observe(const SensorSet& s) {
 
 TrackCommand OrbitTracker::act(const SensorSet& s) {
   if (side_ == 0) side_ = wrap_angle(s.chi_rad - s.psi_rad) >= 0.0f ? 1 : -1;
-  const float want = desired(s.psi_rad, prev_rx_ + vx_ * p_.dt_s, prev_ry_ + vy_ * p_.dt_s);
+  const float want = desired(s.psi_rad, prev_rx_ + vx_[model_] * p_.dt_s, prev_ry_ + vy_[model_] * p_.dt_s);
   // Once per tick: the surfaces within reach of any check of passes().
   Near near;
   for (std::size_t i = 0; i < hits_n_; ++i) {
@@ -303,7 +345,7 @@ float OrbitTracker::escape(const SensorSet& s, float want) const {
   float lateral = 0.0f;
   for (std::size_t i = 0; i < arch::kRays; ++i) {
     const float w = 1.0f / hi(s.ranges_m[i], floor) - 1.0f / p_.ray_range_m;
-    lateral += w * std::sin(static_cast<float>(cfg::ray_angle(i)));
+    lateral += w * det::sin(static_cast<float>(cfg::ray_angle(i)));
   }
   if (lateral > 0.0f) return -1.0f;
   if (lateral < 0.0f) return 1.0f;
@@ -313,17 +355,52 @@ float OrbitTracker::escape(const SensorSet& s, float want) const {
 float OrbitTracker::desired(float psi, float px, float py) const {
   // (px, py): where the target will be at the end of this tick, from here.
   const float d = std::sqrt(px * px + py * py);
-  const float bearing = std::atan2(py, px);
+  const float bearing = det::atan2(py, px);
   const float sg = static_cast<float>(side_);
+  if (model_ == kArc) {
+    float a = 0.0f;
+    if (arc_lock(psi, px, py, a)) return a;
+  }
   // Lock: the action whose full-turn orbit (centre R away, at body angle
   // a + side (pi/2 - a_max/2)) is centred on the target, when one is in range.
   const float lock = wrap_angle(bearing - psi - sg * (0.5f * kPi - 0.5f * p_.action_max_rad));
-  if (std::fabs(d - circum_m_) <= static_cast<float>(cfg::kTrackLockError) && std::fabs(lock) <= p_.action_max_rad) {
+  if (model_ == kKinematic && std::fabs(d - circum_m_) <= static_cast<float>(cfg::kTrackLockError) &&
+      std::fabs(lock) <= p_.action_max_rad) {
     return lock;
   }
-  const float off = d > apothem_m_ ? std::asin(apothem_m_ / d) : 0.5f * kPi;
+  const float off = d > apothem_m_ ? det::asin(apothem_m_ / d) : 0.5f * kPi;
   const float want = wrap_angle(bearing - sg * off);
   return clamp(wrap_angle(want - psi), -p_.action_max_rad, p_.action_max_rad);
+}
+
+bool OrbitTracker::arc_lock(float psi, float px, float py, float& a) const {
+  // After action a the tick is an arc of curvature a_lat / V^2 (heading change
+  // delta = 2 tan(a / 2), the limiter's a_lat over V dt), then the full turn on the
+  // side is the rho-circle around c = p' + side rho n(psi + delta).
+  const float step = p_.speed_mps * p_.dt_s;
+  const float sg = static_cast<float>(side_);
+  const float s0 = det::sin(psi);
+  const float c0 = det::cos(psi);
+  float best2 = -1.0f;
+  for (std::size_t k = 0; k < cfg::kTrackLockSteps; ++k) {
+    const float an = -1.0f + 2.0f * static_cast<float>(k) / static_cast<float>(cfg::kTrackLockSteps - 1);
+    const float delta = turn_of(an * p_.action_max_rad);
+    const float s1 = det::sin(psi + delta);
+    const float c1 = det::cos(psi + delta);
+    Vec end{step * c1, step * s1};
+    if (std::fabs(delta) >= 1e-4f) {
+      const float r = step / delta;
+      end = {r * (s1 - s0), r * (c0 - c1)};
+    }
+    const Vec c{end.x - sg * apothem_m_ * s1, end.y + sg * apothem_m_ * c1};
+    const float e2 = (c.x - px) * (c.x - px) + (c.y - py) * (c.y - py);
+    if (best2 < 0.0f || e2 < best2) {
+      best2 = e2;
+      a = an * p_.action_max_rad;
+    }
+  }
+  const float lim = static_cast<float>(cfg::kTrackLockError);
+  return best2 <= lim * lim;
 }
 
 }  // namespace arcpilot::fw

@@ -1,11 +1,12 @@
-# Control core unit tests: observation, history, limiter, state machine, orbit tracker, controller.
+# Control core unit tests: observation, history, limiter, state machine, orbit tracker, its math, controller.
 add_executable(control_unit_tests
   observation_test.cpp
   history_test.cpp
   limiter_test.cpp
   state_machine_test.cpp
   controller_test.cpp
-  orbit_tracker_test.cpp)
+  orbit_tracker_test.cpp
+  det_math_test.cpp)
 target_link_libraries(control_unit_tests PRIVATE arcpilot_firmware arcpilot_blob_tools GTest::gtest_main arcpilot_warnings)
 gtest_discover_tests(control_unit_tests PROPERTIES LABELS unit)
 

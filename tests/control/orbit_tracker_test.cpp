@@ -48,6 +48,23 @@ struct Flight {
     ty += tvy;
     ++tick;
   }
+  // The airframe the SIL's ODE body is: the limiter's a_lat held for the tick, a
+  // constant-rate turn of 2 tan(a / 2) along an arc.
+  void fly_arc(float a_n) {
+    const double turn = 2.0 * std::tan(0.5 * static_cast<double>(a_n) * kPi / 20);
+    if (std::fabs(turn) < 1e-12) {
+      x += 3.0 * std::cos(psi);
+      y += 3.0 * std::sin(psi);
+    } else {
+      const double r = 3.0 / turn;
+      x += r * (std::sin(psi + turn) - std::sin(psi));
+      y += r * (std::cos(psi) - std::cos(psi + turn));
+    }
+    psi = wrap(psi + turn);
+    tx += tvx;
+    ty += tvy;
+    ++tick;
+  }
 };
 
 // One tick as the controller runs it: observe, then act.
@@ -110,6 +127,46 @@ TEST(OrbitTracker, StaticTargetIsOrbitedWithinCaptureDistanceForGood) {
       EXPECT_LE(worst_after, kR + cfg::kTrackLockError + 1e-3) << "k " << k << " h " << h;
     }
   }
+}
+
+// The same capture states on the arc airframe: the tracker finds that eq. 14 does
+// not explain its own motion, takes the arc model, and orbits on the rho-circle.
+TEST(OrbitTracker, ArcAirframeIsRecognisedAndOrbitedWithinCaptureDistance) {
+  const double rho = 1.5 / std::tan(kPi / 40);  // 19.06 m: the arc airframe's full turn
+  for (int k = 0; k < 36; ++k) {
+    for (int h = -2; h <= 2; ++h) {
+      const double at = 2 * kPi * k / 36;
+      Flight f(20 * std::cos(at), 20 * std::sin(at), wrap(at + kPi + h * kPi / 6));
+      fw::OrbitTracker t = configured();
+      double worst_after = 0;
+      for (int i = 0; i < 400; ++i) {
+        const fw::TrackCommand c = tick(t, f.sensors());
+        ASSERT_TRUE(c.safe);
+        f.fly_arc(c.a_n);
+        if (i >= 100) worst_after = std::max(worst_after, f.d0());
+      }
+      EXPECT_TRUE(t.arc_model()) << "k " << k << " h " << h;
+      EXPECT_LE(worst_after, rho + cfg::kTrackLockError + 0.05) << "k " << k << " h " << h;
+    }
+  }
+  // And eq. 14 keeps the kinematic model.
+  Flight f(20, 0, kPi / 2);
+  fw::OrbitTracker t = configured();
+  for (int i = 0; i < 200; ++i) f.fly(tick(t, f.sensors()).a_n);
+  EXPECT_FALSE(t.arc_model());
+}
+
+// The target's velocity on the arc airframe: only the arc model's dead reckoning
+// explains the own motion, so its estimate is the one flown.
+TEST(OrbitTracker, EstimatesTheTargetVelocityOnTheArcAirframe) {
+  Flight f(-40, -5, 0.3);
+  f.tvx = 0.8 * std::cos(1.0);
+  f.tvy = 0.8 * std::sin(1.0);
+  fw::OrbitTracker t = configured();
+  for (int i = 0; i < 40; ++i) f.fly_arc(tick(t, f.sensors()).a_n);
+  EXPECT_TRUE(t.arc_model());
+  EXPECT_NEAR(t.target_vx(), f.tvx, 0.02);
+  EXPECT_NEAR(t.target_vy(), f.tvy, 0.02);
 }
 
 TEST(OrbitTracker, SideFollowsWhereTheTargetIsAtTheFirstStep) {

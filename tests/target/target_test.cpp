@@ -72,7 +72,7 @@ class TargetTest : public ::testing::Test {
 
 // How often the host Controller was in TRACK, and the orbit tracker flew.
 struct TrackCounts {
-  std::size_t track = 0, tracker_flew = 0, escaped = 0;
+  std::size_t track = 0, tracker_flew = 0, escaped = 0, arc = 0;
 };
 
 // The host Controller over the same records: what the image must print.
@@ -92,6 +92,7 @@ std::vector<TickLine> expected_lines(const std::vector<std::uint8_t>& blob, cons
       ++counts->track;
       counts->tracker_flew += c.status().tracker_flew ? 1u : 0u;
       counts->escaped += c.status().track_escaped ? 1u : 0u;
+      counts->arc += c.orbit().arc_model() ? 1u : 0u;
     }
     out.push_back({cmd.tick, std::bit_cast<std::uint32_t>(c.status().last_action),
                    std::bit_cast<std::uint32_t>(cmd.a_lat_mps2), static_cast<std::uint32_t>(cmd.mode),
@@ -141,6 +142,9 @@ void golden_case(TargetTest& t, NumberType type, arch::Algorithm algo = arch::Al
   EXPECT_EQ(track.tracker_flew, track.track);
   EXPECT_GT(track.escaped, 0u);
   EXPECT_LT(track.escaped, track.tracker_flew);
+  // Both turn models fly: eq. 14 in the first half of the orbit, the arc in the second.
+  EXPECT_GT(track.arc, 0u);
+  EXPECT_LT(track.arc, track.track);
 
   const auto img_a = t.flashed("a.elf", blob_a, golden);
   const auto log_a = t.run(img_a, golden::kExitOk);

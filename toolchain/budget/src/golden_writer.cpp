@@ -130,10 +130,24 @@ std::vector<GoldenRecord> make_track_sequence(std::uint64_t seed, std::size_t ti
     r.set.tick = first_tick + 1 + static_cast<std::uint32_t>(i);
     const double speed = cfg::kSpeed + 0.05 * rng.normal();
     // Steer along the tangent of a ~17 m circle round the target, at most a_max per tick.
-    const P rel = tgt - uav;
-    const double d0 = std::hypot(rel.x, rel.y), bearing = std::atan2(rel.y, rel.x);
+    P rel = tgt - uav;
+    double d0 = std::hypot(rel.x, rel.y), bearing = std::atan2(rel.y, rel.x);
     const double want = wrap(bearing - side * std::asin(std::min(1.0, 17.0 / std::max(d0, 1e-6))));
-    psi = wrap(psi + std::clamp(wrap(want - psi) + 0.05 * rng.normal(), -turn_max, turn_max));
+    const double turn = std::clamp(wrap(want - psi) + 0.05 * rng.normal(), -turn_max, turn_max);
+    const double before = psi;
+    psi = wrap(psi + turn);
+    // The move into this record: in the first half as eq. 14 (along the new heading),
+    // in the second on the arc of a real airframe (the tracker's two turn models).
+    if (i < ticks / 2 || std::fabs(turn) < 1e-9) {
+      uav = {uav.x + speed * cfg::kDt * std::cos(psi), uav.y + speed * cfg::kDt * std::sin(psi)};
+    } else {
+      const double rad = speed * cfg::kDt / turn;
+      uav = {uav.x + rad * (std::sin(psi) - std::sin(before)), uav.y + rad * (std::cos(before) - std::cos(psi))};
+    }
+    tgt = {tgt.x + tgt_speed * cfg::kDt * std::cos(tgt_dir), tgt.y + tgt_speed * cfg::kDt * std::sin(tgt_dir)};
+    rel = tgt - uav;
+    d0 = std::hypot(rel.x, rel.y);
+    bearing = std::atan2(rel.y, rel.x);
     r.set.psi_rad = static_cast<float>(psi);
     r.set.speed_mps = static_cast<float>(speed);
     r.set.chi_rad = static_cast<float>(bearing);
@@ -148,8 +162,6 @@ std::vector<GoldenRecord> make_track_sequence(std::uint64_t seed, std::size_t ti
     }
     if (i == ticks / 2) r.kind = golden::Kind::kStale;  // one gap: the tracker's memory starts again
     out.push_back(r);
-    uav = {uav.x + speed * cfg::kDt * std::cos(psi), uav.y + speed * cfg::kDt * std::sin(psi)};
-    tgt = {tgt.x + tgt_speed * cfg::kDt * std::cos(tgt_dir), tgt.y + tgt_speed * cfg::kDt * std::sin(tgt_dir)};
   }
   return out;
 }

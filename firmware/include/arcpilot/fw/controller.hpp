@@ -77,6 +77,7 @@ class Controller {
   const FlightParams& params() const { return limiter_.params(); }
   const Policy& policy() const { return policy_; }
   const History& history() const { return history_; }
+  const OrbitTracker& orbit() const { return orbit_; }
 
  private:
   Command finish(std::uint32_t tick, float a_lat, std::uint16_t faults);

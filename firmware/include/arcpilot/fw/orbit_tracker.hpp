@@ -14,8 +14,15 @@
 // the law commands the full turn (asin(rho / R) = pi/2 - a_max / 2). Within
 // cfg::kTrackLockError of R it locks instead: it picks the action whose full-turn
 // orbit is centred on the target, so a static target is orbited at R for good. The target's motion is estimated from
-// successive (chi, d0) and the dead-reckoned UAV move V dt u(psi): no world
-// position is used.
+// successive (chi, d0) and the dead-reckoned UAV move: no world position is used.
+//
+// The airframe's turn. Eq. 14 turns at the tick and then flies straight (the
+// kinematic model); a real airframe, and the SIL's ODE body, turns all through the
+// tick on an arc of curvature a_lat / V^2, so its full turn is the circle of radius
+// rho, centred half a step further on than the polygon's. The tracker keeps a target
+// velocity estimate under each model (its own move dead-reckoned either way) and
+// flies the one whose innovations are smaller (cfg::kTrackModelForget): then both
+// the estimate and the lock are right for the airframe it is on.
 //
 // Obstacles: the orbit law knows none, so each command must keep the tick's chord
 // and a full-turn escape orbit after it clear of the latest surfaces seen (ray
@@ -89,15 +96,18 @@ class OrbitTracker {
 
   // +1: the target is kept on the left (counter-clockwise), -1: right; 0 before the first act().
   int side() const { return side_; }
-  float target_vx() const { return vx_; }
-  float target_vy() const { return vy_; }
+  float target_vx() const { return vx_[model_]; }
+  float target_vy() const { return vy_[model_]; }
+  // True once the arc model explains the own motion better than eq. 14.
+  bool arc_model() const { return model_ == kArc; }
 
  private:
   struct Seg {
     Vec a;
     Vec b;  // == a: a lone hit
   };
-  void remember_hits(const SensorSet& s, bool continuous, float cos_psi, float sin_psi);
+  // `move`: the own move since the previous set, under the model flown.
+  void remember_hits(const SensorSet& s, bool continuous, Vec move);
   void push(const Seg& g);
   // hits_ indices within reach this tick.
   static_assert(arch::kTrackHits < 256);
@@ -113,6 +123,9 @@ class OrbitTracker {
   bool passes(float psi, float a, const Near& near, Killers& kill) const;
   float annulus_clearance(Vec c, const Seg& g) const;
   float desired(float psi, float px, float py) const;
+  // The arc model's lock: the action whose full-turn circle after this tick is
+  // centred nearest (px, py); false when none is within cfg::kTrackLockError.
+  bool arc_lock(float psi, float px, float py, float& a) const;
   // a_n when no action passes: a rule, so that TRACK never needs the network.
   float escape(const SensorSet& s, float want) const;
 
@@ -126,8 +139,13 @@ class OrbitTracker {
   std::uint32_t prev_tick_ = 0;
   float prev_rx_ = 0;  // target relative to the UAV at the previous tick, m
   float prev_ry_ = 0;
-  float vx_ = 0;  // estimated target velocity, m/s
-  float vy_ = 0;
+  float prev_psi_ = 0;
+  static constexpr std::size_t kKinematic = 0;
+  static constexpr std::size_t kArc = 1;
+  std::size_t model_ = kKinematic;
+  std::array<float, 2> vx_{};  // estimated target velocity under each model, m/s
+  std::array<float, 2> vy_{};
+  std::array<float, 2> err_{};                   // forgetful mean squared innovation of each estimate
   std::array<Seg, arch::kTrackHits> hits_{};     // surfaces seen, within cfg::kTrackKeep
   std::array<float, arch::kTrackHits> near2_{};  // hits_[i]'s squared distance from here, this tick
   std::size_t hits_n_ = 0;
