@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -479,40 +480,39 @@ std::vector<EpisodeResult> run_work_unit(const Campaign& c, const WorkUnit& u, c
   const world::Layout& layout = c.scenarios[cell.scenario].layout;
   const std::vector<std::uint8_t> blob = tools::read_blob_file(c.blobs[cell.blob].path.string());
   const FaultSpec& spec = c.faults[cell.faults];
-  if (spec.any()) {
-    // Over a bus: a fresh firmware per episode (run_faulty_episode).
-    const tools::AlignedBlob flash(blob);
-    std::unique_ptr<Dynamics> dyn = make_dynamics(cell.dynamics, layout, fw::FlightParams{});
-    EpisodeOptions eo;
-    eo.seed = c.seed;
-    eo.mode = cell.mode;
-    std::vector<EpisodeResult> out;
-    for (std::uint32_t e = u.begin; e < u.end; ++e) {
-      if (stop != nullptr && stop->load() != 0) throw tools::Stopped(stop->load());
-      try {
-        out.push_back(run_faulty_episode(layout, *dyn, flash, cell.tracker, spec, e, eo, faults));
-      } catch (const CampaignError& ex) {
-        throw tools::Error(c.blobs[cell.blob].path.string() + ": " + ex.what());
-      }
-      if (episodes_done != nullptr) ++*episodes_done;
-    }
-    return out;
-  }
-  // A fresh firmware and world per unit: a unit's results do not depend on
-  // which units ran before it in the same process.
-  InProcessFirmware fc(blob);
-  if (fc.error() != fw::BlobError::kOk) {
-    throw tools::Error(c.blobs[cell.blob].path.string() + ": blob rejected: " + fw::blob_error_message(fc.error()));
-  }
-  if (c.tracker_axis) fc.set_tracker(cell.tracker);
+  const std::string blob_path = c.blobs[cell.blob].path.string();
   std::unique_ptr<Dynamics> dyn = make_dynamics(cell.dynamics, layout, fw::FlightParams{});
   EpisodeOptions eo;
   eo.seed = c.seed;
   eo.mode = cell.mode;
+  // Only the flight computer differs between the two kinds of cell.
+  std::function<EpisodeResult(std::uint32_t)> fly;
+  std::unique_ptr<tools::AlignedBlob> flash;
+  std::unique_ptr<InProcessFirmware> fc;
+  if (spec.any()) {
+    // Over a bus: a fresh firmware per episode (run_faulty_episode).
+    flash = std::make_unique<tools::AlignedBlob>(blob);
+    fly = [&](std::uint32_t e) {
+      try {
+        return run_faulty_episode(layout, *dyn, *flash, cell.tracker, spec, e, eo, faults);
+      } catch (const CampaignError& ex) {
+        throw tools::Error(blob_path + ": " + ex.what());
+      }
+    };
+  } else {
+    // A fresh firmware and world per unit: a unit's results do not depend on
+    // which units ran before it in the same process.
+    fc = std::make_unique<InProcessFirmware>(blob);
+    if (fc->error() != fw::BlobError::kOk) {
+      throw tools::Error(blob_path + ": blob rejected: " + fw::blob_error_message(fc->error()));
+    }
+    if (c.tracker_axis) fc->set_tracker(cell.tracker);
+    fly = [&](std::uint32_t e) { return run_episode(layout, *dyn, *fc, e, eo); };
+  }
   std::vector<EpisodeResult> out;
   for (std::uint32_t e = u.begin; e < u.end; ++e) {
     if (stop != nullptr && stop->load() != 0) throw tools::Stopped(stop->load());
-    out.push_back(run_episode(layout, *dyn, fc, e, eo));
+    out.push_back(fly(e));
     if (episodes_done != nullptr) ++*episodes_done;
   }
   return out;
