@@ -210,6 +210,23 @@ TEST(CliFlags, IntegersAreDecimalAndTheWholeRangeIsAccepted) {
   EXPECT_EQ(nlohmann::json::parse(m.out)["seed"], 18446744073709551615ull);
 }
 
+TEST(CliFlags, TrainModeFlagsAreCheckedBeforeAnyWork) {
+  const TempDir dir("arcpilot-cli-train-mode");
+  const std::string out = dir.file("out");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{kCli, "train", "--out", out, "--mode", "orbit"}, "unknown --mode 'orbit' (capture, tracking)"},
+      {{kCli, "train", "--out", out, "--stay-reward", "5"}, "--stay-reward needs --mode tracking"},
+      {{kCli, "train", "--out", out, "--mode", "tracking", "--stay-reward", "x"}, "--stay-reward"},
+      {{kCli, "train", "--out", out, "--mode", "tracking", "--stay-reward", "1e7"}, "--stay-reward"},
+  };
+  for (const auto& [argv, message] : cases) {
+    const Ran r = run(argv);
+    EXPECT_NE(r.code, 0) << joined(argv);
+    EXPECT_NE(r.err.find(message), std::string::npos) << joined(argv) << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(out)) << joined(argv) << " created an output";
+  }
+}
+
 TEST(CliFlags, EpisodesZeroGetsAHumanRange) {
   const Ran r = run({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "0"});
   EXPECT_NE(r.code, 0);

@@ -75,6 +75,76 @@ TEST(TrainerDeterminism, SameSeedGivesByteIdenticalBlob) {
   EXPECT_NE(a, c);
 }
 
+// Tracking training (SPEC §3 `tracking`): a capture neither ends the flight nor
+// stops the bootstrap, and earns the stay reward in place of the capture term.
+TEST(TrainerTickEnd, OnlyACollisionEndsATrackingFlight) {
+  using arcpilot::world::Outcome;
+  auto capture = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
+  auto tracking = capture;
+  tracking.mode = arcpilot::sil::EvalMode::kTracking;
+  tracking.stay_reward = 7;
+  arcpilot::world::RewardTerms r;
+  r.los = 0.5;
+  r.action = -0.25;
+  const auto with_terminal = [&](double k) {
+    arcpilot::world::RewardTerms t = r;
+    t.terminal = k;
+    t.total = t.los + t.action + k;
+    return t;
+  };
+  struct Case {
+    Outcome out;
+    double terminal;
+    bool done_capture, done_tracking, near;
+    double reward_tracking;
+  };
+  const Case cases[] = {
+      {Outcome::kRunning, 0, false, false, false, 0.25},
+      {Outcome::kCapture, 100, true, false, true, 7.25},
+      {Outcome::kCollision, -100, true, true, false, -99.75},
+  };
+  for (const Case& c : cases) {
+    const auto terms = with_terminal(c.terminal);
+    const at::TickEnd a = at::tick_end(capture, c.out, terms);
+    const at::TickEnd b = at::tick_end(tracking, c.out, terms);
+    const auto name = arcpilot::world::outcome_name(c.out);
+    EXPECT_EQ(a.done, c.done_capture) << name;
+    EXPECT_EQ(b.done, c.done_tracking) << name;
+    EXPECT_EQ(a.near, c.near) << name;
+    EXPECT_EQ(b.near, c.near) << name;
+    EXPECT_DOUBLE_EQ(a.reward, terms.total) << name;
+    EXPECT_DOUBLE_EQ(b.reward, c.reward_tracking) << name;
+  }
+  // The default stay reward is the capture term itself: SPEC §2's reward unchanged.
+  auto unchanged = capture;
+  unchanged.mode = arcpilot::sil::EvalMode::kTracking;
+  const auto captured = with_terminal(arcpilot::world::kTerminalK);
+  EXPECT_DOUBLE_EQ(at::tick_end(unchanged, Outcome::kCapture, captured).reward, captured.total);
+}
+
+// In tracking mode no UAV's flight ends at a capture, and the log says which captured.
+TEST(TrainerTracking, FlightsEndOnlyByCollisionOrTheTickLimit) {
+  auto hp = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
+  hp.mode = arcpilot::sil::EvalMode::kTracking;
+  hp.max_ticks = 120;
+  at::Trainer t(hp, 3);
+  for (int i = 0; i < 3; ++i) {
+    const at::EpisodeLog log = t.run_episode();
+    std::uint32_t near = 0;
+    for (const auto& u : log.uavs) {
+      EXPECT_TRUE(u.outcome == arcpilot::world::Outcome::kCollision || u.outcome == arcpilot::world::Outcome::kTimeout)
+          << arcpilot::world::outcome_name(u.outcome);
+      EXPECT_LE(u.near_ticks, u.steps);
+      EXPECT_EQ(u.captured, u.near_ticks > 0);
+      if (u.outcome == arcpilot::world::Outcome::kTimeout) {
+        EXPECT_EQ(u.steps, log.ticks);
+      }
+      near += u.near_ticks;
+    }
+    EXPECT_EQ(log.near_ticks(), near);
+  }
+}
+
 TEST(TrainerReplay, SamplesStoredTransitions) {
   at::Replay r(3);
   Rng rng(1);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "arcpilot/fw/blob.hpp"
+#include "arcpilot/sil/episode.hpp"
 #include "arcpilot/sil/plot.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/blob_tools.hpp"
@@ -79,6 +80,8 @@ struct TrainArgs {
   int episodes = -1;
   std::uint64_t seed = 1;
   std::string out;
+  std::string mode = "capture";
+  std::optional<double> stay_reward;
   int uavs = -1;
   int threads = 1;
   int checkpoint_every = -1;
@@ -112,6 +115,13 @@ void run_train(const TrainArgs& a) {
   if (a.episodes != -1) hp->episodes = a.episodes;
   if (a.uavs != -1) hp->uavs = a.uavs;
   if (a.checkpoint_every != -1) hp->checkpoint_every = a.checkpoint_every;
+  if (!arcpilot::sil::parse_mode(a.mode, hp->mode))
+    fail("train", "unknown --mode '" + a.mode + "' (capture, tracking)");
+  const bool tracking = hp->mode == arcpilot::sil::EvalMode::kTracking;
+  if (a.stay_reward) {
+    if (!tracking) fail("train", "--stay-reward needs --mode tracking (a capture ends the flight otherwise)");
+    hp->stay_reward = *a.stay_reward;
+  }
 
   // The folder and the log, before any training (docs/SIL.md, "Outputs and failures").
   std::optional<tools::OutputDir> out_holder;
@@ -124,7 +134,8 @@ void run_train(const TrainArgs& a) {
   tools::StagedFile csv_file(out / "training.csv");
   std::ofstream csv(csv_file.temp_path(), std::ios::trunc);
   if (!csv) fail("train", "cannot write " + csv_file.path().string());
-  csv << "episode,family,ticks,steps,reward,average_reward,captures,collisions,timeouts,updates,wall_seconds";
+  csv << "episode,family,ticks,steps,reward,average_reward,captures,collisions,timeouts,near_ticks,updates,wall_"
+         "seconds";
   for (int k = 0; k < hp->uavs; ++k) csv << ",steps_" << k << ",reward_" << k << ",outcome_" << k;
   csv << '\n' << std::flush;
   // A run that stops midway keeps its log and its last checkpoint.
@@ -136,8 +147,10 @@ void run_train(const TrainArgs& a) {
 
   tr::Trainer trainer(*hp, a.seed);
   const auto t0 = std::chrono::steady_clock::now();
-  std::uint64_t captures = 0, flights = 0;
-  const tr::Provenance prov_base{a.seed, 0, std::string("arcpilot-train ") + a.algo + " " + a.preset};
+  std::uint64_t captures = 0, flights = 0, near_ticks = 0;
+  // The tag holds at most 32 bytes.
+  const tr::Provenance prov_base{a.seed, 0,
+                                 std::string("arcpilot-train ") + a.algo + " " + a.preset + (tracking ? "/track" : "")};
   bool interrupted = false;
   try {
     for (int ep = 0; ep < hp->episodes; ++ep) {
@@ -147,12 +160,13 @@ void run_train(const TrainArgs& a) {
         break;
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      captures += log.count(arcpilot::world::Outcome::kCapture);
+      captures += log.captured();
+      near_ticks += log.near_ticks();
       flights += log.uavs.size();
       csv << log.episode << ',' << log.family << ',' << log.ticks << ',' << log.steps() << ',' << log.reward() << ','
-          << log.average_reward() << ',' << log.count(arcpilot::world::Outcome::kCapture) << ','
-          << log.count(arcpilot::world::Outcome::kCollision) << ',' << log.count(arcpilot::world::Outcome::kTimeout)
-          << ',' << log.updates << ',' << wall;
+          << log.average_reward() << ',' << log.captured() << ',' << log.count(arcpilot::world::Outcome::kCollision)
+          << ',' << log.count(arcpilot::world::Outcome::kTimeout) << ',' << log.near_ticks() << ',' << log.updates
+          << ',' << wall;
       for (const auto& u : log.uavs)
         csv << ',' << u.steps << ',' << u.reward << ',' << arcpilot::world::outcome_name(u.outcome);
       csv << '\n' << std::flush;
@@ -223,6 +237,8 @@ void run_train(const TrainArgs& a) {
     nlohmann::json j;
     j["algo"] = a.algo;
     j["preset"] = a.preset;
+    j["mode"] = a.mode;
+    if (tracking) j["stay_reward"] = hp->stay_reward;
     j["seed"] = a.seed;
     j["uavs"] = hp->uavs;
     j["episodes"] = trainer.episodes_done();
@@ -233,6 +249,9 @@ void run_train(const TrainArgs& a) {
         trainer.update_seconds() > 0 ? static_cast<double>(trainer.updates()) / trainer.update_seconds() : 0.0;
     j["wall_seconds"] = wall;
     j["capture_rate"] = flights > 0 ? static_cast<double>(captures) / static_cast<double>(flights) : 0.0;
+    // Share of all training steps that ended within d_min2.
+    j["near_tick_share"] =
+        trainer.env_steps() > 0 ? static_cast<double>(near_ticks) / static_cast<double>(trainer.env_steps()) : 0.0;
     j["out"] = out.string();
     std::printf("%s\n", j.dump().c_str());
   }
@@ -364,6 +383,11 @@ void add_train_commands(CLI::App& app) {
   t->add_option("--uavs", ta->uavs, "UAVs per episode (default: the preset's; ARC 4, DDPG 1)")
       ->transform(tools::integer_in(1, kMaxUavs));
   t->add_option("--preset", ta->preset, "hyper-parameter preset")->capture_default_str();
+  t->add_option("--mode", ta->mode, "capture (a capture ends a UAV's flight) or tracking (it flies on, SPEC §3)")
+      ->capture_default_str();
+  t->add_option("--stay-reward", ta->stay_reward,
+                "tracking: reward of a tick ending within d_min2, in place of the capture term (default: k = 100)")
+      ->check(CLI::Range(-1e6, 1e6));
   t->add_option("--threads", ta->threads, "worker threads (the result depends on it)")
       ->capture_default_str()
       ->transform(tools::integer_in(1, kMaxThreads));

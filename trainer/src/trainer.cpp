@@ -35,6 +35,24 @@ std::uint32_t EpisodeLog::count(world::Outcome o) const {
   return static_cast<std::uint32_t>(
       std::count_if(uavs.begin(), uavs.end(), [o](const UavEpisode& u) { return u.outcome == o; }));
 }
+std::uint32_t EpisodeLog::captured() const {
+  return static_cast<std::uint32_t>(
+      std::count_if(uavs.begin(), uavs.end(), [](const UavEpisode& u) { return u.captured; }));
+}
+std::uint32_t EpisodeLog::near_ticks() const {
+  std::uint32_t n = 0;
+  for (const auto& u : uavs) n += u.near_ticks;
+  return n;
+}
+
+TickEnd tick_end(const Hyperparams& hp, world::Outcome out, const world::RewardTerms& r) {
+  const bool tracking = hp.mode == sil::EvalMode::kTracking;
+  TickEnd e;
+  e.near = out == world::Outcome::kCapture;
+  e.done = out == world::Outcome::kCollision || (e.near && !tracking);
+  e.reward = tracking && e.near ? r.total - r.terminal + hp.stay_reward : r.total;
+  return e;
+}
 
 namespace {
 
@@ -131,17 +149,18 @@ EpisodeLog Trainer::run_episode(const std::atomic<bool>* stop) {
       u.s = world::kinematic_step(prev, heading_change_for_command(a_lat, fp));
       const world::Outcome out = world::step_outcome(layout, {prev.x, prev.y}, {u.s.x, u.s.y}, target_next.p);
       const fw::Observation o = observe(layout, u.s, target_next.p, tick + 1, fp, sensed);
-      const world::RewardTerms r = world::reward(sensed, u.s.psi, out, static_cast<double>(a_n), u.a_prev);
+      const TickEnd end = tick_end(hp_, out, world::reward(sensed, u.s.psi, out, static_cast<double>(a_n), u.a_prev));
       u.a_prev = static_cast<double>(a_n);
       u.hist.push(o);
-      const bool done = out != world::Outcome::kRunning;
-      replay_.add(windows[k], a_n, static_cast<float>(r.total), u.hist.window(), done);
+      replay_.add(windows[k], a_n, static_cast<float>(end.reward), u.hist.window(), end.done);
       if (k == 0 && tick % 4 == 0) record_calibration(windows[k]);
       UavEpisode& ue = log.uavs[k];
       ++ue.steps;
-      ue.reward += r.total;
+      ue.reward += end.reward;
+      ue.captured = ue.captured || end.near;
+      ue.near_ticks += end.near ? 1 : 0;
       ++env_steps_;
-      if (done) {
+      if (end.done) {
         u.running = false;
         ue.outcome = out;
       } else {

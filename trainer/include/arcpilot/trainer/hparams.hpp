@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "arcpilot/fw/arch.hpp"
+#include "arcpilot/sil/episode.hpp"
 #include "arcpilot/world/world_config.hpp"
 
 namespace arcpilot::trainer {
@@ -29,6 +30,12 @@ struct Hyperparams {
   int updates_per_tick = 1;
   int checkpoint_every = 10;      // episodes between checkpoint blobs
   int calibration_windows = 256;  // recorded for the fixed-point quantiser
+  // tracking: a capture neither stops the UAV nor ends its return (done only on a
+  // collision), so every tick within d_min2 earns the capture term again.
+  sil::EvalMode mode = sil::EvalMode::kCapture;
+  // Tracking only: what a tick ending within d_min2 earns in place of the capture
+  // term (SPEC §2's k: the reward unchanged).
+  double stay_reward = world::kTerminalK;
 };
 
 // nullopt for an unknown preset name.

@@ -1,6 +1,7 @@
 // Training episodes (SPEC §3): M UAVs with different starts fly one procedural
 // layout under the same noisy policy and feed one replay memory; one update per
-// environment tick once the memory holds a batch.
+// environment tick once the memory holds a batch. In tracking mode a capture
+// does not stop a UAV (Hyperparams::mode).
 #pragma once
 
 #include <atomic>
@@ -19,7 +20,9 @@ namespace arcpilot::trainer {
 struct UavEpisode {
   std::uint32_t steps = 0;
   double reward = 0;
-  world::Outcome outcome = world::Outcome::kRunning;
+  world::Outcome outcome = world::Outcome::kRunning;  // tracking: collision or timeout
+  bool captured = false;                              // some tick ended within d_min2
+  std::uint32_t near_ticks = 0;                       // ticks that ended within d_min2
 };
 
 struct EpisodeLog {
@@ -33,7 +36,20 @@ struct EpisodeLog {
   double reward() const;          // mean over UAVs of each UAV's return
   double average_reward() const;  // total reward / steps
   std::uint32_t count(world::Outcome o) const;
+  std::uint32_t captured() const;    // UAVs that captured at least once
+  std::uint32_t near_ticks() const;  // all UAVs
 };
+
+// What one UAV's tick means for its flight and its replay transition.
+struct TickEnd {
+  bool done = false;  // the flight ends here (no bootstrap past it)
+  bool near = false;  // the tick ended within d_min2
+  double reward = 0;
+};
+// Capture mode: a collision or a capture ends the flight, reward as given.
+// Tracking mode: only a collision does; a capture tick earns hp.stay_reward in
+// place of the capture term.
+TickEnd tick_end(const Hyperparams& hp, world::Outcome out, const world::RewardTerms& r);
 
 class Trainer {
  public:
