@@ -174,6 +174,9 @@ TEST(CliFlags, EveryIntegerFlagRefusesBadValuesWithItsNameAndRange) {
       {train, "--uavs", "1..64", "0", "65"},
       {train, "--threads", "1..64", "0", "65"},
       {train, "--checkpoint-every", "1..1000000", "0", "1000001"},
+      {train, "--track-from", "0..1000000", "", "1000001"},
+      {train, "--track-every", "1..1000000", "0", "1000001"},
+      {train, "--near-starts", "0..64", "", "65"},
       {{kCli, "blob", "new", "--random", "--out", out}, "--seed", u64, "", "18446744073709551616"},
       {{kCli, "budget", "--image", ""}, "--seed", u64, "", "18446744073709551616"},
       {{kCli, "budget", "--image", ""}, "--ticks", "1..4000", "0", "4001"},
@@ -218,6 +221,15 @@ TEST(CliFlags, TrainModeFlagsAreCheckedBeforeAnyWork) {
       {{kCli, "train", "--out", out, "--stay-reward", "5"}, "--stay-reward needs --mode tracking"},
       {{kCli, "train", "--out", out, "--mode", "tracking", "--stay-reward", "x"}, "--stay-reward"},
       {{kCli, "train", "--out", out, "--mode", "tracking", "--stay-reward", "1e7"}, "--stay-reward"},
+      {{kCli, "train", "--out", out, "--stay-tangent"}, "--stay-tangent needs --mode tracking"},
+      {{kCli, "train", "--out", out, "--track-from", "3"}, "--track-from needs --mode tracking"},
+      {{kCli, "train", "--out", out, "--track-every", "2"}, "--track-every needs --mode tracking"},
+      {{kCli, "train", "--out", out, "--near-starts", "1"}, "--near-starts needs --mode tracking"},
+      {{kCli, "train", "--out", out, "--preset", "track", "--episodes", "10", "--track-from", "10"},
+       "--track-from 10 leaves no tracking episode of 10"},
+      {{kCli, "train", "--out", out, "--preset", "track", "--near-starts", "5"},
+       "--near-starts 5 is more than the 4 UAVs of an episode"},
+      {{kCli, "train", "--out", out, "--preset", "bogus"}, "unknown --preset 'bogus' (paper, track)"},
   };
   for (const auto& [argv, message] : cases) {
     const Ran r = run(argv);

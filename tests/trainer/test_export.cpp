@@ -79,10 +79,6 @@ TEST(TrainerDeterminism, SameSeedGivesByteIdenticalBlob) {
 // stops the bootstrap, and earns the stay reward in place of the capture term.
 TEST(TrainerTickEnd, OnlyACollisionEndsATrackingFlight) {
   using arcpilot::world::Outcome;
-  auto capture = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
-  auto tracking = capture;
-  tracking.mode = arcpilot::sil::EvalMode::kTracking;
-  tracking.stay_reward = 7;
   arcpilot::world::RewardTerms r;
   r.los = 0.5;
   r.action = -0.25;
@@ -105,8 +101,8 @@ TEST(TrainerTickEnd, OnlyACollisionEndsATrackingFlight) {
   };
   for (const Case& c : cases) {
     const auto terms = with_terminal(c.terminal);
-    const at::TickEnd a = at::tick_end(capture, c.out, terms);
-    const at::TickEnd b = at::tick_end(tracking, c.out, terms);
+    const at::TickEnd a = at::tick_end({false, 7, false}, c.out, terms, 0.3);
+    const at::TickEnd b = at::tick_end({true, 7, false}, c.out, terms, 0.3);
     const auto name = arcpilot::world::outcome_name(c.out);
     EXPECT_EQ(a.done, c.done_capture) << name;
     EXPECT_EQ(b.done, c.done_tracking) << name;
@@ -116,10 +112,28 @@ TEST(TrainerTickEnd, OnlyACollisionEndsATrackingFlight) {
     EXPECT_DOUBLE_EQ(b.reward, c.reward_tracking) << name;
   }
   // The default stay reward is the capture term itself: SPEC §2's reward unchanged.
-  auto unchanged = capture;
-  unchanged.mode = arcpilot::sil::EvalMode::kTracking;
+  const auto hp = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
   const auto captured = with_terminal(arcpilot::world::kTerminalK);
-  EXPECT_DOUBLE_EQ(at::tick_end(unchanged, Outcome::kCapture, captured).reward, captured.total);
+  EXPECT_DOUBLE_EQ(at::tick_end(at::stay_rule(hp, 0), Outcome::kCapture, captured, 0.3).reward, captured.total);
+  // Tangent: nothing for flying at the target or away, the whole stay reward across.
+  const at::StayRule tangent{true, 8, true};
+  EXPECT_NEAR(at::tick_end(tangent, Outcome::kCapture, captured, 0).reward, 0.25, 1e-12);
+  EXPECT_NEAR(at::tick_end(tangent, Outcome::kCapture, captured, -3.14159265358979).reward, 0.25, 1e-9);
+  EXPECT_NEAR(at::tick_end(tangent, Outcome::kCapture, captured, 1.57079632679490).reward, 8.25, 1e-12);
+  EXPECT_NEAR(at::tick_end(tangent, Outcome::kCapture, captured, -0.5235987755983).reward, 0.25 + 2, 1e-12);
+  EXPECT_DOUBLE_EQ(at::tick_end(tangent, Outcome::kRunning, with_terminal(0), 1.0).reward, 0.25);
+}
+
+TEST(TrainerTickEnd, TheCaptureCurriculumTracksFromItsEpisodeOn) {
+  auto hp = *at::make_preset("paper", arcpilot::arch::Algorithm::kArc);
+  EXPECT_FALSE(at::stay_rule(hp, 0).tracking);
+  hp.mode = arcpilot::sil::EvalMode::kTracking;
+  EXPECT_TRUE(at::stay_rule(hp, 0).tracking);
+  hp.track_from = 300;
+  EXPECT_FALSE(at::stay_rule(hp, 299).tracking);
+  EXPECT_TRUE(at::stay_rule(hp, 300).tracking);
+  hp.mode = arcpilot::sil::EvalMode::kCapture;
+  EXPECT_FALSE(at::stay_rule(hp, 300).tracking);
 }
 
 // In tracking mode no UAV's flight ends at a capture, and the log says which captured.

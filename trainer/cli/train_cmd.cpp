@@ -80,8 +80,12 @@ struct TrainArgs {
   int episodes = -1;
   std::uint64_t seed = 1;
   std::string out;
-  std::string mode = "capture";
+  std::string mode;  // empty: the preset's
   std::optional<double> stay_reward;
+  std::optional<int> track_from;
+  bool stay_tangent = false;
+  int near_starts = 0;
+  int track_every = 1;
   int uavs = -1;
   int threads = 1;
   int checkpoint_every = -1;
@@ -110,17 +114,39 @@ void run_train(const TrainArgs& a) {
   arcpilot::arch::Algorithm algo{};
   if (!arcpilot::arch::parse_algorithm(a.algo, algo)) fail("train", "unknown --algo '" + a.algo + "' (arc, ddpg)");
   auto hp = tr::make_preset(a.preset, algo);
-  if (!hp) fail("train", "unknown --preset '" + a.preset + "' (paper)");
+  if (!hp) fail("train", "unknown --preset '" + a.preset + "' (paper, track)");
   // The integer flags' ranges are checked by their validators (-1: the preset's).
   if (a.episodes != -1) hp->episodes = a.episodes;
   if (a.uavs != -1) hp->uavs = a.uavs;
   if (a.checkpoint_every != -1) hp->checkpoint_every = a.checkpoint_every;
-  if (!arcpilot::sil::parse_mode(a.mode, hp->mode))
+  if (!a.mode.empty() && !arcpilot::sil::parse_mode(a.mode, hp->mode))
     fail("train", "unknown --mode '" + a.mode + "' (capture, tracking)");
   const bool tracking = hp->mode == arcpilot::sil::EvalMode::kTracking;
   if (a.stay_reward) {
     if (!tracking) fail("train", "--stay-reward needs --mode tracking (a capture ends the flight otherwise)");
     hp->stay_reward = *a.stay_reward;
+  }
+  if (a.track_from) {
+    if (!tracking) fail("train", "--track-from needs --mode tracking");
+    if (*a.track_from >= hp->episodes)
+      fail("train", "--track-from " + std::to_string(*a.track_from) + " leaves no tracking episode of " +
+                        std::to_string(hp->episodes));
+    hp->track_from = *a.track_from;
+  }
+  if (a.stay_tangent) {
+    if (!tracking) fail("train", "--stay-tangent needs --mode tracking");
+    hp->stay_tangent = true;
+  }
+  if (a.track_every != 1) {
+    if (!tracking) fail("train", "--track-every needs --mode tracking");
+    hp->track_every = a.track_every;
+  }
+  if (a.near_starts != 0) {
+    if (!tracking) fail("train", "--near-starts needs --mode tracking");
+    if (a.near_starts > hp->uavs)
+      fail("train", "--near-starts " + std::to_string(a.near_starts) + " is more than the " + std::to_string(hp->uavs) +
+                        " UAVs of an episode");
+    hp->near_starts = a.near_starts;
   }
 
   // The folder and the log, before any training (docs/SIL.md, "Outputs and failures").
@@ -148,9 +174,11 @@ void run_train(const TrainArgs& a) {
   tr::Trainer trainer(*hp, a.seed);
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t captures = 0, flights = 0, near_ticks = 0;
-  // The tag holds at most 32 bytes.
-  const tr::Provenance prov_base{a.seed, 0,
-                                 std::string("arcpilot-train ") + a.algo + " " + a.preset + (tracking ? "/track" : "")};
+  // The tag holds at most 32 bytes; "/track" marks tracking under a capture preset.
+  const bool preset_tracks = tr::make_preset(a.preset, algo)->mode == arcpilot::sil::EvalMode::kTracking;
+  const tr::Provenance prov_base{
+      a.seed, 0,
+      std::string("arcpilot-train ") + a.algo + " " + a.preset + (tracking && !preset_tracks ? "/track" : "")};
   bool interrupted = false;
   try {
     for (int ep = 0; ep < hp->episodes; ++ep) {
@@ -237,8 +265,14 @@ void run_train(const TrainArgs& a) {
     nlohmann::json j;
     j["algo"] = a.algo;
     j["preset"] = a.preset;
-    j["mode"] = a.mode;
-    if (tracking) j["stay_reward"] = hp->stay_reward;
+    j["mode"] = arcpilot::sil::mode_name(hp->mode);
+    if (tracking) {
+      j["stay_reward"] = hp->stay_reward;
+      j["track_from"] = hp->track_from;
+      j["stay_tangent"] = hp->stay_tangent;
+      j["near_starts"] = hp->near_starts;
+      j["track_every"] = hp->track_every;
+    }
     j["seed"] = a.seed;
     j["uavs"] = hp->uavs;
     j["episodes"] = trainer.episodes_done();
@@ -382,12 +416,24 @@ void add_train_commands(CLI::App& app) {
   t->add_option("--out", ta->out, "output folder")->required();
   t->add_option("--uavs", ta->uavs, "UAVs per episode (default: the preset's; ARC 4, DDPG 1)")
       ->transform(tools::integer_in(1, kMaxUavs));
-  t->add_option("--preset", ta->preset, "hyper-parameter preset")->capture_default_str();
-  t->add_option("--mode", ta->mode, "capture (a capture ends a UAV's flight) or tracking (it flies on, SPEC §3)")
+  t->add_option("--preset", ta->preset, "hyper-parameter preset: paper (SPEC §3) or track (learned tracking)")
       ->capture_default_str();
+  t->add_option("--mode", ta->mode,
+                "capture (a capture ends a UAV's flight) or tracking (it flies on, SPEC §3); default: the preset's");
   t->add_option("--stay-reward", ta->stay_reward,
                 "tracking: reward of a tick ending within d_min2, in place of the capture term (default: k = 100)")
       ->check(CLI::Range(-1e6, 1e6));
+  t->add_option("--track-from", ta->track_from,
+                "tracking: episodes before this one still end a flight at its capture (a curriculum; default 0)")
+      ->transform(tools::integer_in(0, kMaxTrainEpisodes));
+  t->add_flag("--stay-tangent", ta->stay_tangent,
+              "tracking: the stay reward times sin^2(chi - psi) (circling earns it, crossing the target little)");
+  t->add_option("--track-every", ta->track_every,
+                "tracking: one episode in this many tracks, the others end at capture (default 1: all)")
+      ->transform(tools::integer_in(1, kMaxTrainEpisodes));
+  t->add_option("--near-starts", ta->near_starts,
+                "tracking: UAVs of each tracking episode that start within d_min2 of the target (default 0)")
+      ->transform(tools::integer_in(0, kMaxUavs));
   t->add_option("--threads", ta->threads, "worker threads (the result depends on it)")
       ->capture_default_str()
       ->transform(tools::integer_in(1, kMaxThreads));

@@ -8,6 +8,7 @@
 
 #include "arcpilot/fw/limiter.hpp"
 #include "arcpilot/fw/observation.hpp"
+#include "arcpilot/tools/error.hpp"
 #include "arcpilot/trainer/sensor_path.hpp"
 #include "arcpilot/world/generator.hpp"
 #include "arcpilot/world/start.hpp"
@@ -45,12 +46,25 @@ std::uint32_t EpisodeLog::near_ticks() const {
   return n;
 }
 
-TickEnd tick_end(const Hyperparams& hp, world::Outcome out, const world::RewardTerms& r) {
-  const bool tracking = hp.mode == sil::EvalMode::kTracking;
+StayRule stay_rule(const Hyperparams& hp, std::uint32_t episode) {
+  StayRule s;
+  const auto from = static_cast<std::uint32_t>(std::max(0, hp.track_from));
+  const auto every = static_cast<std::uint32_t>(std::max(1, hp.track_every));
+  s.tracking = hp.mode == sil::EvalMode::kTracking && episode >= from && (episode - from) % every == 0;
+  s.reward = hp.stay_reward;
+  s.tangent = hp.stay_tangent;
+  return s;
+}
+
+TickEnd tick_end(const StayRule& rule, world::Outcome out, const world::RewardTerms& r, double bearing_off_rad) {
   TickEnd e;
   e.near = out == world::Outcome::kCapture;
-  e.done = out == world::Outcome::kCollision || (e.near && !tracking);
-  e.reward = tracking && e.near ? r.total - r.terminal + hp.stay_reward : r.total;
+  e.done = out == world::Outcome::kCollision || (e.near && !rule.tracking);
+  e.reward = r.total;
+  if (rule.tracking && e.near) {
+    const double s = std::sin(bearing_off_rad);
+    e.reward += (rule.tangent ? rule.reward * s * s : rule.reward) - r.terminal;
+  }
   return e;
 }
 
@@ -76,6 +90,26 @@ fw::Observation observe(const world::Layout& layout, const world::UavState& u, w
   if (st != fw::ObsStatus::kOk)
     throw std::logic_error(std::string("world model sensed what the firmware refuses: ") + fw::obs_status_message(st));
   return o;
+}
+
+// A start within d_min2 of the target: the start rule's clearance and turn
+// circle, its distance condition dropped. Falls back to the layout's own rule.
+world::UavState near_start(const world::Layout& layout, world::Vec2 target, std::uint64_t seed) {
+  world::Layout near = layout;
+  world::StartRule& r = near.start_rule;
+  r.min_target_distance = 0;
+  r.region_min = {std::max(0.0, target.x - world::kDMin2), std::max(0.0, target.y - world::kDMin2)};
+  r.region_max = {std::min(layout.size, target.x + world::kDMin2), std::min(layout.size, target.y + world::kDMin2)};
+  tools::Rng rng(seed);
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    try {
+      const world::UavState s = world::sample_start(near, rng);
+      if (std::hypot(s.x - target.x, s.y - target.y) <= world::kDMin2) return s;
+    } catch (const tools::Error&) {
+      break;  // no clear start that close: the target sits among obstacles
+    }
+  }
+  return world::episode_start(layout, seed, 0, 0);
 }
 
 }  // namespace
@@ -115,13 +149,16 @@ EpisodeLog Trainer::run_episode(const std::atomic<bool>* stop) {
   world::TargetState target = world::episode_target(layout, ep_rng.next_u64(), 0);
   const std::uint64_t start_seed = ep_rng.next_u64();
 
+  const StayRule stay = stay_rule(hp_, episodes_);
   const auto M = static_cast<std::size_t>(std::max(1, hp_.uavs));
   std::vector<Uav> uavs(M);
   std::vector<fw::ObsWindow> windows(M);
   log.uavs.resize(M);
   world::Sensors sensed;
+  const auto near_n = static_cast<std::size_t>(stay.tracking ? std::max(0, hp_.near_starts) : 0);
   for (std::size_t k = 0; k < M; ++k) {
-    uavs[k].s = world::episode_start(layout, start_seed, 0, static_cast<std::uint32_t>(k));
+    uavs[k].s = k < near_n ? near_start(layout, target.p, world::mix_seed(start_seed, k))
+                           : world::episode_start(layout, start_seed, 0, static_cast<std::uint32_t>(k));
     uavs[k].limiter = fw::Limiter(fp);
     uavs[k].hist.push(observe(layout, uavs[k].s, target.p, 0, fp, sensed));
   }
@@ -149,7 +186,8 @@ EpisodeLog Trainer::run_episode(const std::atomic<bool>* stop) {
       u.s = world::kinematic_step(prev, heading_change_for_command(a_lat, fp));
       const world::Outcome out = world::step_outcome(layout, {prev.x, prev.y}, {u.s.x, u.s.y}, target_next.p);
       const fw::Observation o = observe(layout, u.s, target_next.p, tick + 1, fp, sensed);
-      const TickEnd end = tick_end(hp_, out, world::reward(sensed, u.s.psi, out, static_cast<double>(a_n), u.a_prev));
+      const TickEnd end = tick_end(stay, out, world::reward(sensed, u.s.psi, out, static_cast<double>(a_n), u.a_prev),
+                                   sensed.chi - u.s.psi);
       u.a_prev = static_cast<double>(a_n);
       u.hist.push(o);
       replay_.add(windows[k], a_n, static_cast<float>(end.reward), u.hist.window(), end.done);

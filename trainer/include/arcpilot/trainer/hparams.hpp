@@ -36,6 +36,19 @@ struct Hyperparams {
   // Tracking only: what a tick ending within d_min2 earns in place of the capture
   // term (SPEC §2's k: the reward unchanged).
   double stay_reward = world::kTerminalK;
+  // Tracking only: episodes before this one still end each flight at its capture
+  // (a capture curriculum; 0: tracking from the start).
+  int track_from = 0;
+  // Tracking only: from track_from on, one episode in this many is a tracking
+  // episode and the others capture episodes (1: all).
+  int track_every = 1;
+  // Tracking only: the stay reward times sin^2(chi - psi), so a tick spent across
+  // the target earns little and one spent circling it the most.
+  bool stay_tangent = false;
+  // Tracking only: this many of the M UAVs of a tracking episode start within
+  // d_min2 of the target (the start rule's clearances, any distance), so more of
+  // the run is spent where tracking is learnt.
+  int near_starts = 0;
 };
 
 // nullopt for an unknown preset name.

@@ -46,10 +46,17 @@ struct TickEnd {
   bool near = false;  // the tick ended within d_min2
   double reward = 0;
 };
-// Capture mode: a collision or a capture ends the flight, reward as given.
-// Tracking mode: only a collision does; a capture tick earns hp.stay_reward in
-// place of the capture term.
-TickEnd tick_end(const Hyperparams& hp, world::Outcome out, const world::RewardTerms& r);
+// How one episode treats a capture (Hyperparams' tracking fields).
+struct StayRule {
+  bool tracking = false;  // flies on after a capture
+  double reward = 0;      // in place of the capture term
+  bool tangent = false;   // ... times sin^2 of the bearing off the heading
+};
+StayRule stay_rule(const Hyperparams& hp, std::uint32_t episode);  // 0-based episode
+// Capture episode: a collision or a capture ends the flight, reward as given.
+// Tracking episode: only a collision does; a capture tick earns the stay reward
+// in place of the capture term. `bearing_off_rad`: chi - psi after the tick.
+TickEnd tick_end(const StayRule& rule, world::Outcome out, const world::RewardTerms& r, double bearing_off_rad);
 
 class Trainer {
  public:
