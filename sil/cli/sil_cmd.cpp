@@ -45,6 +45,10 @@ void run(SilArgs& a) {
     fail(e.what());
   }
   if (!a.opt.image.empty() && a.opt.target.empty()) fail("--image needs --target " + std::string(sil::kTargetBoard));
+  // The image takes no flags: its controller flies the default tracker.
+  if (!a.opt.target.empty() && a.opt.tracker != fw::TrackerKind::kOrbit)
+    fail("--tracker " + a.tracker + " needs the host firmware (--bus): the " + std::string(sil::kTargetBoard) +
+         " image flies the orbit tracker");
   // Under QEMU the deadline only tells a hung image from a slow host: an emulator
   // thread descheduled on a loaded machine must not count as a missed command.
   if (!a.opt.target.empty() && !a.timeout_given) a.opt.timeout_ms = sil::kTargetTimeoutMs;

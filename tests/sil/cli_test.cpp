@@ -239,6 +239,25 @@ TEST(CliFlags, TrainModeFlagsAreCheckedBeforeAnyWork) {
   }
 }
 
+// Flags the board cannot honour are refused before QEMU starts, not ignored.
+TEST(CliFlags, SilRefusesWhatTheBoardImageCannotFly) {
+  const TempDir dir("arcpilot-cli-board");
+  const std::string out = dir.file("out");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env1", "--out", out, "--target", "mps2-an386", "--mode",
+        "tracking", "--tracker", "policy"},
+       "--tracker policy needs the host firmware (--bus): the mps2-an386 image flies the orbit tracker"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env1", "--out", out, "--image", out},
+       "--image needs --target mps2-an386"},
+  };
+  for (const auto& [argv, message] : cases) {
+    const Ran r = run(argv);
+    EXPECT_NE(r.code, 0) << joined(argv);
+    EXPECT_NE(r.err.find(message), std::string::npos) << joined(argv) << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(out)) << joined(argv) << " created an output";
+  }
+}
+
 TEST(CliFlags, EpisodesZeroGetsAHumanRange) {
   const Ran r = run({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "0"});
   EXPECT_NE(r.code, 0);
