@@ -38,10 +38,10 @@ TEST(ShippedBlobs, EachLoadsAndMatchesItsProvenance) {
     EXPECT_EQ(j.at("episodes").get<std::uint32_t>(), info.episodes);
     const std::string tag(reinterpret_cast<const char*>(info.tag.data()),
                           strnlen(reinterpret_cast<const char*>(info.tag.data()), info.tag.size()));
-    EXPECT_EQ(tag.rfind("arcpilot-train " + j.at("algorithm").get<std::string>() + " " +
-                            j.at("preset").get<std::string>(),
-                        0),
-              0u)
+    EXPECT_EQ(
+        tag.rfind("arcpilot-train " + j.at("algorithm").get<std::string>() + " " + j.at("preset").get<std::string>(),
+                  0),
+        0u)
         << tag;
   }
   EXPECT_GE(blobs, 3);

@@ -122,6 +122,12 @@ TEST(TrainerTickEnd, OnlyACollisionEndsATrackingFlight) {
   EXPECT_NEAR(at::tick_end(tangent, Outcome::kCapture, captured, 1.57079632679490).reward, 8.25, 1e-12);
   EXPECT_NEAR(at::tick_end(tangent, Outcome::kCapture, captured, -0.5235987755983).reward, 0.25 + 2, 1e-12);
   EXPECT_DOUBLE_EQ(at::tick_end(tangent, Outcome::kRunning, with_terminal(0), 1.0).reward, 0.25);
+  // The crash reward replaces -k in tracking episodes only.
+  const auto crashed = with_terminal(-arcpilot::world::kTerminalK);
+  const at::StayRule harsh{true, 8, true, -400};
+  EXPECT_DOUBLE_EQ(at::tick_end(harsh, Outcome::kCollision, crashed, 0).reward, -399.75);
+  EXPECT_TRUE(at::tick_end(harsh, Outcome::kCollision, crashed, 0).done);
+  EXPECT_DOUBLE_EQ(at::tick_end({false, 8, true, -400}, Outcome::kCollision, crashed, 0).reward, crashed.total);
 }
 
 TEST(TrainerTickEnd, TheCaptureCurriculumTracksFromItsEpisodeOn) {

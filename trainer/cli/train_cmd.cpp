@@ -86,6 +86,7 @@ struct TrainArgs {
   bool stay_tangent = false;
   int near_starts = 0;
   int track_every = 1;
+  std::optional<double> crash_reward;
   int uavs = -1;
   int threads = 1;
   int checkpoint_every = -1;
@@ -140,6 +141,10 @@ void run_train(const TrainArgs& a) {
   if (a.track_every != 1) {
     if (!tracking) fail("train", "--track-every needs --mode tracking");
     hp->track_every = a.track_every;
+  }
+  if (a.crash_reward) {
+    if (!tracking) fail("train", "--crash-reward needs --mode tracking");
+    hp->crash_reward = *a.crash_reward;
   }
   if (a.near_starts != 0) {
     if (!tracking) fail("train", "--near-starts needs --mode tracking");
@@ -272,6 +277,7 @@ void run_train(const TrainArgs& a) {
       j["stay_tangent"] = hp->stay_tangent;
       j["near_starts"] = hp->near_starts;
       j["track_every"] = hp->track_every;
+      j["crash_reward"] = hp->crash_reward;
     }
     j["seed"] = a.seed;
     j["uavs"] = hp->uavs;
@@ -431,6 +437,8 @@ void add_train_commands(CLI::App& app) {
   t->add_option("--track-every", ta->track_every,
                 "tracking: one episode in this many tracks, the others end at capture (default 1: all)")
       ->transform(tools::integer_in(1, kMaxTrainEpisodes));
+  t->add_option("--crash-reward", ta->crash_reward, "tracking: reward of a collision, in place of -k (default -100)")
+      ->check(CLI::Range(-1e6, 1e6));
   t->add_option("--near-starts", ta->near_starts,
                 "tracking: UAVs of each tracking episode that start within d_min2 of the target (default 0)")
       ->transform(tools::integer_in(0, kMaxUavs));

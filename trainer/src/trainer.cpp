@@ -53,6 +53,7 @@ StayRule stay_rule(const Hyperparams& hp, std::uint32_t episode) {
   s.tracking = hp.mode == sil::EvalMode::kTracking && episode >= from && (episode - from) % every == 0;
   s.reward = hp.stay_reward;
   s.tangent = hp.stay_tangent;
+  s.crash = hp.crash_reward;
   return s;
 }
 
@@ -65,6 +66,7 @@ TickEnd tick_end(const StayRule& rule, world::Outcome out, const world::RewardTe
     const double s = std::sin(bearing_off_rad);
     e.reward += (rule.tangent ? rule.reward * s * s : rule.reward) - r.terminal;
   }
+  if (rule.tracking && out == world::Outcome::kCollision) e.reward += rule.crash - r.terminal;
   return e;
 }
 

@@ -49,6 +49,9 @@ struct Hyperparams {
   // d_min2 of the target (the start rule's clearances, any distance), so more of
   // the run is spent where tracking is learnt.
   int near_starts = 0;
+  // Tracking only: what a collision earns in place of -k (a stay stream is worth
+  // up to stay_reward / (1 - gamma), so -k may no longer outweigh the risk).
+  double crash_reward = -world::kTerminalK;
 };
 
 // nullopt for an unknown preset name.

@@ -48,9 +48,10 @@ struct TickEnd {
 };
 // How one episode treats a capture (Hyperparams' tracking fields).
 struct StayRule {
-  bool tracking = false;  // flies on after a capture
-  double reward = 0;      // in place of the capture term
-  bool tangent = false;   // ... times sin^2 of the bearing off the heading
+  bool tracking = false;              // flies on after a capture
+  double reward = 0;                  // in place of the capture term
+  bool tangent = false;               // ... times sin^2 of the bearing off the heading
+  double crash = -world::kTerminalK;  // a collision's terminal term
 };
 StayRule stay_rule(const Hyperparams& hp, std::uint32_t episode);  // 0-based episode
 // Capture episode: a collision or a capture ends the flight, reward as given.
