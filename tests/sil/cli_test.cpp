@@ -226,6 +226,8 @@ TEST(CliFlags, TrainModeFlagsAreCheckedBeforeAnyWork) {
       {{kCli, "train", "--out", out, "--track-every", "2"}, "--track-every needs --mode tracking"},
       {{kCli, "train", "--out", out, "--near-starts", "1"}, "--near-starts needs --mode tracking"},
       {{kCli, "train", "--out", out, "--crash-reward", "-400"}, "--crash-reward needs --mode tracking"},
+      {{kCli, "train", "--out", out, "--action-weight", "-0.5"}, "--action-weight needs --mode tracking"},
+      {{kCli, "train", "--out", out, "--preset", "track", "--action-weight", "0.5"}, "--action-weight"},
       {{kCli, "train", "--out", out, "--preset", "track", "--episodes", "10", "--track-from", "10"},
        "--track-from 10 leaves no tracking episode of 10"},
       {{kCli, "train", "--out", out, "--preset", "track", "--near-starts", "5"},

@@ -128,6 +128,10 @@ TEST(TrainerTickEnd, OnlyACollisionEndsATrackingFlight) {
   EXPECT_DOUBLE_EQ(at::tick_end(harsh, Outcome::kCollision, crashed, 0).reward, -399.75);
   EXPECT_TRUE(at::tick_end(harsh, Outcome::kCollision, crashed, 0).done);
   EXPECT_DOUBLE_EQ(at::tick_end({false, 8, true, -400}, Outcome::kCollision, crashed, 0).reward, crashed.total);
+  // The action weight rescales the action term (r.action = alpha * 25 here).
+  const at::StayRule smooth{true, 8, false, -100, -0.5};
+  EXPECT_NEAR(at::tick_end(smooth, Outcome::kRunning, with_terminal(0), 0).reward, 0.5 - 12.5, 1e-12);
+  EXPECT_DOUBLE_EQ(at::tick_end({false, 8, false, -100, -0.5}, Outcome::kRunning, with_terminal(0), 0).reward, 0.25);
 }
 
 TEST(TrainerTickEnd, TheCaptureCurriculumTracksFromItsEpisodeOn) {

@@ -87,6 +87,7 @@ struct TrainArgs {
   int near_starts = 0;
   int track_every = 1;
   std::optional<double> crash_reward;
+  std::optional<double> action_weight;
   int uavs = -1;
   int threads = 1;
   int checkpoint_every = -1;
@@ -145,6 +146,10 @@ void run_train(const TrainArgs& a) {
   if (a.crash_reward) {
     if (!tracking) fail("train", "--crash-reward needs --mode tracking");
     hp->crash_reward = *a.crash_reward;
+  }
+  if (a.action_weight) {
+    if (!tracking) fail("train", "--action-weight needs --mode tracking");
+    hp->action_weight = *a.action_weight;
   }
   if (a.near_starts != 0) {
     if (!tracking) fail("train", "--near-starts needs --mode tracking");
@@ -278,6 +283,7 @@ void run_train(const TrainArgs& a) {
       j["near_starts"] = hp->near_starts;
       j["track_every"] = hp->track_every;
       j["crash_reward"] = hp->crash_reward;
+      j["action_weight"] = hp->action_weight;
     }
     j["seed"] = a.seed;
     j["uavs"] = hp->uavs;
@@ -439,6 +445,9 @@ void add_train_commands(CLI::App& app) {
       ->transform(tools::integer_in(1, kMaxTrainEpisodes));
   t->add_option("--crash-reward", ta->crash_reward, "tracking: reward of a collision, in place of -k (default -100)")
       ->check(CLI::Range(-1e6, 1e6));
+  t->add_option("--action-weight", ta->action_weight,
+                "tracking: weight of |a_n - a_n_prev| in the reward, in place of alpha (default -0.01)")
+      ->check(CLI::Range(-1e3, 0.0));
   t->add_option("--near-starts", ta->near_starts,
                 "tracking: UAVs of each tracking episode that start within d_min2 of the target (default 0)")
       ->transform(tools::integer_in(0, kMaxUavs));

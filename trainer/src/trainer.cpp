@@ -54,6 +54,7 @@ StayRule stay_rule(const Hyperparams& hp, std::uint32_t episode) {
   s.reward = hp.stay_reward;
   s.tangent = hp.stay_tangent;
   s.crash = hp.crash_reward;
+  s.action = hp.action_weight;
   return s;
 }
 
@@ -67,6 +68,7 @@ TickEnd tick_end(const StayRule& rule, world::Outcome out, const world::RewardTe
     e.reward += (rule.tangent ? rule.reward * s * s : rule.reward) - r.terminal;
   }
   if (rule.tracking && out == world::Outcome::kCollision) e.reward += rule.crash - r.terminal;
+  if (rule.tracking) e.reward += r.action * (rule.action / world::kAlpha - 1);  // exact 0 at alpha
   return e;
 }
 

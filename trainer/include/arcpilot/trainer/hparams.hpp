@@ -52,6 +52,9 @@ struct Hyperparams {
   // Tracking only: what a collision earns in place of -k (a stay stream is worth
   // up to stay_reward / (1 - gamma), so -k may no longer outweigh the risk).
   double crash_reward = -world::kTerminalK;
+  // Tracking only: the action term's weight in place of SPEC §2's alpha (per unit
+  // of |a_n - a_n_prev|); heavier, it stops a policy from dithering +-1.
+  double action_weight = world::kAlpha;
 };
 
 // nullopt for an unknown preset name.

@@ -52,6 +52,7 @@ struct StayRule {
   double reward = 0;                  // in place of the capture term
   bool tangent = false;               // ... times sin^2 of the bearing off the heading
   double crash = -world::kTerminalK;  // a collision's terminal term
+  double action = world::kAlpha;      // the action term's weight
 };
 StayRule stay_rule(const Hyperparams& hp, std::uint32_t episode);  // 0-based episode
 // Capture episode: a collision or a capture ends the flight, reward as given.
