@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "arcpilot/fw/policy.hpp"
@@ -14,6 +15,7 @@
 #include "arcpilot/trainer/replay.hpp"
 #include "arcpilot/trainer/trainer.hpp"
 #include "arcpilot/world/scenario.hpp"
+#include "arcpilot/world/start.hpp"
 
 namespace at = arcpilot::trainer;
 namespace fw = arcpilot::fw;
@@ -144,6 +146,18 @@ TEST(TrainerTickEnd, TheCaptureCurriculumTracksFromItsEpisodeOn) {
   EXPECT_TRUE(at::stay_rule(hp, 300).tracking);
   hp.mode = arcpilot::sil::EvalMode::kCapture;
   EXPECT_FALSE(at::stay_rule(hp, 300).tracking);
+}
+
+TEST(TrainerTracking, NearStartsAreWithinCaptureDistanceAndClear) {
+  const auto layout = arcpilot::world::resolve_scenario("env3");
+  const arcpilot::world::Vec2 t = layout.target.start;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    const auto s = at::near_start(layout, t, seed);
+    EXPECT_LE(std::hypot(s.x - t.x, s.y - t.y), arcpilot::world::kDMin2) << seed;
+    arcpilot::world::Layout any_distance = layout;
+    any_distance.start_rule.min_target_distance = 0;
+    EXPECT_TRUE(arcpilot::world::start_allowed(any_distance, s)) << seed;
+  }
 }
 
 // In tracking mode no UAV's flight ends at a capture, and the log says which captured.

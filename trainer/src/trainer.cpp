@@ -72,6 +72,24 @@ TickEnd tick_end(const StayRule& rule, world::Outcome out, const world::RewardTe
   return e;
 }
 
+world::UavState near_start(const world::Layout& layout, world::Vec2 target, std::uint64_t seed) {
+  world::Layout near = layout;
+  world::StartRule& r = near.start_rule;
+  r.min_target_distance = 0;
+  r.region_min = {std::max(0.0, target.x - world::kDMin2), std::max(0.0, target.y - world::kDMin2)};
+  r.region_max = {std::min(layout.size, target.x + world::kDMin2), std::min(layout.size, target.y + world::kDMin2)};
+  tools::Rng rng(seed);
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    try {
+      const world::UavState s = world::sample_start(near, rng);
+      if (std::hypot(s.x - target.x, s.y - target.y) <= world::kDMin2) return s;
+    } catch (const tools::Error&) {
+      break;  // no clear start that close: the target sits among obstacles
+    }
+  }
+  return world::episode_start(layout, seed, 0, 0);
+}
+
 namespace {
 
 // Independent streams per purpose, all from the one training seed.
@@ -94,26 +112,6 @@ fw::Observation observe(const world::Layout& layout, const world::UavState& u, w
   if (st != fw::ObsStatus::kOk)
     throw std::logic_error(std::string("world model sensed what the firmware refuses: ") + fw::obs_status_message(st));
   return o;
-}
-
-// A start within d_min2 of the target: the start rule's clearance and turn
-// circle, its distance condition dropped. Falls back to the layout's own rule.
-world::UavState near_start(const world::Layout& layout, world::Vec2 target, std::uint64_t seed) {
-  world::Layout near = layout;
-  world::StartRule& r = near.start_rule;
-  r.min_target_distance = 0;
-  r.region_min = {std::max(0.0, target.x - world::kDMin2), std::max(0.0, target.y - world::kDMin2)};
-  r.region_max = {std::min(layout.size, target.x + world::kDMin2), std::min(layout.size, target.y + world::kDMin2)};
-  tools::Rng rng(seed);
-  for (int attempt = 0; attempt < 64; ++attempt) {
-    try {
-      const world::UavState s = world::sample_start(near, rng);
-      if (std::hypot(s.x - target.x, s.y - target.y) <= world::kDMin2) return s;
-    } catch (const tools::Error&) {
-      break;  // no clear start that close: the target sits among obstacles
-    }
-  }
-  return world::episode_start(layout, seed, 0, 0);
 }
 
 }  // namespace

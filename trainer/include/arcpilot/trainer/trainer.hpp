@@ -60,6 +60,11 @@ StayRule stay_rule(const Hyperparams& hp, std::uint32_t episode);  // 0-based ep
 // in place of the capture term. `bearing_off_rad`: chi - psi after the tick.
 TickEnd tick_end(const StayRule& rule, world::Outcome out, const world::RewardTerms& r, double bearing_off_rad);
 
+// A start within d_min2 of `target`: the start rule's clearance and turn circle,
+// its distance condition dropped (Hyperparams::near_starts). Where no such start
+// exists it falls back to the layout's own rule.
+world::UavState near_start(const world::Layout& layout, world::Vec2 target, std::uint64_t seed);
+
 class Trainer {
  public:
   Trainer(const Hyperparams& hp, std::uint64_t seed);
