@@ -213,10 +213,22 @@ TEST(CliFlags, IntegersAreDecimalAndTheWholeRangeIsAccepted) {
   EXPECT_EQ(nlohmann::json::parse(m.out)["seed"], 18446744073709551615ull);
 }
 
+using Refusals = std::vector<std::pair<std::vector<std::string>, std::string>>;
+
+// Each command fails with its message and creates nothing at `out`.
+void expect_refused_before_any_work(const Refusals& cases, const std::string& out) {
+  for (const auto& [argv, message] : cases) {
+    const Ran r = run(argv);
+    EXPECT_NE(r.code, 0) << joined(argv);
+    EXPECT_NE(r.err.find(message), std::string::npos) << joined(argv) << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(out)) << joined(argv) << " created an output";
+  }
+}
+
 TEST(CliFlags, TrainModeFlagsAreCheckedBeforeAnyWork) {
   const TempDir dir("arcpilot-cli-train-mode");
   const std::string out = dir.file("out");
-  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+  const Refusals cases = {
       {{kCli, "train", "--out", out, "--mode", "orbit"}, "unknown --mode 'orbit' (capture, tracking)"},
       {{kCli, "train", "--out", out, "--stay-reward", "5"}, "--stay-reward needs --mode tracking"},
       {{kCli, "train", "--out", out, "--mode", "tracking", "--stay-reward", "x"}, "--stay-reward"},
@@ -234,31 +246,21 @@ TEST(CliFlags, TrainModeFlagsAreCheckedBeforeAnyWork) {
        "--near-starts 5 is more than the 4 UAVs of an episode"},
       {{kCli, "train", "--out", out, "--preset", "bogus"}, "unknown --preset 'bogus' (paper, track)"},
   };
-  for (const auto& [argv, message] : cases) {
-    const Ran r = run(argv);
-    EXPECT_NE(r.code, 0) << joined(argv);
-    EXPECT_NE(r.err.find(message), std::string::npos) << joined(argv) << "\n" << r.err;
-    EXPECT_FALSE(fs::exists(out)) << joined(argv) << " created an output";
-  }
+  expect_refused_before_any_work(cases, out);
 }
 
 // Flags the board cannot honour are refused before QEMU starts, not ignored.
 TEST(CliFlags, SilRefusesWhatTheBoardImageCannotFly) {
   const TempDir dir("arcpilot-cli-board");
   const std::string out = dir.file("out");
-  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+  const Refusals cases = {
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env1", "--out", out, "--target", "mps2-an386", "--mode",
         "tracking", "--tracker", "policy"},
        "--tracker policy needs the host firmware (--bus): the mps2-an386 image flies the orbit tracker"},
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env1", "--out", out, "--image", out},
        "--image needs --target mps2-an386"},
   };
-  for (const auto& [argv, message] : cases) {
-    const Ran r = run(argv);
-    EXPECT_NE(r.code, 0) << joined(argv);
-    EXPECT_NE(r.err.find(message), std::string::npos) << joined(argv) << "\n" << r.err;
-    EXPECT_FALSE(fs::exists(out)) << joined(argv) << " created an output";
-  }
+  expect_refused_before_any_work(cases, out);
 }
 
 TEST(CliFlags, EpisodesZeroGetsAHumanRange) {
