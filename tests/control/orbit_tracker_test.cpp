@@ -156,12 +156,18 @@ TEST(OrbitTracker, ArcAirframeIsRecognisedAndOrbitedWithinCaptureDistance) {
   EXPECT_FALSE(t.arc_model());
 }
 
-// The target's velocity on the arc airframe: only the arc model's dead reckoning
-// explains the own motion, so its estimate is the one flown.
-TEST(OrbitTracker, EstimatesTheTargetVelocityOnTheArcAirframe) {
+// A target at 0.8 m/s, heading 1 rad, seen from (-40, -5) heading 0.3 rad.
+Flight target_at_speed_heading_one_rad() {
   Flight f(-40, -5, 0.3);
   f.tvx = 0.8 * std::cos(1.0);
   f.tvy = 0.8 * std::sin(1.0);
+  return f;
+}
+
+// The target's velocity on the arc airframe: only the arc model's dead reckoning
+// explains the own motion, so its estimate is the one flown.
+TEST(OrbitTracker, EstimatesTheTargetVelocityOnTheArcAirframe) {
+  Flight f = target_at_speed_heading_one_rad();
   fw::OrbitTracker t = configured();
   for (int i = 0; i < 40; ++i) f.fly_arc(tick(t, f.sensors()).a_n);
   EXPECT_TRUE(t.arc_model());
@@ -182,9 +188,7 @@ TEST(OrbitTracker, SideFollowsWhereTheTargetIsAtTheFirstStep) {
 }
 
 TEST(OrbitTracker, EstimatesTheTargetVelocityFromSuccessiveBearings) {
-  Flight f(-40, -5, 0.3);
-  f.tvx = 0.8 * std::cos(1.0);
-  f.tvy = 0.8 * std::sin(1.0);
+  Flight f = target_at_speed_heading_one_rad();
   fw::OrbitTracker t = configured();
   for (int i = 0; i < 30; ++i) f.fly(tick(t, f.sensors()).a_n);
   EXPECT_NEAR(t.target_vx(), f.tvx, 0.02);

@@ -84,8 +84,8 @@ struct TrainArgs {
   std::optional<double> stay_reward;
   std::optional<int> track_from;
   bool stay_tangent = false;
-  int near_starts = 0;
-  int track_every = 1;
+  std::optional<int> near_starts;
+  std::optional<int> track_every;
   std::optional<double> crash_reward;
   std::optional<double> action_weight;
   int uavs = -1;
@@ -121,43 +121,30 @@ void run_train(const TrainArgs& a) {
   if (a.episodes != -1) hp->episodes = a.episodes;
   if (a.uavs != -1) hp->uavs = a.uavs;
   if (a.checkpoint_every != -1) hp->checkpoint_every = a.checkpoint_every;
+  // The tag says "/track" only for tracking under a capture preset.
+  const bool preset_tracks = hp->mode == arcpilot::sil::EvalMode::kTracking;
   if (!a.mode.empty() && !arcpilot::sil::parse_mode(a.mode, hp->mode))
     fail("train", "unknown --mode '" + a.mode + "' (capture, tracking)");
   const bool tracking = hp->mode == arcpilot::sil::EvalMode::kTracking;
-  if (a.stay_reward) {
-    if (!tracking) fail("train", "--stay-reward needs --mode tracking (a capture ends the flight otherwise)");
-    hp->stay_reward = *a.stay_reward;
-  }
-  if (a.track_from) {
-    if (!tracking) fail("train", "--track-from needs --mode tracking");
-    if (*a.track_from >= hp->episodes)
-      fail("train", "--track-from " + std::to_string(*a.track_from) + " leaves no tracking episode of " +
-                        std::to_string(hp->episodes));
-    hp->track_from = *a.track_from;
-  }
-  if (a.stay_tangent) {
-    if (!tracking) fail("train", "--stay-tangent needs --mode tracking");
-    hp->stay_tangent = true;
-  }
-  if (a.track_every != 1) {
-    if (!tracking) fail("train", "--track-every needs --mode tracking");
-    hp->track_every = a.track_every;
-  }
-  if (a.crash_reward) {
-    if (!tracking) fail("train", "--crash-reward needs --mode tracking");
-    hp->crash_reward = *a.crash_reward;
-  }
-  if (a.action_weight) {
-    if (!tracking) fail("train", "--action-weight needs --mode tracking");
-    hp->action_weight = *a.action_weight;
-  }
-  if (a.near_starts != 0) {
-    if (!tracking) fail("train", "--near-starts needs --mode tracking");
-    if (a.near_starts > hp->uavs)
-      fail("train", "--near-starts " + std::to_string(a.near_starts) + " is more than the " + std::to_string(hp->uavs) +
-                        " UAVs of an episode");
-    hp->near_starts = a.near_starts;
-  }
+  // Each tracking option, when given, is refused outside tracking mode.
+  const auto set = [&](const char* flag, const auto& given, auto& field) {
+    if (!given) return;
+    if (!tracking) fail("train", std::string(flag) + " needs --mode tracking");
+    field = *given;
+  };
+  set("--stay-reward", a.stay_reward, hp->stay_reward);
+  set("--stay-tangent", a.stay_tangent ? std::optional<bool>(true) : std::nullopt, hp->stay_tangent);
+  set("--track-from", a.track_from, hp->track_from);
+  set("--track-every", a.track_every, hp->track_every);
+  set("--crash-reward", a.crash_reward, hp->crash_reward);
+  set("--action-weight", a.action_weight, hp->action_weight);
+  set("--near-starts", a.near_starts, hp->near_starts);
+  if (hp->track_from >= hp->episodes)
+    fail("train", "--track-from " + std::to_string(hp->track_from) + " leaves no tracking episode of " +
+                      std::to_string(hp->episodes));
+  if (hp->near_starts > hp->uavs)
+    fail("train", "--near-starts " + std::to_string(hp->near_starts) + " is more than the " + std::to_string(hp->uavs) +
+                      " UAVs of an episode");
 
   // The folder and the log, before any training (docs/SIL.md, "Outputs and failures").
   std::optional<tools::OutputDir> out_holder;
@@ -184,8 +171,7 @@ void run_train(const TrainArgs& a) {
   tr::Trainer trainer(*hp, a.seed);
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t captures = 0, flights = 0, near_ticks = 0;
-  // The tag holds at most 32 bytes; "/track" marks tracking under a capture preset.
-  const bool preset_tracks = tr::make_preset(a.preset, algo)->mode == arcpilot::sil::EvalMode::kTracking;
+  // The tag holds at most 32 bytes.
   const tr::Provenance prov_base{
       a.seed, 0,
       std::string("arcpilot-train ") + a.algo + " " + a.preset + (tracking && !preset_tracks ? "/track" : "")};
