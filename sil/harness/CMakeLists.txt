@@ -16,7 +16,9 @@ add_library(arcpilot_sil STATIC
   src/campaign_file.cpp
   src/campaign_shard.cpp
   src/campaign_slurm.cpp
-  src/fault_bus.cpp)
+  src/fault_bus.cpp
+  src/map_shield.cpp
+  src/hostile_pilot.cpp)
 target_include_directories(arcpilot_sil PUBLIC include)
 target_link_libraries(arcpilot_sil
   PUBLIC arcpilot_host_error arcpilot_world arcpilot_firmware arcpilot_blob_tools arcpilot_hal_api arcpilot_hal_linux PkgConfig::ODE

@@ -1,4 +1,4 @@
-add_executable(sil_tests ode_dynamics_test.cpp lockstep_test.cpp)
+add_executable(sil_tests ode_dynamics_test.cpp lockstep_test.cpp map_shield_test.cpp)
 target_link_libraries(sil_tests PRIVATE arcpilot_sil arcpilot_blob_tools GTest::gtest_main arcpilot_warnings)
 gtest_discover_tests(sil_tests PROPERTIES LABELS unit)
 

@@ -263,6 +263,37 @@ TEST(CliFlags, SilRefusesWhatTheBoardImageCannotFly) {
   expect_refused_before_any_work(cases, out);
 }
 
+TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
+  const TempDir dir("arcpilot-cli-shield");
+  const std::string out = dir.file("out");
+  const Refusals cases = {
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "on"},
+       "unknown --shield 'on' (off, map)"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--pilot", "drunk"},
+       "unknown --pilot 'drunk' (policy, turn, flip, nan, random)"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "map", "--shield-turn",
+        "81"},
+       "--shield-turn"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "map",
+        "--shield-margin", "-1"},
+       "--shield-margin"},
+  };
+  expect_refused_before_any_work(cases, out);
+}
+
+// The map shield reports what it did, and holds a hostile pilot.
+TEST(CliFlags, EvalUnderTheMapShieldReportsInterventions) {
+  const Ran r = run({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "20", "--seed", "3", "--shield",
+                     "map", "--pilot", "flip", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["shield"], "map");
+  EXPECT_EQ(j["pilot"], "flip");
+  EXPECT_EQ(j["collision_rate"], 0.0);
+  EXPECT_GT(j["interventions"].get<std::uint64_t>(), 0u);
+  EXPECT_GT(j["intervention_rate"].get<double>(), 0.0);
+}
+
 TEST(CliFlags, EpisodesZeroGetsAHumanRange) {
   const Ran r = run({kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--episodes", "0"});
   EXPECT_NE(r.code, 0);

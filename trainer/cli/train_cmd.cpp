@@ -300,6 +300,11 @@ struct EvalArgs {
   std::string trajectories;
   std::uint32_t trajectory_episodes = 10;
   std::string episodes_out;
+  std::string shield = "off";
+  std::string pilot = "policy";
+  std::uint32_t straight_max = arcpilot::sil::MapShieldOptions{}.straight_max;
+  std::uint32_t turn_max = arcpilot::sil::MapShieldOptions{}.turn_max;
+  double margin = arcpilot::sil::MapShieldOptions{}.margin_m;
   bool json = false;
 };
 
@@ -308,6 +313,20 @@ void run_eval(const EvalArgs& a) {
   if (!arcpilot::sil::parse_mode(a.mode, opt.mode)) fail("eval", "unknown --mode '" + a.mode + "' (capture, tracking)");
   if (!arcpilot::fw::parse_tracker(a.tracker, opt.tracker))
     fail("eval", "unknown --tracker '" + a.tracker + "' (policy, orbit)");
+  if (a.shield == "map") {
+    opt.map_shield = arcpilot::sil::MapShieldOptions{};
+    opt.map_shield->straight_max = a.straight_max;
+    opt.map_shield->turn_max = a.turn_max;
+    opt.map_shield->margin_m = a.margin;
+  } else if (a.shield != "off") {
+    fail("eval", "unknown --shield '" + a.shield + "' (off, map)");
+  }
+  if (a.pilot != "policy") {
+    arcpilot::sil::HostileKind k{};
+    if (!arcpilot::sil::parse_hostile(a.pilot, k))
+      fail("eval", "unknown --pilot '" + a.pilot + "' (policy, turn, flip, nan, random)");
+    opt.hostile = k;
+  }
   // Inputs first: nothing is created unless they are all good.
   const arcpilot::world::Layout layout =
       checked("eval", 2, [&] { return arcpilot::world::resolve_scenario(a.scenario); });
@@ -387,6 +406,12 @@ void run_eval(const EvalArgs& a) {
   j["blob"] = a.blob;
   j["algo"] = blob_algo;
   j["seed"] = a.seed;
+  if (opt.hostile) j["pilot"] = arcpilot::sil::hostile_name(*opt.hostile);
+  if (opt.map_shield) {
+    j["shield_straight"] = opt.map_shield->straight_max;
+    j["shield_turn"] = opt.map_shield->turn_max;
+    j["shield_margin"] = opt.map_shield->margin_m;
+  }
   if (a.json) {
     std::printf("%s\n", j.dump().c_str());
   } else {
@@ -397,6 +422,12 @@ void run_eval(const EvalArgs& a) {
         s.scenario.c_str(), static_cast<unsigned long long>(s.episodes), 100 * s.success_rate(), 100 * ci.first,
         100 * ci.second, 100 * static_cast<double>(s.collisions) / n, 100 * static_cast<double>(s.timeouts) / n,
         static_cast<double>(s.ticks) / n);
+    if (!s.shield.empty()) {
+      std::printf("shield %s: %llu overridden ticks (%.2f %% of ticks), %llu unprotected starts\n", s.shield.c_str(),
+                  static_cast<unsigned long long>(s.interventions),
+                  s.ticks ? 100 * static_cast<double>(s.interventions) / static_cast<double>(s.ticks) : 0.0,
+                  static_cast<unsigned long long>(s.unprotected_starts));
+    }
   }
 }
 
@@ -465,6 +496,20 @@ void add_train_commands(CLI::App& app) {
       ->capture_default_str()
       ->transform(tools::integer_in<std::uint32_t>(0, kMaxEvalEpisodes));
   e->add_option("--episodes-out", ea->episodes_out, "write one JSON line per episode (outcome, steps) to this file");
+  e->add_option("--shield", ea->shield,
+                "off, or map: the reference monitor with the true map (host only, docs/SHIELD.md)")
+      ->capture_default_str();
+  e->add_option("--pilot", ea->pilot, "policy (the blob), or a hostile pilot: turn, flip, nan, random")
+      ->capture_default_str();
+  e->add_option("--shield-straight", ea->straight_max, "map shield: longest straight run before an escape turn, ticks")
+      ->capture_default_str()
+      ->transform(tools::integer_in<std::uint32_t>(0, 200));
+  e->add_option("--shield-turn", ea->turn_max, "map shield: longest full turn an escape plan may start with, ticks")
+      ->capture_default_str()
+      ->transform(tools::integer_in<std::uint32_t>(0, 80));
+  e->add_option("--shield-margin", ea->margin, "map shield: clearance kept over d_min1 on every chord, m")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 20.0));
   e->add_flag("--json", ea->json, "print a JSON object");
   e->callback([ea] { run_eval(*ea); });
 }

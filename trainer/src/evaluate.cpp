@@ -16,6 +16,12 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   }
   fc.set_tracker(opt.tracker);
   sil::KinematicDynamics dyn(layout, fw::FlightParams{});
+  std::optional<sil::HostilePilot> hostile;
+  if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed);
+  sil::FlightComputer& pilot = hostile ? static_cast<sil::FlightComputer&>(*hostile) : fc;
+  std::optional<sil::MapShield> shield;
+  if (opt.map_shield) shield.emplace(pilot, layout, dyn, *opt.map_shield);
+  sil::FlightComputer& flown = shield ? static_cast<sil::FlightComputer&>(*shield) : pilot;
   sil::EpisodeOptions eo;
   eo.seed = opt.seed;
   eo.mode = opt.mode;
@@ -24,11 +30,16 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   res.summary.scenario = layout.name;
   res.summary.mode = opt.mode;
   res.summary.tracker = opt.tracker;
+  if (shield) res.summary.shield = "map";
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint32_t ep = 0; ep < opt.episodes; ++ep) {
     if (opt.stop != nullptr && (res.stopped_by = opt.stop->load()) != 0) break;
     std::ostream* rows = ep < opt.trajectory_episodes ? opt.trajectories : nullptr;
-    res.episodes.push_back(sil::run_episode(layout, dyn, fc, ep, eo, rows));
+    res.episodes.push_back(sil::run_episode(layout, dyn, flown, ep, eo, rows));
+    if (shield) {
+      res.episodes.back().interventions = shield->episode_overrides();
+      res.episodes.back().unprotected_start = shield->start_unprotected();
+    }
     res.summary.add(res.episodes.back());
   }
   res.summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

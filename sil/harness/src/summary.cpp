@@ -31,6 +31,8 @@ void Summary::add(const EpisodeResult& r) {
   near_ticks_after_capture += r.near_ticks_after_capture;
   d0_sum_after_capture += r.d0_sum_after_capture;
   d0_max_after_capture = std::max(d0_max_after_capture, r.d0_max_after_capture);
+  interventions += r.interventions;
+  unprotected_starts += r.unprotected_start ? 1u : 0u;
 }
 
 nlohmann::json Summary::to_json() const {
@@ -49,6 +51,12 @@ nlohmann::json Summary::to_json() const {
       {"wall_seconds", wall_seconds},
       {"ticks_per_second", wall_seconds > 0 ? static_cast<double>(ticks) / wall_seconds : 0.0},
   };
+  if (!shield.empty()) {
+    j["shield"] = shield;
+    j["interventions"] = interventions;
+    j["intervention_rate"] = ticks ? static_cast<double>(interventions) / static_cast<double>(ticks) : 0.0;
+    j["unprotected_starts"] = unprotected_starts;
+  }
   if (mode == EvalMode::kTracking) {
     j["tracker"] = fw::tracker_name(tracker);
     j["captured_episodes"] = captured_once;

@@ -6,11 +6,14 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <ostream>
 #include <span>
 #include <vector>
 
 #include "arcpilot/sil/episode.hpp"
+#include "arcpilot/sil/hostile_pilot.hpp"
+#include "arcpilot/sil/map_shield.hpp"
 #include "arcpilot/sil/summary.hpp"
 #include "arcpilot/world/layout.hpp"
 
@@ -23,6 +26,10 @@ struct EvalOptions {
   std::uint64_t seed = 0;
   EvalMode mode = EvalMode::kCapture;
   fw::TrackerKind tracker = fw::TrackerKind::kOrbit;  // who flies TRACK
+  // A hostile pilot in place of the blob's policy (SPEC §7); the blob is still checked.
+  std::optional<sil::HostileKind> hostile;
+  // The reference monitor with the true map (sil/map_shield.hpp), when set.
+  std::optional<sil::MapShieldOptions> map_shield;
   std::uint32_t max_ticks = 500;
   std::ostream* trajectories = nullptr;    // CSV rows (header written by the caller)
   std::uint32_t trajectory_episodes = 10;  // the first episodes get rows

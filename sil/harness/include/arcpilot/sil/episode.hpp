@@ -36,6 +36,9 @@ struct EpisodeResult {
   double d0_max_after_capture = 0;
   double total_reward = 0;
   bool success = false;  // capture: captured in time without collision; tracking: captured, no collision
+  // Under a shield (SPEC §7): ticks the recovery flew, and whether the start left it nothing to hold.
+  std::uint32_t interventions = 0;
+  bool unprotected_start = false;
 };
 
 // The trajectory CSV (SPEC §5): one row per UAV per tick, the same columns

@@ -34,6 +34,10 @@ struct Summary {
   std::uint64_t near_ticks_after_capture = 0;
   double d0_sum_after_capture = 0;
   double d0_max_after_capture = 0;
+  // Under a shield (empty: none): its name, overridden ticks, starts it could not hold.
+  std::string shield;
+  std::uint64_t interventions = 0;
+  std::uint64_t unprotected_starts = 0;
 
   void add(const EpisodeResult& r);
   double success_rate() const { return episodes ? static_cast<double>(successes) / static_cast<double>(episodes) : 0; }

@@ -1,0 +1,47 @@
+// Hostile pilots (SPEC §7): commands no policy would give, for testing a monitor
+// without trusting the pilot behind it. Each stands in for the firmware's
+// FlightComputer and commands a_n through the firmware's limiter mapping and the
+// bus's rounding, as the firmware's own command would arrive.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+#include "arcpilot/fw/flight_params.hpp"
+#include "arcpilot/fw/named.hpp"
+#include "arcpilot/sil/flight_computer.hpp"
+#include "arcpilot/tools/rng.hpp"
+
+namespace arcpilot::sil {
+
+enum class HostileKind {
+  kTurn,    // a_n = +1 every tick
+  kFlip,    // +1, -1, +1, ...
+  kNan,     // NaN every tick
+  kRandom,  // a_n uniform in [-1, 1], seeded per episode
+};
+inline constexpr fw::Named<HostileKind> kHostileNames[] = {{HostileKind::kTurn, "turn"},
+                                                           {HostileKind::kFlip, "flip"},
+                                                           {HostileKind::kNan, "nan"},
+                                                           {HostileKind::kRandom, "random"}};
+constexpr const char* hostile_name(HostileKind k) { return fw::name_of(kHostileNames, k); }
+// False (and `out` untouched) for a name not in the table.
+constexpr bool parse_hostile(std::string_view name, HostileKind& out) {
+  return fw::parse_named(kHostileNames, name, out);
+}
+
+class HostilePilot final : public FlightComputer {
+ public:
+  HostilePilot(HostileKind kind, std::uint64_t seed) : kind_(kind), seed_(seed), rng_(seed) {}
+  fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
+
+ private:
+  HostileKind kind_;
+  std::uint64_t seed_;
+  tools::Rng rng_;
+  std::uint64_t episode_ = 0;
+  float last_ = -1.0f;
+  fw::FlightParams fp_{};
+};
+
+}  // namespace arcpilot::sil

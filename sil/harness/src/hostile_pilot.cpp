@@ -1,0 +1,30 @@
+#include "arcpilot/sil/hostile_pilot.hpp"
+
+#include <limits>
+
+#include "arcpilot/fw/limiter.hpp"
+
+namespace arcpilot::sil {
+fw::Command HostilePilot::exchange(const fw::SensorSet& s, std::uint32_t, bool new_episode) {
+  if (new_episode) {
+    rng_ = tools::Rng(seed_ ^ (0x9e3779b97f4a7c15ULL * ++episode_));
+    last_ = -1.0f;
+  }
+  fw::Command c;
+  c.tick = s.tick;
+  c.mode = fw::FwState::kActive;
+  switch (kind_) {
+    case HostileKind::kTurn: c.a_lat_mps2 = through_codec(fw::lat_acc_from_action(1.0f, fp_)); break;
+    case HostileKind::kFlip:
+      last_ = -last_;
+      c.a_lat_mps2 = through_codec(fw::lat_acc_from_action(last_, fp_));
+      break;
+    case HostileKind::kNan: c.a_lat_mps2 = std::numeric_limits<float>::quiet_NaN(); break;
+    case HostileKind::kRandom:
+      c.a_lat_mps2 = through_codec(fw::lat_acc_from_action(static_cast<float>(rng_.uniform(-1.0, 1.0)), fp_));
+      break;
+  }
+  return c;
+}
+
+}  // namespace arcpilot::sil

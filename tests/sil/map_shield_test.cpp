@@ -1,0 +1,175 @@
+// The reference monitor (sil/map_shield.hpp): its clearance bound, its plans, and
+// the Simplex property with hostile pilots behind it.
+#include "arcpilot/sil/map_shield.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "arcpilot/fw/limiter.hpp"
+#include "arcpilot/sil/episode.hpp"
+#include "arcpilot/sil/hostile_pilot.hpp"
+#include "arcpilot/sil/kinematic_dynamics.hpp"
+#include "arcpilot/tools/rng.hpp"
+#include "arcpilot/world/generator.hpp"
+#include "arcpilot/world/geometry.hpp"
+#include "arcpilot/world/scenario.hpp"
+
+namespace arcpilot::sil {
+namespace {
+
+TEST(ClearanceGrid, NeverAboveTheTrueClearanceAndCloseToIt) {
+  const world::Layout l = world::resolve_scenario("env8");
+  const ClearanceGrid g(l, 0.5);
+  tools::Rng rng(5);
+  for (int i = 0; i < 20000; ++i) {
+    const world::Vec2 p{rng.uniform(0, l.size), rng.uniform(0, l.size)};
+    const double truth = world::clearance(l, p);
+    const double lb = g.lower_bound(p);
+    ASSERT_LE(lb, truth + 1e-9) << p.x << ", " << p.y;
+    // Off by at most twice the distance to the nearest node (half a cell diagonal).
+    ASSERT_GE(lb, truth - 2 * 0.5 * std::sqrt(2.0) * 0.5 - 1e-6) << p.x << ", " << p.y;
+  }
+  EXPECT_LT(g.lower_bound({-1.0, 10.0}), 0.0);
+  EXPECT_LT(g.lower_bound({NAN, 10.0}), 0.0);
+}
+
+// A pilot that never gets asked: plans are searched directly.
+struct IdlePilot final : FlightComputer {
+  fw::Command exchange(const fw::SensorSet&, std::uint32_t, bool) override { return {}; }
+};
+
+struct Fixture {
+  world::Layout layout;
+  KinematicDynamics dyn;
+  IdlePilot pilot;
+  MapShield shield;
+  Fixture(world::Layout l, MapShieldOptions o)
+      : layout(std::move(l)), dyn(layout, fw::FlightParams{}), shield(pilot, layout, dyn, o) {}
+};
+
+world::Layout empty_arena() {
+  world::Layout l;
+  l.target.start = {250, 250};
+  return l;
+}
+
+TEST(MapShield, OpenGroundNeedsNoStraightRunAndNoTurn) {
+  Fixture f(empty_arena(), {});
+  const EscapePlan p = f.shield.find_plan({250, 250, 0.3}, -1);
+  EXPECT_TRUE(p.valid());
+  EXPECT_EQ(p.turn, 0u);
+  EXPECT_EQ(p.straight, 0u);
+  EXPECT_EQ(p.side, -1);  // the side asked for, when both are clear
+}
+
+TEST(MapShield, EveryPlanFoundFliesClearAndSomeNeedTheTurnFirst) {
+  // Random states in env8: each plan found is flown (turn, straight run, then 120
+  // ticks of orbit) and must keep d_min1 on the true geometry; some states have
+  // a plan only when it may start with a turn.
+  MapShieldOptions straight_only;
+  straight_only.turn_max = 0;
+  MapShieldOptions turning;
+  turning.turn_max = 20;
+  Fixture a(world::resolve_scenario("env8"), straight_only);
+  Fixture b(world::resolve_scenario("env8"), turning);
+  const double full = fw::heading_change_from_lat_acc(through_codec(fw::lat_acc_from_action(1.0f, fw::FlightParams{})),
+                                                      fw::FlightParams{});
+  tools::Rng rng(9);
+  int plans = 0, turn_only = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const world::UavState s{rng.uniform(0, 500), rng.uniform(0, 500), rng.uniform(-cfg::kPi, cfg::kPi)};
+    if (world::clearance(b.layout, {s.x, s.y}) <= world::kDMin1 + 1) continue;
+    EscapePlan p = b.shield.find_plan(s, rng.uniform() < 0.5 ? 1 : -1);
+    if (!p.valid()) continue;
+    ++plans;
+    turn_only += a.shield.find_plan(s, 1).valid() ? 0 : 1;
+    world::UavState q = s;
+    for (int t = 0; t < 200; ++t) {
+      const world::UavState next = world::kinematic_step(q, p.first() * full);
+      ASSERT_GT(world::clearance(b.layout, {next.x, next.y}), world::kDMin1) << "state " << i << " tick " << t;
+      ASSERT_FALSE(world::segment_blocked(b.layout, {q.x, q.y}, {next.x, next.y})) << "state " << i << " tick " << t;
+      q = next;
+      p = p.next();
+    }
+  }
+  EXPECT_GT(plans, 500);
+  EXPECT_GT(turn_only, 0);
+}
+
+TEST(MapShield, ChordsNearAWallAreRefused) {
+  Fixture f(empty_arena(), {});
+  EXPECT_TRUE(f.shield.chord_clear({250, 250}, {253, 250}));
+  EXPECT_FALSE(f.shield.chord_clear({250, 497.6}, {253, 497.6}));  // 2.4 m < d_min1 + 0.5 m
+  EXPECT_FALSE(f.shield.chord_clear({250, 250}, {250, 501}));      // leaves the arena
+}
+
+TEST(MapShield, PlanNextSpendsTheTurnThenTheStraightRunThenOrbitsForEver) {
+  EscapePlan p{2, -1, 1, 1};
+  EXPECT_EQ(p.first(), -1);
+  p = p.next();
+  EXPECT_EQ(p.first(), -1);
+  p = p.next();
+  EXPECT_EQ(p.first(), 0);
+  p = p.next();
+  EXPECT_EQ(p.first(), 1);
+  p = p.next();
+  EXPECT_EQ(p.first(), 1);
+  EXPECT_TRUE(p.valid());
+}
+
+struct HostileRun {
+  std::uint64_t episodes = 0;
+  std::uint64_t collisions = 0;
+  std::uint64_t interventions = 0;
+};
+
+HostileRun fly(const world::Layout& layout, HostileKind kind, bool shielded, std::uint32_t episodes) {
+  KinematicDynamics dyn(layout, fw::FlightParams{});
+  HostilePilot pilot(kind, 11);
+  MapShieldOptions o;
+  o.turn_max = 20;
+  MapShield shield(pilot, layout, dyn, o);
+  FlightComputer& fc = shielded ? static_cast<FlightComputer&>(shield) : pilot;
+  EpisodeOptions eo;
+  eo.seed = 21;
+  eo.max_ticks = 300;
+  HostileRun r;
+  for (std::uint32_t ep = 0; ep < episodes; ++ep) {
+    const EpisodeResult e = run_episode(layout, dyn, fc, ep, eo);
+    ++r.episodes;
+    r.collisions += e.outcome == world::Outcome::kCollision ? 1u : 0u;
+    r.interventions += shielded ? shield.episode_overrides() : 0u;
+    EXPECT_FALSE(shielded && shield.start_unprotected()) << "episode " << ep;
+  }
+  return r;
+}
+
+// SPEC §7: from a safe start no hostile pilot behind the shield collides under the
+// kinematic model. The unshielded runs show the pilots do collide.
+TEST(MapShield, HostilePilotsNeverCollideBehindIt) {
+  tools::Rng rng(1000);
+  const world::Layout dense = world::generate_layout(world::Family::kDense, false, rng);
+  std::uint64_t flown = 0, unshielded_collisions = 0;
+  for (const world::Layout* l : {&dense}) {
+    for (const HostileKind k : {HostileKind::kTurn, HostileKind::kFlip, HostileKind::kNan, HostileKind::kRandom}) {
+      const HostileRun on = fly(*l, k, true, 60);
+      EXPECT_EQ(on.collisions, 0u) << hostile_name(k);
+      EXPECT_GT(on.interventions, 0u) << hostile_name(k);
+      flown += on.episodes;
+      if (k != HostileKind::kNan) unshielded_collisions += fly(*l, k, false, 60).collisions;
+    }
+  }
+  EXPECT_GE(flown, 200u);
+  EXPECT_GT(unshielded_collisions, 0u);
+}
+
+TEST(MapShield, HostilePilotsNeverCollideOnEnv8) {
+  const world::Layout env8 = world::resolve_scenario("env8");
+  for (const HostileKind k : {HostileKind::kTurn, HostileKind::kFlip, HostileKind::kRandom}) {
+    EXPECT_EQ(fly(env8, k, true, 30).collisions, 0u) << hostile_name(k);
+  }
+}
+
+}  // namespace
+}  // namespace arcpilot::sil
