@@ -268,7 +268,7 @@ TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
   const std::string out = dir.file("out");
   const Refusals cases = {
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "on"},
-       "unknown --shield 'on' (off, map)"},
+       "unknown --shield 'on' (off, map, rays, seen)"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--pilot", "drunk"},
        "unknown --pilot 'drunk' (policy, turn, flip, nan, random)"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "map", "--shield-turn",

@@ -304,6 +304,8 @@ struct EvalArgs {
   std::string pilot = "policy";
   std::uint32_t straight_max = arcpilot::sil::MapShieldOptions{}.straight_max;
   std::uint32_t turn_max = arcpilot::sil::MapShieldOptions{}.turn_max;
+  double fan_shrink = 0;
+  std::string recovery = "nearest";
   double margin = arcpilot::sil::MapShieldOptions{}.margin_m;
   bool json = false;
 };
@@ -313,13 +315,19 @@ void run_eval(const EvalArgs& a) {
   if (!arcpilot::sil::parse_mode(a.mode, opt.mode)) fail("eval", "unknown --mode '" + a.mode + "' (capture, tracking)");
   if (!arcpilot::fw::parse_tracker(a.tracker, opt.tracker))
     fail("eval", "unknown --tracker '" + a.tracker + "' (policy, orbit)");
-  if (a.shield == "map") {
+  if (a.shield == "map" || a.shield == "rays" || a.shield == "seen") {
     opt.map_shield = arcpilot::sil::MapShieldOptions{};
+    if (a.shield == "rays") opt.map_shield->map = arcpilot::sil::ShieldMapKind::kRays;
+    if (a.shield == "seen") opt.map_shield->map = arcpilot::sil::ShieldMapKind::kSeen;
+    opt.map_shield->fan_shrink = a.fan_shrink;
+    opt.map_shield->nearest = a.recovery == "nearest";
+    if (a.recovery != "nearest" && a.recovery != "plan")
+      fail("eval", "unknown --shield-recovery '" + a.recovery + "' (nearest, plan)");
     opt.map_shield->straight_max = a.straight_max;
     opt.map_shield->turn_max = a.turn_max;
     opt.map_shield->margin_m = a.margin;
   } else if (a.shield != "off") {
-    fail("eval", "unknown --shield '" + a.shield + "' (off, map)");
+    fail("eval", "unknown --shield '" + a.shield + "' (off, map, rays, seen)");
   }
   if (a.pilot != "policy") {
     arcpilot::sil::HostileKind k{};
@@ -410,6 +418,7 @@ void run_eval(const EvalArgs& a) {
   if (opt.map_shield) {
     j["shield_straight"] = opt.map_shield->straight_max;
     j["shield_turn"] = opt.map_shield->turn_max;
+    j["shield_recovery"] = opt.map_shield->nearest ? "nearest" : "plan";
     j["shield_margin"] = opt.map_shield->margin_m;
   }
   if (a.json) {
@@ -497,7 +506,8 @@ void add_train_commands(CLI::App& app) {
       ->transform(tools::integer_in<std::uint32_t>(0, kMaxEvalEpisodes));
   e->add_option("--episodes-out", ea->episodes_out, "write one JSON line per episode (outcome, steps) to this file");
   e->add_option("--shield", ea->shield,
-                "off, or map: the reference monitor with the true map (host only, docs/SHIELD.md)")
+                "off; map: the reference monitor with the true map; rays: on the surfaces the rays hit; seen: on the "
+                "ground they swept (host only, docs/SHIELD.md)")
       ->capture_default_str();
   e->add_option("--pilot", ea->pilot, "policy (the blob), or a hostile pilot: turn, flip, nan, random")
       ->capture_default_str();
@@ -507,6 +517,13 @@ void add_train_commands(CLI::App& app) {
   e->add_option("--shield-turn", ea->turn_max, "map shield: longest full turn an escape plan may start with, ticks")
       ->capture_default_str()
       ->transform(tools::integer_in<std::uint32_t>(0, 80));
+  e->add_option("--shield-fan", ea->fan_shrink,
+                "seen shield: share of the shorter neighbouring ray taken as a free fan")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  e->add_option("--shield-recovery", ea->recovery,
+                "map shield: nearest (the action nearest the pilot's that keeps a plan) or plan (the committed plan)")
+      ->capture_default_str();
   e->add_option("--shield-margin", ea->margin, "map shield: clearance kept over d_min1 on every chord, m")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 20.0));

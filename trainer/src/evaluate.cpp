@@ -30,7 +30,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   res.summary.scenario = layout.name;
   res.summary.mode = opt.mode;
   res.summary.tracker = opt.tracker;
-  if (shield) res.summary.shield = "map";
+  if (shield) res.summary.shield = sil::shield_map_name(opt.map_shield->map);
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint32_t ep = 0; ep < opt.episodes; ++ep) {
     if (opt.stop != nullptr && (res.stopped_by = opt.stop->load()) != 0) break;
@@ -39,6 +39,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
     if (shield) {
       res.episodes.back().interventions = shield->episode_overrides();
       res.episodes.back().unprotected_start = shield->start_unprotected();
+      res.episodes.back().ended_unprotected = !shield->holding();
     }
     res.summary.add(res.episodes.back());
   }

@@ -33,6 +33,7 @@ void Summary::add(const EpisodeResult& r) {
   d0_max_after_capture = std::max(d0_max_after_capture, r.d0_max_after_capture);
   interventions += r.interventions;
   unprotected_starts += r.unprotected_start ? 1u : 0u;
+  unprotected_collisions += r.ended_unprotected && r.outcome == world::Outcome::kCollision ? 1u : 0u;
 }
 
 nlohmann::json Summary::to_json() const {
@@ -56,6 +57,7 @@ nlohmann::json Summary::to_json() const {
     j["interventions"] = interventions;
     j["intervention_rate"] = ticks ? static_cast<double>(interventions) / static_cast<double>(ticks) : 0.0;
     j["unprotected_starts"] = unprotected_starts;
+    j["unprotected_collisions"] = unprotected_collisions;
   }
   if (mode == EvalMode::kTracking) {
     j["tracker"] = fw::tracker_name(tracker);

@@ -39,6 +39,7 @@ struct EpisodeResult {
   // Under a shield (SPEC §7): ticks the recovery flew, and whether the start left it nothing to hold.
   std::uint32_t interventions = 0;
   bool unprotected_start = false;
+  bool ended_unprotected = false;  // the last tick flew with no plan held
 };
 
 // The trajectory CSV (SPEC §5): one row per UAV per tick, the same columns

@@ -17,7 +17,9 @@
 // only: the plans are eq. 14's. Host only; the firmware has no map.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "arcpilot/fw/flight_params.hpp"
@@ -27,12 +29,27 @@
 
 namespace arcpilot::sil {
 
-// A lower bound of world::clearance anywhere in the arena: exact values on a grid,
-// less the distance to the nearest node (clearance is 1-Lipschitz).
-class ClearanceGrid {
+// What the monitor believes about the ground: a clearance it may rely on.
+class ShieldMap {
+ public:
+  virtual ~ShieldMap() = default;
+  // A new episode, then each tick's sensor set at the true state.
+  virtual void reset() {}
+  virtual void observe(const fw::SensorSet&, const world::UavState&) {}
+  virtual double lower_bound(world::Vec2 p) const = 0;
+  // Whether lower_bound(p) >= need (a map may answer it faster).
+  virtual bool clear_by(world::Vec2 p, double need) const { return lower_bound(p) >= need; }
+  // True when lower_bound is cheap far out, so an orbit may be cleared by one
+  // look-up at its centre; false: each chord of its first lap is checked.
+  virtual bool far_lookups() const { return true; }
+};
+
+// The truth: a lower bound of world::clearance anywhere in the arena, from exact
+// values on a grid less the distance to the nearest node (clearance is 1-Lipschitz).
+class ClearanceGrid final : public ShieldMap {
  public:
   ClearanceGrid(const world::Layout& layout, double cell_m);
-  double lower_bound(world::Vec2 p) const;
+  double lower_bound(world::Vec2 p) const override;
 
  private:
   double cell_;
@@ -40,11 +57,70 @@ class ClearanceGrid {
   std::vector<float> c_;
 };
 
+// What the rays have shown this episode: each tick's hits, neighbouring ones closer
+// than `join_m` joined into segments, kept within `keep_m` of the UAV. Ground no ray
+// has hit counts as free, so this is a model of a sensed shield, not a bound: it can
+// be wrong, and then its plans can fail.
+class RayEvidence final : public ShieldMap {
+ public:
+  RayEvidence(double join_m, double keep_m) : join_(join_m), keep_(keep_m) {}
+  void reset() override { segs_.clear(); }
+  void observe(const fw::SensorSet& s, const world::UavState& u) override;
+  double lower_bound(world::Vec2 p) const override;
+
+ private:
+  struct Seg {
+    world::Vec2 a, b;
+  };
+  double join_, keep_;
+  std::vector<Seg> segs_;
+};
+
+// Ground the rays have swept: a 1 m grid of unknown, seen-free and hit cells. Free
+// are the cells each ray passed through, the strip between a ray and the same ray a
+// tick earlier, and (fan_shrink > 0) the fan between neighbouring rays out to that
+// share of the shorter one. lower_bound is the distance to the nearest cell not seen
+// free (up to a cap): unknown ground counts as blocked. It assumes obstacles too big
+// and too blunt to hide between rays 3 m apart (docs/SHIELD.md).
+class SeenGrid final : public ShieldMap {
+ public:
+  SeenGrid(double size_m, double fan_shrink, double cap_m);
+  void reset() override;
+  void observe(const fw::SensorSet& s, const world::UavState& u) override;
+  double lower_bound(world::Vec2 p) const override;
+  bool clear_by(world::Vec2 p, double need) const override;
+  bool far_lookups() const override { return false; }
+
+ private:
+  enum : std::uint8_t { kUnknown = 0, kFree = 1, kHit = 2 };
+  void mark(world::Vec2 p, std::uint8_t v);
+  void fill(world::Vec2 a, world::Vec2 b, world::Vec2 c, world::Vec2 d);  // the quad a-b-c-d, as free
+  int n_;
+  double fan_, cap_;
+  std::vector<std::uint8_t> cell_;
+  bool have_prev_ = false;
+  world::Vec2 prev_p_{};
+  std::array<double, arch::kRays> prev_d_{};
+  std::array<world::Vec2, arch::kRays> prev_dir_{};
+};
+
+enum class ShieldMapKind { kTruth, kRays, kSeen };
+inline const char* shield_map_name(ShieldMapKind k) {
+  return k == ShieldMapKind::kTruth ? "map" : (k == ShieldMapKind::kRays ? "rays" : "seen");
+}
+
 struct MapShieldOptions {
+  ShieldMapKind map = ShieldMapKind::kTruth;
+  double join_m = 25.0;             // rays: neighbouring hits closer than this are one surface
+  double keep_m = 150.0;            // rays: evidence farther than this is dropped
+  double fan_shrink = 0.0;          // seen: share of the shorter neighbouring ray taken as a free fan
   std::uint32_t turn_max = 20;      // ticks of full turn the plan may start with
   std::uint32_t straight_max = 20;  // ticks of straight flight before the escape turn
   double margin_m = 0.5;            // kept over d_min1 along every chord
   double grid_cell_m = 0.5;
+  // Recovery: the action nearest the pilot's (of a_n = -1, -0.75, ..., 1) that keeps
+  // a plan, before the committed plan's own next action.
+  bool nearest = true;
 };
 
 struct EscapePlan {
@@ -71,6 +147,8 @@ class MapShield final : public FlightComputer {
   std::uint32_t episode_overrides() const { return overrides_; }
   // The episode's start had no clear plan: outside the model, nothing protected it.
   bool start_unprotected() const { return start_unprotected_; }
+  // A plan is held for the state the last command flies to.
+  bool holding() const { return plan_.valid(); }
 
   // For tests: the first clear plan (fewest turn ticks, then shortest straight,
   // then `prefer`'s side) from s.
@@ -86,7 +164,7 @@ class MapShield final : public FlightComputer {
   FlightComputer& pilot_;
   const Dynamics& dyn_;
   MapShieldOptions opt_;
-  ClearanceGrid grid_;
+  std::unique_ptr<ShieldMap> map_;
   fw::FlightParams fp_{};
   double full_turn_ = 0;  // heading change of a full-turn command as the bus delivers it
   float full_lat_ = 0;    // that command

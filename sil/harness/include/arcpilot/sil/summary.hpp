@@ -38,6 +38,7 @@ struct Summary {
   std::string shield;
   std::uint64_t interventions = 0;
   std::uint64_t unprotected_starts = 0;
+  std::uint64_t unprotected_collisions = 0;  // collisions on a tick flown with no plan held
 
   void add(const EpisodeResult& r);
   double success_rate() const { return episodes ? static_cast<double>(successes) / static_cast<double>(episodes) : 0; }
