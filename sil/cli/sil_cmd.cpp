@@ -22,6 +22,8 @@ struct SilArgs {
   std::string dynamics = "kinematic";
   std::string mode = "capture";
   std::string tracker = "orbit";
+  std::string shield = "off";
+  std::string pilot = "firmware";
   std::string faults;
   std::string out;
   bool json = false;
@@ -39,6 +41,16 @@ void run(SilArgs& a) {
   if (!sil::parse_dynamics(a.dynamics, a.opt.dynamics)) fail("--dynamics must be kinematic or ode, not " + a.dynamics);
   if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
   if (!fw::parse_tracker(a.tracker, a.opt.tracker)) fail("--tracker must be policy or orbit, not " + a.tracker);
+  if (a.shield == "map") {
+    a.opt.map_shield = sil::MapShieldOptions{};
+  } else if (a.shield != "off") {
+    fail("--shield must be off or map, not " + a.shield);
+  }
+  if (a.pilot != "firmware") {
+    sil::HostileKind k{};
+    if (!sil::parse_hostile(a.pilot, k)) fail("--pilot must be firmware, turn, flip, nan or random, not " + a.pilot);
+    a.opt.hostile = k;
+  }
   try {
     a.opt.faults = sil::parse_fault_spec(a.faults);
   } catch (const tools::Error& e) {
@@ -106,6 +118,12 @@ void add_sil_commands(CLI::App& app) {
   s->add_option("--dynamics", a->dynamics, "kinematic (paper eq. 14) or ode (Open Dynamics Engine)");
   s->add_option("--mode", a->mode, "capture (capture ends an episode) or tracking (500 ticks)");
   s->add_option("--tracker", a->tracker, "who flies after capture: orbit (rule-based standoff) or policy")
+      ->capture_default_str();
+  s->add_option("--shield", a->shield,
+                "off, or map: the reference monitor with the true map between firmware and airframe (docs/SHIELD.md)")
+      ->capture_default_str();
+  s->add_option("--pilot", a->pilot,
+                "firmware (its commands fly), or a hostile pilot in their place: turn, flip, nan, random")
       ->capture_default_str();
   s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE | slcan:PATH");
   s->add_option("--target", a->opt.target,

@@ -31,6 +31,13 @@ add_test(NAME SilCli.KinematicLoopbackEqualsEval
     sh $<TARGET_FILE:arcpilot> ${CMAKE_CURRENT_BINARY_DIR}/eval-vs-sil)
 set_tests_properties(SilCli.KinematicLoopbackEqualsEval PROPERTIES LABELS integration)
 
+# The same under the reference monitor, with a hostile pilot: the shield sits in the
+# one episode loop both commands share.
+add_test(NAME SilCli.KinematicLoopbackEqualsEvalUnderTheMapShield
+  COMMAND sh -c "set -e; rm -rf \"$2\"; mkdir -p \"$2\"; \"$1\" eval --blob \"$3\" --scenario env8 --episodes 30 --seed 6 --shield map --pilot random --episodes-out \"$2/eval.jsonl\" >/dev/null; \"$1\" sil --blob \"$3\" --scenario env8 --episodes 30 --seed 6 --dynamics kinematic --bus loopback --shield map --pilot random --out \"$2/sil\" --no-plots --quiet >/dev/null; test \$(wc -l < \"$2/eval.jsonl\") -eq 30; cmp \"$2/eval.jsonl\" \"$2/sil/episodes.jsonl\""
+    sh $<TARGET_FILE:arcpilot> ${CMAKE_CURRENT_BINARY_DIR}/eval-vs-sil-shield ${PROJECT_SOURCE_DIR}/firmware/weights/arc-fixed.bin)
+set_tests_properties(SilCli.KinematicLoopbackEqualsEvalUnderTheMapShield PROPERTIES LABELS integration)
+
 # The host commands run as processes: flags, file inputs, outputs, signals.
 add_executable(sil_cli_tests cli_test.cpp)
 target_link_libraries(sil_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json arcpilot_warnings)

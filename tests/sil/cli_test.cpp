@@ -277,6 +277,10 @@ TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "map",
         "--shield-margin", "-1"},
        "--shield-margin"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--shield", "rays"},
+       "--shield must be off or map, not rays"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--pilot", "drunk"},
+       "--pilot must be firmware, turn, flip, nan or random, not drunk"},
   };
   expect_refused_before_any_work(cases, out);
 }

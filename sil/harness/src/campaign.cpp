@@ -323,8 +323,18 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   const std::uint32_t max_misses =
       !faulty ? 10u : (pump ? std::numeric_limits<std::uint32_t>::max() : kFaultMaxConsecutiveMisses);
   BusFirmware bus_fc(lockstep, max_misses);
-  StoppableFirmware fc(bus_fc, opt.stop);
+  StoppableFirmware stoppable(bus_fc, opt.stop);
   std::unique_ptr<Dynamics> dyn = make_dynamics(opt.dynamics, layout, fw::FlightParams{});
+  std::optional<HostilePilot> hostile;
+  if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed);
+  FlightComputer& pilot = hostile ? static_cast<FlightComputer&>(*hostile) : stoppable;
+  std::optional<MapShield> shield;
+  if (opt.map_shield) {
+    MapShieldOptions so = *opt.map_shield;
+    so.arc_model = opt.dynamics == DynamicsKind::kOde;  // predict the airframe being flown
+    shield.emplace(pilot, layout, *dyn, so);
+  }
+  FlightComputer& fc = shield ? static_cast<FlightComputer&>(*shield) : pilot;
   EpisodeOptions eo;
   eo.seed = opt.seed;
   eo.mode = opt.mode;
@@ -335,6 +345,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   res.summary.scenario = layout.name;
   res.summary.mode = opt.mode;
   res.summary.tracker = opt.tracker;
+  if (shield) res.summary.shield = shield_map_name(opt.map_shield->map);
   const auto t0 = std::chrono::steady_clock::now();
   std::uint32_t ep = 0;
   try {
@@ -343,6 +354,11 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
       EpisodeResult r;
       try {
         r = run_episode(layout, *dyn, fc, ep, eo, rows);
+        if (shield) {
+          r.interventions = shield->episode_overrides();
+          r.unprotected_start = shield->start_unprotected();
+          r.ended_unprotected = !shield->holding();
+        }
       } catch (const FirmwareUnresponsive& e) {
         const auto ended = fw_ended();
         throw CampaignError(std::string(e.what()) + (ended ? "; " + *ended : std::string{}) + " in episode " +

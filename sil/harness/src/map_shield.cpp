@@ -190,6 +190,7 @@ MapShield::MapShield(FlightComputer& pilot, const world::Layout& layout, const D
     : pilot_(pilot), dyn_(dyn), opt_(opt), map_(make_map(layout, opt)), need_(world::kDMin1 + opt.margin_m) {
   full_lat_ = through_codec(fw::lat_acc_from_action(1.0f, fp_));
   full_turn_ = static_cast<double>(fw::heading_change_from_lat_acc(full_lat_, fp_));
+  sagitta_ = cfg::kSpeed * cfg::kDt / full_turn_ * (1 - std::cos(0.5 * full_turn_));
 }
 
 float MapShield::command_for(double heading_change) const {
@@ -200,7 +201,8 @@ float MapShield::command_for(double heading_change) const {
 bool MapShield::chord_clear(world::Vec2 a, world::Vec2 b) const {
   const double len = world::norm(b - a);
   const int k = std::max(1, static_cast<int>(std::ceil(len / opt_.grid_cell_m)));
-  const double half_gap = 0.5 * len / k;  // every point of the chord is this close to a sample
+  // Every point of the chord is this close to a sample; an arc's bulge adds its sagitta.
+  const double half_gap = 0.5 * len / k + (opt_.arc_model ? sagitta_ : 0.0);
   for (int i = 0; i <= k; ++i) {
     const double t = static_cast<double>(i) / k;
     if (!map_->clear_by(a + t * (b - a), need_ + half_gap)) return false;
@@ -218,21 +220,41 @@ EscapePlan EscapePlan::next() const {
   return n;
 }
 
-bool MapShield::orbit_clear(const world::UavState& s, int side) const {
-  // s is a vertex of the full-turn polygon; all its vertices lie on one circle
-  // (closed or not), so a clear disc around the centre clears it for ever.
+world::UavState MapShield::advance(const world::UavState& s, double a) const {
+  if (!opt_.arc_model) return world::kinematic_step(s, a);
+  // A constant lateral acceleration through the tick: an arc, whose chord points
+  // half the turn on and is shorter than the arc by sinc(a/2).
   const double step = cfg::kSpeed * cfg::kDt;
-  const double apothem = 0.5 * step / std::tan(0.5 * full_turn_);
-  const double circum = 0.5 * step / std::sin(0.5 * full_turn_);
-  const double h = s.psi + side * full_turn_;
-  const world::Vec2 mid{s.x + 0.5 * step * std::cos(h), s.y + 0.5 * step * std::sin(h)};
-  const double n = h + side * 0.5 * cfg::kPi;
-  const world::Vec2 centre{mid.x + apothem * std::cos(n), mid.y + apothem * std::sin(n)};
-  if (map_->far_lookups()) return map_->lower_bound(centre) >= circum + need_;
+  const double half = 0.5 * a;
+  const double chord = std::abs(half) > 1e-12 ? step * std::sin(half) / half : step;
+  return {s.x + chord * std::cos(s.psi + half), s.y + chord * std::sin(s.psi + half), world::wrap_angle(s.psi + a)};
+}
+
+bool MapShield::orbit_clear(const world::UavState& s, int side) const {
+  const double step = cfg::kSpeed * cfg::kDt;
+  world::Vec2 centre;
+  double reach = 0;
+  if (opt_.arc_model) {
+    // The airframe's full turn is a circle through s, tangent to the heading.
+    const double r = step / full_turn_;
+    const double n = s.psi + side * 0.5 * cfg::kPi;
+    centre = {s.x + r * std::cos(n), s.y + r * std::sin(n)};
+    reach = r;
+  } else {
+    // s is a vertex of the full-turn polygon; all its vertices lie on one circle
+    // (closed or not), so a clear disc around the centre clears it for ever.
+    const double apothem = 0.5 * step / std::tan(0.5 * full_turn_);
+    reach = 0.5 * step / std::sin(0.5 * full_turn_);
+    const double h = s.psi + side * full_turn_;
+    const world::Vec2 mid{s.x + 0.5 * step * std::cos(h), s.y + 0.5 * step * std::sin(h)};
+    const double n = h + side * 0.5 * cfg::kPi;
+    centre = {mid.x + apothem * std::cos(n), mid.y + apothem * std::sin(n)};
+  }
+  if (map_->far_lookups()) return map_->lower_bound(centre) >= reach + need_;
   // One lap, chord by chord (a lap of 40 closes to within rounding).
   world::UavState q = s;
   for (int k = 0; k <= 40; ++k) {
-    const world::UavState next = world::kinematic_step(q, side * full_turn_);
+    const world::UavState next = advance(q, side * full_turn_);
     if (!chord_clear({q.x, q.y}, {next.x, next.y})) return false;
     q = next;
   }
@@ -245,7 +267,7 @@ EscapePlan MapShield::find_straight_plan(world::UavState s, int prefer) const {
     for (const int side : {first, -first}) {
       if (orbit_clear(s, side)) return {0, 0, j, side};
     }
-    const world::UavState next = world::kinematic_step(s, 0.0);
+    const world::UavState next = advance(s, 0.0);
     if (!chord_clear({s.x, s.y}, {next.x, next.y})) break;
     s = next;
   }
@@ -259,7 +281,7 @@ EscapePlan MapShield::find_plan(const world::UavState& s0, int prefer) const {
   for (const int ts : {first, -first}) {
     world::UavState s = s0;
     for (std::uint32_t k = 1; k <= opt_.turn_max; ++k) {
-      const world::UavState next = world::kinematic_step(s, ts * full_turn_);
+      const world::UavState next = advance(s, ts * full_turn_);
       if (!chord_clear({s.x, s.y}, {next.x, next.y})) break;
       s = next;
       p = find_straight_plan(s, prefer);
@@ -282,7 +304,7 @@ fw::Command MapShield::exchange(const fw::SensorSet& sensors, std::uint32_t sim_
   // The candidate flies when its chord is clear and a plan is clear after it.
   const auto passes = [&](double a, EscapePlan& found) {
     if (!std::isfinite(a)) return false;
-    const world::UavState next = world::kinematic_step(s, a);
+    const world::UavState next = advance(s, a);
     if (!chord_clear({s.x, s.y}, {next.x, next.y})) return false;
     found = find_plan(next, plan_.valid() ? plan_.side : 0);
     return found.valid();

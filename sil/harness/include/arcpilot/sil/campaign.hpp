@@ -16,6 +16,8 @@
 #include "arcpilot/sil/dynamics.hpp"
 #include "arcpilot/sil/episode.hpp"
 #include "arcpilot/sil/fault_bus.hpp"
+#include "arcpilot/sil/hostile_pilot.hpp"
+#include "arcpilot/sil/map_shield.hpp"
 #include "arcpilot/sil/summary.hpp"
 #include "arcpilot/tools/aligned_blob.hpp"
 #include "arcpilot/tools/error.hpp"
@@ -42,9 +44,14 @@ struct CampaignOptions {
   DynamicsKind dynamics = DynamicsKind::kKinematic;
   EvalMode mode = EvalMode::kCapture;
   fw::TrackerKind tracker = fw::TrackerKind::kOrbit;  // who flies TRACK (arcpilot-fw --tracker)
-  std::string bus = "loopback";                       // loopback | unix:PATH | socketcan:IFACE | slcan:PATH
-  bool external_fw = false;                           // a firmware is already on the bus
-  std::filesystem::path fw_binary;                    // arcpilot-fw, for socket buses
+  // The reference monitor between the firmware's command and the airframe, when set
+  // (map_shield.hpp; host only: it reads the true map and state).
+  std::optional<MapShieldOptions> map_shield;
+  // A hostile pilot in place of the firmware's commands (hostile_pilot.hpp), when set.
+  std::optional<HostileKind> hostile;
+  std::string bus = "loopback";     // loopback | unix:PATH | socketcan:IFACE | slcan:PATH
+  bool external_fw = false;         // a firmware is already on the bus
+  std::filesystem::path fw_binary;  // arcpilot-fw, for socket buses
   // "": the host firmware; "mps2-an386": the board image under QEMU, on its own
   // SLCAN bus (target_image.hpp); `image` empty: the build's own image.
   std::string target;

@@ -121,6 +121,9 @@ struct MapShieldOptions {
   // Recovery: the action nearest the pilot's (of a_n = -1, -0.75, ..., 1) that keeps
   // a plan, before the committed plan's own next action.
   bool nearest = true;
+  // Predict the airframe as an arc per tick (the ODE body, a real aircraft) rather
+  // than eq. 14's turn-then-move.
+  bool arc_model = false;
 };
 
 struct EscapePlan {
@@ -158,6 +161,7 @@ class MapShield final : public FlightComputer {
  private:
   float command_for(double heading_change) const;
   bool orbit_clear(const world::UavState& s, int side) const;
+  world::UavState advance(const world::UavState& s, double a) const;
   // Straight-then-orbit plans from s.
   EscapePlan find_straight_plan(world::UavState s, int prefer) const;
 
@@ -169,6 +173,7 @@ class MapShield final : public FlightComputer {
   double full_turn_ = 0;  // heading change of a full-turn command as the bus delivers it
   float full_lat_ = 0;    // that command
   double need_ = 0;       // d_min1 + margin
+  double sagitta_ = 0;    // of a full-turn arc over its chord
   EscapePlan plan_{};     // committed: from the state being flown from
   std::uint32_t overrides_ = 0;
   bool start_unprotected_ = false;
