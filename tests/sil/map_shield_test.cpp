@@ -10,6 +10,7 @@
 #include "arcpilot/sil/episode.hpp"
 #include "arcpilot/sil/hostile_pilot.hpp"
 #include "arcpilot/sil/kinematic_dynamics.hpp"
+#include "arcpilot/sil/ode_dynamics.hpp"
 #include "arcpilot/tools/rng.hpp"
 #include "arcpilot/world/generator.hpp"
 #include "arcpilot/world/geometry.hpp"
@@ -95,6 +96,33 @@ TEST(MapShield, EveryPlanFoundFliesClearAndSomeNeedTheTurnFirst) {
   }
   EXPECT_GT(plans, 500);
   EXPECT_GT(turn_only, 0);
+}
+
+TEST(MapShield, UnderTheArcModelEveryPlanFlownByTheOdeBodyStaysClear) {
+  // The arc model's plans, flown by the ODE airframe itself through every physics step.
+  MapShieldOptions o;
+  o.arc_model = true;
+  Fixture f(world::resolve_scenario("env8"), o);
+  OdeDynamics ode(f.layout, fw::FlightParams{});
+  const float full = through_codec(fw::lat_acc_from_action(1.0f, fw::FlightParams{}));
+  tools::Rng rng(12);
+  int plans = 0;
+  std::vector<world::Vec2> path;
+  for (int i = 0; i < 400 && plans < 60; ++i) {
+    const world::UavState s{rng.uniform(0, 500), rng.uniform(0, 500), rng.uniform(-cfg::kPi, cfg::kPi)};
+    if (world::clearance(f.layout, {s.x, s.y}) <= world::kDMin1 + 1) continue;
+    EscapePlan p = f.shield.find_plan(s, rng.uniform() < 0.5 ? 1 : -1);
+    if (!p.valid()) continue;
+    ++plans;
+    ode.reset(s);
+    for (int t = 0; t < 100; ++t) {
+      ode.step(p.first() * static_cast<double>(full), path);
+      for (const world::Vec2& q : path)
+        ASSERT_GT(world::clearance(f.layout, q), world::kDMin1) << "state " << i << " tick " << t;
+      p = p.next();
+    }
+  }
+  EXPECT_EQ(plans, 60);
 }
 
 TEST(MapShield, ChordsNearAWallAreRefused) {
