@@ -146,6 +146,47 @@ TEST(MapShield, PlanNextSpendsTheTurnThenTheStraightRunThenOrbitsForEver) {
   EXPECT_TRUE(p.valid());
 }
 
+fw::SensorSet rays_all(float range, float psi) {
+  fw::SensorSet s;
+  s.psi_rad = psi;
+  s.speed_mps = 3;
+  s.ranges_m.fill(range);
+  return s;
+}
+
+TEST(RayEvidence, HitsAreSurfacesAndNeighbouringHitsJoin) {
+  RayEvidence e(25.0, 150.0);
+  EXPECT_GT(e.lower_bound({250, 250}), 100.0);  // nothing seen: all free
+  // All nine rays hit at 10 m, heading +x: neighbours 3.9 m apart join into one arc.
+  e.observe(rays_all(10.0f, 0.0f), {250, 250, 0});
+  EXPECT_NEAR(e.lower_bound({260, 250}), 0.0, 1e-6);  // the hit straight ahead
+  const world::Vec2 between{250 + 10 * std::cos(cfg::kPi / 16), 250 + 10 * std::sin(cfg::kPi / 16)};
+  EXPECT_LT(e.lower_bound(between), 0.2);  // on the joined segment, not only at the hits
+  EXPECT_NEAR(e.lower_bound({250, 250}), 10.0 * std::cos(cfg::kPi / 16), 1e-3);
+  e.reset();
+  EXPECT_GT(e.lower_bound({260, 250}), 100.0);
+  // Nothing within d_max: no evidence.
+  e.observe(rays_all(50.0f, 0.0f), {250, 250, 0});
+  EXPECT_GT(e.lower_bound({300, 250}), 100.0);
+}
+
+TEST(SeenGrid, OnlySweptGroundIsFreeAndHitsStayBlocked) {
+  SeenGrid g(500.0, 0.0, 5.0);
+  EXPECT_FALSE(g.clear_by({250, 250}, 1.0));  // nothing seen: blocked
+  // Two ticks flying +x with nothing in range: the strips between the two scans are seen.
+  g.observe(rays_all(50.0f, 0.0f), {250, 250, 0});
+  EXPECT_FALSE(g.clear_by({251.5, 270}, 1.0));  // one scan: rays, not area
+  g.observe(rays_all(50.0f, 0.0f), {253, 250, 0});
+  EXPECT_TRUE(g.clear_by({251.5, 270}, 1.0));  // inside the +90 degree ray's strip
+  EXPECT_FALSE(g.clear_by({280, 270}, 1.0));   // between rays: never swept
+  // A hit ahead: its cell is blocked for good, however often a ray passes by.
+  g.observe(rays_all(20.0f, 0.0f), {256, 250, 0});
+  EXPECT_LT(g.lower_bound({276.5, 250.5}), 0.5);
+  g.observe(rays_all(50.0f, 0.0f), {259, 250, 0});
+  EXPECT_LT(g.lower_bound({276.5, 250.5}), 0.5);
+  EXPECT_LT(g.lower_bound({NAN, 0}), 0.0);
+}
+
 struct HostileRun {
   std::uint64_t episodes = 0;
   std::uint64_t collisions = 0;

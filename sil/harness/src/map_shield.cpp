@@ -135,29 +135,11 @@ void SeenGrid::observe(const fw::SensorSet& s, const world::UavState& u) {
   prev_dir_ = dir;
 }
 
-bool SeenGrid::clear_by(world::Vec2 p, double need) const {
-  if (!std::isfinite(p.x) || !std::isfinite(p.y)) return false;
-  const int r = static_cast<int>(std::ceil(need)) + 1;
-  const int ci = static_cast<int>(std::floor(p.x)), cj = static_cast<int>(std::floor(p.y));
-  for (int j = cj - r; j <= cj + r; ++j) {
-    for (int i = ci - r; i <= ci + r; ++i) {
-      const bool inside = i >= 0 && j >= 0 && i < n_ && j < n_;
-      if (inside &&
-          cell_[static_cast<std::size_t>(j) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(i)] == kFree)
-        continue;
-      const double dx = std::max({static_cast<double>(i) - p.x, 0.0, p.x - static_cast<double>(i + 1)});
-      const double dy = std::max({static_cast<double>(j) - p.y, 0.0, p.y - static_cast<double>(j + 1)});
-      if (dx * dx + dy * dy < need * need) return false;
-    }
-  }
-  return true;
-}
-
-double SeenGrid::lower_bound(world::Vec2 p) const {
+double SeenGrid::nearest_unfree(world::Vec2 p, double radius, double enough) const {
   if (!std::isfinite(p.x) || !std::isfinite(p.y)) return -1;
-  const int r = static_cast<int>(std::ceil(cap_)) + 1;
+  const int r = static_cast<int>(std::ceil(radius)) + 1;
   const int ci = static_cast<int>(std::floor(p.x)), cj = static_cast<int>(std::floor(p.y));
-  double best = cap_;
+  double best = radius;
   for (int j = cj - r; j <= cj + r; ++j) {
     for (int i = ci - r; i <= ci + r; ++i) {
       const bool inside = i >= 0 && j >= 0 && i < n_ && j < n_;
@@ -168,10 +150,15 @@ double SeenGrid::lower_bound(world::Vec2 p) const {
       const double dx = std::max({static_cast<double>(i) - p.x, 0.0, p.x - static_cast<double>(i + 1)});
       const double dy = std::max({static_cast<double>(j) - p.y, 0.0, p.y - static_cast<double>(j + 1)});
       best = std::min(best, std::sqrt(dx * dx + dy * dy));
+      if (best < enough) return best;
     }
   }
   return best;
 }
+
+bool SeenGrid::clear_by(world::Vec2 p, double need) const { return nearest_unfree(p, need, need) >= need; }
+
+double SeenGrid::lower_bound(world::Vec2 p) const { return nearest_unfree(p, cap_, -1); }
 
 namespace {
 constexpr int kLadder = 9;  // recovery actions a_n = -1, -0.75, ..., 1

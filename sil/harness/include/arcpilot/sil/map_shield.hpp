@@ -94,6 +94,9 @@ class SeenGrid final : public ShieldMap {
  private:
   enum : std::uint8_t { kUnknown = 0, kFree = 1, kHit = 2 };
   void mark(world::Vec2 p, std::uint8_t v);
+  // Distance from p to the nearest cell not seen free, capped at `radius`; it stops
+  // early once below `enough`. -1 for a non-finite p.
+  double nearest_unfree(world::Vec2 p, double radius, double enough) const;
   void fill(world::Vec2 a, world::Vec2 b, world::Vec2 c, world::Vec2 d);  // the quad a-b-c-d, as free
   int n_;
   double fan_, cap_;
