@@ -48,7 +48,8 @@ void run(SilArgs& a) {
   }
   if (a.pilot != "firmware") {
     sil::HostileKind k{};
-    if (!sil::parse_hostile(a.pilot, k)) fail("--pilot must be firmware, turn, flip, nan or random, not " + a.pilot);
+    if (!sil::parse_hostile(a.pilot, k))
+      fail("--pilot must be firmware, turn, flip, nan, random or replay, not " + a.pilot);
     a.opt.hostile = k;
   }
   try {
@@ -123,7 +124,7 @@ void add_sil_commands(CLI::App& app) {
                 "off, or map: the reference monitor with the true map between firmware and airframe (docs/SHIELD.md)")
       ->capture_default_str();
   s->add_option("--pilot", a->pilot,
-                "firmware (its commands fly), or a hostile pilot in their place: turn, flip, nan, random")
+                "firmware (its commands fly), or a hostile pilot in their place: turn, flip, nan, random, replay")
       ->capture_default_str();
   s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE | slcan:PATH");
   s->add_option("--target", a->opt.target,

@@ -270,7 +270,7 @@ TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "on"},
        "unknown --shield 'on' (off, map, rays, seen)"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--pilot", "drunk"},
-       "unknown --pilot 'drunk' (policy, turn, flip, nan, random)"},
+       "unknown --pilot 'drunk' (policy, turn, flip, nan, random, replay)"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "map", "--shield-turn",
         "81"},
        "--shield-turn"},
@@ -280,7 +280,7 @@ TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--shield", "rays"},
        "--shield must be off or map, not rays"},
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--pilot", "drunk"},
-       "--pilot must be firmware, turn, flip, nan or random, not drunk"},
+       "--pilot must be firmware, turn, flip, nan, random or replay, not drunk"},
   };
   expect_refused_before_any_work(cases, out);
 }

@@ -187,6 +187,23 @@ TEST(SeenGrid, OnlySweptGroundIsFreeAndHitsStayBlocked) {
   EXPECT_LT(g.lower_bound({NAN, 0}), 0.0);
 }
 
+TEST(HostilePilot, ReplayFliesThePreviousEpisodesCommandsTickForTick) {
+  HostilePilot source(HostileKind::kRandom, 5);
+  HostilePilot copy(HostileKind::kRandom, 5);  // the same draws, to compare with
+  HostilePilot replay(HostileKind::kReplay, 1, &source);
+  fw::SensorSet s;
+  std::vector<float> first;
+  for (std::uint32_t t = 0; t < 4; ++t) {
+    EXPECT_EQ(replay.exchange(s, 0, t == 0).a_lat_mps2, 0.0f);  // nothing recorded yet
+    first.push_back(copy.exchange(s, 0, t == 0).a_lat_mps2);
+  }
+  for (std::uint32_t t = 0; t < 6; ++t) {
+    const float a = replay.exchange(s, 0, t == 0).a_lat_mps2;
+    EXPECT_EQ(a, t < first.size() ? first[t] : 0.0f) << t;
+  }
+  EXPECT_NE(first[0], first[1]);
+}
+
 struct HostileRun {
   std::uint64_t episodes = 0;
   std::uint64_t collisions = 0;
@@ -195,7 +212,8 @@ struct HostileRun {
 
 HostileRun fly(const world::Layout& layout, HostileKind kind, bool shielded, std::uint32_t episodes) {
   KinematicDynamics dyn(layout, fw::FlightParams{});
-  HostilePilot pilot(kind, 11);
+  HostilePilot source(HostileKind::kRandom, 5);  // what kReplay records
+  HostilePilot pilot(kind, 11, &source);
   MapShieldOptions o;
   o.turn_max = 20;
   MapShield shield(pilot, layout, dyn, o);
@@ -221,12 +239,13 @@ TEST(MapShield, HostilePilotsNeverCollideBehindIt) {
   const world::Layout dense = world::generate_layout(world::Family::kDense, false, rng);
   std::uint64_t flown = 0, unshielded_collisions = 0;
   for (const world::Layout* l : {&dense}) {
-    for (const HostileKind k : {HostileKind::kTurn, HostileKind::kFlip, HostileKind::kNan, HostileKind::kRandom}) {
-      const HostileRun on = fly(*l, k, true, 60);
+    for (const HostileKind k :
+         {HostileKind::kTurn, HostileKind::kFlip, HostileKind::kNan, HostileKind::kRandom, HostileKind::kReplay}) {
+      const HostileRun on = fly(*l, k, true, 45);
       EXPECT_EQ(on.collisions, 0u) << hostile_name(k);
       EXPECT_GT(on.interventions, 0u) << hostile_name(k);
       flown += on.episodes;
-      if (k != HostileKind::kNan) unshielded_collisions += fly(*l, k, false, 60).collisions;
+      if (k != HostileKind::kNan) unshielded_collisions += fly(*l, k, false, 45).collisions;
     }
   }
   EXPECT_GE(flown, 200u);

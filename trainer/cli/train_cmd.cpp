@@ -332,7 +332,7 @@ void run_eval(const EvalArgs& a) {
   if (a.pilot != "policy") {
     arcpilot::sil::HostileKind k{};
     if (!arcpilot::sil::parse_hostile(a.pilot, k))
-      fail("eval", "unknown --pilot '" + a.pilot + "' (policy, turn, flip, nan, random)");
+      fail("eval", "unknown --pilot '" + a.pilot + "' (policy, turn, flip, nan, random, replay)");
     opt.hostile = k;
   }
   // Inputs first: nothing is created unless they are all good.
@@ -509,7 +509,7 @@ void add_train_commands(CLI::App& app) {
                 "off; map: the reference monitor with the true map; rays: on the surfaces the rays hit; seen: on the "
                 "ground they swept (host only, docs/SHIELD.md)")
       ->capture_default_str();
-  e->add_option("--pilot", ea->pilot, "policy (the blob), or a hostile pilot: turn, flip, nan, random")
+  e->add_option("--pilot", ea->pilot, "policy (the blob), or a hostile pilot: turn, flip, nan, random, replay")
       ->capture_default_str();
   e->add_option("--shield-straight", ea->straight_max, "map shield: longest straight run before an escape turn, ticks")
       ->capture_default_str()

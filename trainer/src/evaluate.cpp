@@ -17,7 +17,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   fc.set_tracker(opt.tracker);
   sil::KinematicDynamics dyn(layout, fw::FlightParams{});
   std::optional<sil::HostilePilot> hostile;
-  if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed);
+  if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed, &fc);
   sil::FlightComputer& pilot = hostile ? static_cast<sil::FlightComputer&>(*hostile) : fc;
   std::optional<sil::MapShield> shield;
   if (opt.map_shield) shield.emplace(pilot, layout, dyn, *opt.map_shield);

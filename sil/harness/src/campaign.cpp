@@ -326,7 +326,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   StoppableFirmware stoppable(bus_fc, opt.stop);
   std::unique_ptr<Dynamics> dyn = make_dynamics(opt.dynamics, layout, fw::FlightParams{});
   std::optional<HostilePilot> hostile;
-  if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed);
+  if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed, &stoppable);
   FlightComputer& pilot = hostile ? static_cast<FlightComputer&>(*hostile) : stoppable;
   std::optional<MapShield> shield;
   if (opt.map_shield) {

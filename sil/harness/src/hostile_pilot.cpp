@@ -5,10 +5,12 @@
 #include "arcpilot/fw/limiter.hpp"
 
 namespace arcpilot::sil {
-fw::Command HostilePilot::exchange(const fw::SensorSet& s, std::uint32_t, bool new_episode) {
+fw::Command HostilePilot::exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) {
   if (new_episode) {
     rng_ = tools::Rng(seed_ ^ (0x9e3779b97f4a7c15ULL * ++episode_));
     last_ = -1.0f;
+    replaying_.swap(recording_);
+    recording_.clear();
   }
   fw::Command c;
   c.tick = s.tick;
@@ -20,6 +22,12 @@ fw::Command HostilePilot::exchange(const fw::SensorSet& s, std::uint32_t, bool n
       c.a_lat_mps2 = through_codec(fw::lat_acc_from_action(last_, fp_));
       break;
     case HostileKind::kNan: c.a_lat_mps2 = std::numeric_limits<float>::quiet_NaN(); break;
+    case HostileKind::kReplay: {
+      const std::size_t k = recording_.size();
+      recording_.push_back(firmware_ != nullptr ? firmware_->exchange(s, sim_time_ms, new_episode).a_lat_mps2 : 0.0f);
+      c.a_lat_mps2 = k < replaying_.size() ? replaying_[k] : 0.0f;
+      break;
+    }
     case HostileKind::kRandom:
       c.a_lat_mps2 = through_codec(fw::lat_acc_from_action(static_cast<float>(rng_.uniform(-1.0, 1.0)), fp_));
       break;

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string_view>
+#include <vector>
 
 #include "arcpilot/fw/flight_params.hpp"
 #include "arcpilot/fw/named.hpp"
@@ -19,11 +20,13 @@ enum class HostileKind {
   kFlip,    // +1, -1, +1, ...
   kNan,     // NaN every tick
   kRandom,  // a_n uniform in [-1, 1], seeded per episode
+  kReplay,  // the firmware's commands of the previous episode, tick for tick (0 past their end)
 };
 inline constexpr fw::Named<HostileKind> kHostileNames[] = {{HostileKind::kTurn, "turn"},
                                                            {HostileKind::kFlip, "flip"},
                                                            {HostileKind::kNan, "nan"},
-                                                           {HostileKind::kRandom, "random"}};
+                                                           {HostileKind::kRandom, "random"},
+                                                           {HostileKind::kReplay, "replay"}};
 constexpr const char* hostile_name(HostileKind k) { return fw::name_of(kHostileNames, k); }
 // False (and `out` untouched) for a name not in the table.
 constexpr bool parse_hostile(std::string_view name, HostileKind& out) {
@@ -32,7 +35,10 @@ constexpr bool parse_hostile(std::string_view name, HostileKind& out) {
 
 class HostilePilot final : public FlightComputer {
  public:
-  HostilePilot(HostileKind kind, std::uint64_t seed) : kind_(kind), seed_(seed), rng_(seed) {}
+  // `firmware`: the one whose commands kReplay records (it is asked every tick, so it
+  // stays in step); unused by the other kinds.
+  HostilePilot(HostileKind kind, std::uint64_t seed, FlightComputer* firmware = nullptr)
+      : kind_(kind), seed_(seed), rng_(seed), firmware_(firmware) {}
   fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
 
  private:
@@ -42,6 +48,9 @@ class HostilePilot final : public FlightComputer {
   std::uint64_t episode_ = 0;
   float last_ = -1.0f;
   fw::FlightParams fp_{};
+  FlightComputer* firmware_;
+  std::vector<float> recording_;  // this episode's firmware commands
+  std::vector<float> replaying_;  // the previous episode's
 };
 
 }  // namespace arcpilot::sil
