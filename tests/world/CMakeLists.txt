@@ -14,6 +14,7 @@ gtest_discover_tests(world_tests PROPERTIES LABELS unit)
 # The CLI subcommands, run as a process (needs the whole arcpilot binary).
 add_executable(world_cli_tests cli_test.cpp)
 target_link_libraries(world_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json arcpilot_warnings)
-target_compile_definitions(world_cli_tests PRIVATE ARCPILOT_CLI="$<TARGET_FILE:arcpilot>")
-add_dependencies(world_cli_tests arcpilot)
+target_compile_definitions(world_cli_tests PRIVATE ARCPILOT_CLI="$<TARGET_FILE:arcpilot>"
+  ARCPILOT_MAKE_ENVS="$<TARGET_FILE:arcpilot-make-envs>" ARCPILOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(world_cli_tests arcpilot arcpilot-make-envs)
 gtest_discover_tests(world_cli_tests PROPERTIES LABELS integration)

@@ -19,8 +19,8 @@ struct CliRun {
   std::string out;
 };
 
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(ARCPILOT_CLI) + " " + args + " 2>&1";
+CliRun run_tool(const std::string& tool, const std::string& args) {
+  const std::string cmd = tool + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return {-1, ""};
   std::string out;
@@ -30,6 +30,8 @@ CliRun run(const std::string& args) {
   const int status = pclose(p);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
+
+CliRun run(const std::string& args) { return run_tool(ARCPILOT_CLI, args); }
 
 TEST(ScenarioCli, ShowJsonCoverage) {
   const CliRun r7 = run("scenario show env7 --json");
@@ -95,6 +97,32 @@ TEST(ScenarioCli, OutOfRangeNumbersAreALineError) {
     EXPECT_EQ(r.out, "arcpilot scenario: " + path.string() + ":7: arena size must be in [50, 1000] m (got 1e+308)\n");
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "png"));
+}
+
+// arcpilot-make-envs writes the shipped scenarios byte for byte, and its flags are flags.
+TEST(MakeEnvs, WritesTheShippedScenariosAndHelpIsNotAFolder) {
+  const arcpilot::test::TempDir dir("arcpilot-make-envs");
+  const CliRun h = run_tool(ARCPILOT_MAKE_ENVS, "--help");
+  EXPECT_EQ(h.code, 0) << h.out;
+  EXPECT_NE(h.out.find("usage:"), std::string::npos) << h.out;
+  EXPECT_FALSE(std::filesystem::exists("--help"));
+  const CliRun b = run_tool(ARCPILOT_MAKE_ENVS, "--bogus");
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.out.find("unknown option '--bogus'"), std::string::npos) << b.out;
+  const CliRun m = run_tool(ARCPILOT_MAKE_ENVS, (dir.path() / "missing").string());
+  EXPECT_EQ(m.code, 2);
+  EXPECT_NE(m.out.find("is not a folder"), std::string::npos) << m.out;
+  const CliRun w = run_tool(ARCPILOT_MAKE_ENVS, dir.path().string());
+  ASSERT_EQ(w.code, 0) << w.out;
+  for (int i = 1; i <= 8; ++i) {
+    const std::string name = "env" + std::to_string(i) + ".toml";
+    const auto slurp = [](const std::filesystem::path& p) {
+      std::ifstream f(p, std::ios::binary);
+      return std::string(std::istreambuf_iterator<char>(f), {});
+    };
+    EXPECT_EQ(slurp(dir.path() / name), slurp(std::filesystem::path(ARCPILOT_SOURCE_DIR) / "sil/scenarios" / name))
+        << name;
+  }
 }
 
 }  // namespace

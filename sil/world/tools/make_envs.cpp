@@ -39,11 +39,21 @@ constexpr EnvDef kEnvs[] = {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: %s OUT_DIR\n", argv[0]);
+  const std::string arg = argc == 2 ? argv[1] : "";
+  if (arg == "-h" || arg == "--help") {
+    std::printf("usage: %s OUT_DIR\nWrites env1.toml .. env8.toml into OUT_DIR (an existing folder).\n", argv[0]);
+    return 0;
+  }
+  if (argc != 2 || arg.empty() || arg[0] == '-') {
+    std::fprintf(stderr, "usage: %s OUT_DIR%s\n", argv[0],
+                 argc == 2 ? (" (unknown option '" + arg + "')").c_str() : "");
     return 2;
   }
-  const std::filesystem::path out = argv[1];
+  const std::filesystem::path out = arg;
+  if (!std::filesystem::is_directory(out)) {
+    std::fprintf(stderr, "%s: %s is not a folder\n", argv[0], arg.c_str());
+    return 2;
+  }
   for (const EnvDef& e : kEnvs) {
     w::Rng rng(e.seed);
     w::Layout l = w::generate_layout(e.family, e.moving, rng);
