@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "arcpilot/fw/limiter.hpp"
 #include "arcpilot/sil/kinematic_dynamics.hpp"
@@ -55,6 +56,22 @@ TEST(OdeDynamics, StraightFlightHoldsSpeedAndHeading) {
   EXPECT_NEAR(s.x, 100 + 30 * std::cos(0.3), 1e-6);
   EXPECT_NEAR(s.y, 100 + 30 * std::sin(0.3), 1e-6);
   EXPECT_EQ(path.size(), 50u);  // 20 ms physics steps in a 1 s tick
+}
+
+// A NaN command is a lost airframe (a non-finite state, judged a collision), and ODE
+// never sees it: the body flies on after the next reset.
+TEST(OdeDynamics, NonFiniteCommandIsLostFlightNotAnOdeAbort) {
+  world::Layout empty;
+  OdeDynamics ode(empty, fw::FlightParams{});
+  ode.reset({100, 100, 0.0});
+  std::vector<Vec2> path;
+  const auto lost = ode.step(std::numeric_limits<double>::quiet_NaN(), path);
+  EXPECT_FALSE(std::isfinite(lost.x));
+  ASSERT_EQ(path.size(), 1u);
+  EXPECT_FALSE(std::isfinite(path[0].x));
+  ode.reset({100, 100, 0.0});
+  const auto s = ode.step(0.0, path);
+  EXPECT_NEAR(s.x, 103.0, 1e-6);
 }
 
 // A full-rate turn: ODE and eq. 14 agree on the heading change per tick to first

@@ -11,7 +11,7 @@
 namespace arcpilot::sil {
 
 ClearanceGrid::ClearanceGrid(const world::Layout& layout, double cell_m)
-    : cell_(cell_m), n_(static_cast<int>(std::ceil(layout.size / cell_m)) + 1) {
+    : layout_(layout), cell_(cell_m), n_(static_cast<int>(std::ceil(layout.size / cell_m)) + 1) {
   c_.resize(static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_));
   for (int j = 0; j < n_; ++j) {
     for (int i = 0; i < n_; ++i) {
@@ -172,6 +172,13 @@ std::unique_ptr<ShieldMap> make_map(const world::Layout& layout, const MapShield
 }
 }  // namespace
 
+bool ClearanceGrid::clear_by(world::Vec2 p, double need) const {
+  const double lb = lower_bound(p);
+  if (lb >= need) return true;
+  if (lb < 0 || lb + std::sqrt(2.0) * cell_ < need) return false;
+  return world::clearance(layout_, p) >= need;
+}
+
 MapShield::MapShield(FlightComputer& pilot, const world::Layout& layout, const Dynamics& dyn,
                      const MapShieldOptions& opt)
     : pilot_(pilot), dyn_(dyn), opt_(opt), map_(make_map(layout, opt)), need_(world::kDMin1 + opt.margin_m) {
@@ -237,7 +244,7 @@ bool MapShield::orbit_clear(const world::UavState& s, int side) const {
     const double n = h + side * 0.5 * cfg::kPi;
     centre = {mid.x + apothem * std::cos(n), mid.y + apothem * std::sin(n)};
   }
-  if (map_->far_lookups()) return map_->lower_bound(centre) >= reach + need_;
+  if (map_->far_lookups()) return map_->clear_by(centre, reach + need_);
   // One lap, chord by chord (a lap of 40 closes to within rounding).
   world::UavState q = s;
   for (int k = 0; k <= 40; ++k) {
@@ -333,7 +340,12 @@ fw::Command MapShield::exchange(const fw::SensorSet& sensors, std::uint32_t sim_
       return cmd;
     }
   }
-  --overrides_;  // nothing better known: the pilot's command flies
+  // Nothing better known: the pilot's command flies, unless it is no command at all.
+  if (std::isfinite(cmd.a_lat_mps2)) {
+    --overrides_;
+  } else {
+    cmd.a_lat_mps2 = 0.0f;
+  }
   return cmd;
 }
 

@@ -114,6 +114,13 @@ void OdeDynamics::reset(const world::UavState& start) {
 
 world::UavState OdeDynamics::step(double a_lat_mps2, std::vector<world::Vec2>& path) {
   path.clear();
+  if (!std::isfinite(a_lat_mps2)) {
+    // No command is no flight: judged lost, as the kinematic model's NaN state is
+    // (a collision), and never handed to ODE, which aborts on a NaN force.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    path.push_back({nan, nan});
+    return {nan, nan, nan};
+  }
   const double dt = params_.dt_s;
   const auto steps = static_cast<int>(std::lround(dt / ode_.physics_step_s));
   const double m = ode_.mass_kg, v_hold = params_.speed_mps;

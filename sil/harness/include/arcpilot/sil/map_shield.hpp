@@ -50,8 +50,12 @@ class ClearanceGrid final : public ShieldMap {
  public:
   ClearanceGrid(const world::Layout& layout, double cell_m);
   double lower_bound(world::Vec2 p) const override;
+  // The grid's answer where it is sure; the exact clearance where the bound's slack
+  // (up to a cell diagonal) could decide it.
+  bool clear_by(world::Vec2 p, double need) const override;
 
  private:
+  const world::Layout& layout_;
   double cell_;
   int n_;  // nodes per side
   std::vector<float> c_;
