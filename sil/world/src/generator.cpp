@@ -156,7 +156,13 @@ bool build(Layout& l, Family f, Rng& rng) {
                                  std::min(l.size, round_cm(b.y + kSimpleStartHalf))};
       const Vec2 along = t - b;
       const Vec2 across = (1.0 / norm(along)) * Vec2{-along.y, along.x};
-      const auto between = [&] { return b + rng.uniform(0.35, 0.65) * along + rng.uniform(-25, 25) * across; };
+      // Two statements: the operands of + are unsequenced, and compilers draw them in
+      // different orders (GCC's order is the one the shipped env2 and env5 were made with).
+      const auto between = [&] {
+        const double off = rng.uniform(-25, 25);
+        const double along_share = rng.uniform(0.35, 0.65);
+        return b + along_share * along + off * across;
+      };
       return place_family(l, kSimpleFamily, rng, between);
     }
     case Family::kComplex: {
