@@ -36,11 +36,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
     if (opt.stop != nullptr && (res.stopped_by = opt.stop->load()) != 0) break;
     std::ostream* rows = ep < opt.trajectory_episodes ? opt.trajectories : nullptr;
     res.episodes.push_back(sil::run_episode(layout, dyn, flown, ep, eo, rows));
-    if (shield) {
-      res.episodes.back().interventions = shield->episode_overrides();
-      res.episodes.back().unprotected_start = shield->start_unprotected();
-      res.episodes.back().ended_unprotected = !shield->holding();
-    }
+    if (shield) shield->annotate(res.episodes.back());
     res.summary.add(res.episodes.back());
   }
   res.summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -354,11 +354,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
       EpisodeResult r;
       try {
         r = run_episode(layout, *dyn, fc, ep, eo, rows);
-        if (shield) {
-          r.interventions = shield->episode_overrides();
-          r.unprotected_start = shield->start_unprotected();
-          r.ended_unprotected = !shield->holding();
-        }
+        if (shield) shield->annotate(r);
       } catch (const FirmwareUnresponsive& e) {
         const auto ended = fw_ended();
         throw CampaignError(std::string(e.what()) + (ended ? "; " + *ended : std::string{}) + " in episode " +

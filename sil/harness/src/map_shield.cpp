@@ -315,8 +315,11 @@ fw::Command MapShield::exchange(const fw::SensorSet& sensors, std::uint32_t sim_
     const double want = std::isfinite(cmd.a_lat_mps2) ? a / full_turn_ : 0.0;
     std::array<int, kLadder> order{};
     for (int k = 0; k < kLadder; ++k) order[static_cast<std::size_t>(k)] = k;
-    std::sort(order.begin(), order.end(),
-              [&](int x, int y) { return std::abs(ladder_an(x) - want) < std::abs(ladder_an(y) - want); });
+    // Ties go to the lower a_n, so the order is the same with any sort.
+    std::sort(order.begin(), order.end(), [&](int x, int y) {
+      const double dx = std::abs(ladder_an(x) - want), dy = std::abs(ladder_an(y) - want);
+      return dx < dy || (dx == dy && x < y);
+    });
     for (const int k : order) {
       const float lat = through_codec(fw::lat_acc_from_action(static_cast<float>(ladder_an(k)), fp_));
       if (passes(static_cast<double>(fw::heading_change_from_lat_acc(lat, fp_)), found)) {

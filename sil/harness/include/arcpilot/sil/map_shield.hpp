@@ -24,6 +24,7 @@
 
 #include "arcpilot/fw/flight_params.hpp"
 #include "arcpilot/sil/dynamics.hpp"
+#include "arcpilot/sil/episode.hpp"
 #include "arcpilot/sil/flight_computer.hpp"
 #include "arcpilot/world/layout.hpp"
 
@@ -159,6 +160,12 @@ class MapShield final : public FlightComputer {
   bool start_unprotected() const { return start_unprotected_; }
   // A plan is held for the state the last command flies to.
   bool holding() const { return plan_.valid(); }
+  // The episode just flown, as the shield saw it: overrides, and whether it went unprotected.
+  void annotate(EpisodeResult& r) const {
+    r.interventions = overrides_;
+    r.unprotected_start = start_unprotected_;
+    r.ended_unprotected = !holding();
+  }
 
   // For tests: the first clear plan (fewest turn ticks, then shortest straight,
   // then `prefer`'s side) from s.
