@@ -1,5 +1,6 @@
 // arcpilot-fw: the firmware as a Linux process (SIL over a CAN transport).
 //   arcpilot-fw --bus SPEC --flash FILE [--status-period-ms N] [--log-level L] [--tracker orbit|policy]
+//               [--controller policy|rule]
 // Exit codes: 0 stopped by SIGINT/SIGTERM; 2 bad command line; 3 the bus cannot
 // be opened; 4 the flash file cannot be read or exceeds the partition. A flash
 // file whose blob is rejected is not an exit: the firmware stays in BOOT, says
@@ -61,6 +62,7 @@ int main(int argc, char** argv) try {
   // uint8_t enum would print (and cut) its values as characters.
   std::string level_name = "info";
   std::string tracker_name = "orbit";
+  std::string controller_name = "policy";
   const std::map<std::string, LogLevel> levels{
       {"error", LogLevel::kError}, {"warn", LogLevel::kWarn}, {"info", LogLevel::kInfo}, {"debug", LogLevel::kDebug}};
   app.add_option("--bus", bus_spec, "CAN transport: socketcan:IFACE, unix:PATH, slcan:PATH or loopback")->required();
@@ -72,6 +74,10 @@ int main(int argc, char** argv) try {
       ->capture_default_str();
   app.add_option("--tracker", tracker_name, "who flies after capture: orbit (rule-based standoff) or policy")
       ->check(CLI::IsMember({"orbit", "policy"}))
+      ->capture_default_str();
+  app.add_option("--controller", controller_name,
+                 "who flies to the target: policy (the blob's network) or rule (the rule controller)")
+      ->check(CLI::IsMember({"policy", "rule"}))
       ->capture_default_str();
   try {
     app.parse(argc, argv);
@@ -100,6 +106,9 @@ int main(int argc, char** argv) try {
   fw::TrackerKind tracker = fw::TrackerKind::kOrbit;
   (void)fw::parse_tracker(tracker_name, tracker);  // checked by IsMember above
   controller.set_tracker(tracker);
+  fw::ControllerKind pilot = fw::ControllerKind::kPolicy;
+  (void)fw::parse_controller(controller_name, pilot);  // checked by IsMember above
+  controller.set_controller(pilot);
   fw::FlightAppConfig config;
   config.status_period_us = status_period_ms * 1000u;
   fw::FlightApp flight(*bus, clock, log, controller, config);

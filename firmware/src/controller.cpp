@@ -50,6 +50,7 @@ void Controller::reset_episode() {
   status_.flight_mode = FlightMode::kApproach;
   status_.tracker_flew = false;
   status_.track_escaped = false;
+  status_.rule_flew = false;
   status_.track_ticks = 0;
   status_.escapes = 0;
   status_.faults = sm_.state() == FwState::kBoot ? std::uint16_t{kFaultBlob} : std::uint16_t{0};
@@ -77,16 +78,25 @@ Command Controller::step(const SensorSet& s) {
     history_.push(o);
     const FlightMode before = mode_.mode();
     status_.flight_mode = mode_.update(s.d0_m);
-    status_.tracker_flew = status_.flight_mode == FlightMode::kTrack && tracker_ == TrackerKind::kOrbit;
+    const bool track = status_.flight_mode == FlightMode::kTrack;
+    status_.tracker_flew = track && tracker_ == TrackerKind::kOrbit;
+    status_.rule_flew = !track && controller_ == ControllerKind::kRule;
     status_.track_escaped = false;
-    count(status_.track_ticks, status_.flight_mode == FlightMode::kTrack);
+    count(status_.track_ticks, track);
     float a_n = 0.0f;
-    if (status_.tracker_flew) {
-      // The tracker flies every TRACK tick, its escape rule included, so the
-      // network does not run: a TRACK step costs the tracker alone.
-      if (before != FlightMode::kTrack) orbit_.reset();
+    if (status_.tracker_flew || status_.rule_flew) {
+      // The tracker flies every tick it owns, its escape rule included, so the
+      // network does not run: such a step costs the tracker alone. After the rule
+      // controller's approach the orbit keeps what the approach saw.
+      if (track && before != FlightMode::kTrack) {
+        if (controller_ == ControllerKind::kRule) {
+          orbit_.begin_orbit();
+        } else {
+          orbit_.reset();
+        }
+      }
       orbit_.observe(s);
-      const TrackCommand t = orbit_.act(s);
+      const TrackCommand t = track ? orbit_.act(s) : orbit_.approach(s);
       a_n = t.a_n;
       status_.track_escaped = !t.safe;
       count(status_.escapes, !t.safe);

@@ -101,11 +101,14 @@ void OrbitTracker::configure(const FlightParams& p) {
                          2.0f * circum_m_ + static_cast<float>(cfg::kTrackOrbitClear)) +
                       2.0f * kSlack;
   reach2_ = reach * reach;
+  const float later = reach + step_m_ * static_cast<float>(cfg::kRuleStraightTicks.back());
+  later_reach2_ = later * later;
   reset();
 }
 
 void OrbitTracker::reset() {
   side_ = 0;
+  detour_ = 0;
   hits_n_ = 0;
   have_prev_ = false;
   model_ = kKinematic;
@@ -245,6 +248,46 @@ bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill) c
   return left_ok || right_ok;
 }
 
+bool OrbitTracker::passes_later(float psi, float a, const Near& near) const {
+  // The tick as in passes(), then k straight ticks along the new heading h: the
+  // orbit centres shift by k V dt u(h).
+  const float step = p_.speed_mps * p_.dt_s;
+  const float h = model_ == kArc ? psi + turn_of(a) : psi + a;
+  const Vec u{det::cos(h), det::sin(h)};
+  const Vec n{-u.y, u.x};
+  Vec end;
+  Vec centre;  // the left centre relative to the end of the tick, minus side rho n
+  if (model_ == kArc) {
+    const float delta = turn_of(a);
+    end = std::fabs(delta) < 1e-4f ? step * u
+                                   : (step / delta) * Vec{-n.x - det::sin(psi), det::cos(psi) - n.y};
+    centre = end;
+  } else {
+    end = step * u;
+    centre = (0.5f * step) * u;
+  }
+  const float need_chord = static_cast<float>(cfg::kTrackChordClear);
+  const float need_orbit = static_cast<float>(cfg::kTrackOrbitClear);
+  for (const std::uint8_t k : cfg::kRuleStraightTicks) {
+    const Vec shift = (step * static_cast<float>(k)) * u;
+    const Vec stop = end + shift;
+    const Vec left = centre + shift + apothem_m_ * n;
+    const Vec right = centre + shift - apothem_m_ * n;
+    bool clear = true;
+    bool left_ok = true;
+    bool right_ok = true;
+    for (std::size_t j = 0; j < near.n && clear && (left_ok || right_ok); ++j) {
+      const Seg& g = hits_[near.i[j]];
+      clear = segment_distance({0.0f, 0.0f}, end, g.a, g.b) >= need_chord &&
+              segment_distance(end, stop, g.a, g.b) >= need_chord;
+      left_ok = left_ok && annulus_clearance(left, g) >= need_orbit;
+      right_ok = right_ok && annulus_clearance(right, g) >= need_orbit;
+    }
+    if (clear && (left_ok || right_ok)) return true;
+  }
+  return false;
+}
+
 float OrbitTracker::annulus_clearance(Vec c, const Seg& g) const {
   const float near = point_segment_distance(c, g.a, g.b);
   const float far = std::sqrt(std::fmax(norm2(g.a - c), norm2(g.b - c)));
@@ -306,16 +349,77 @@ void OrbitTracker::observe(const SensorSet& s) {
 TrackCommand OrbitTracker::act(const SensorSet& s) {
   if (side_ == 0) side_ = wrap_angle(s.chi_rad - s.psi_rad) >= 0.0f ? 1 : -1;
   const float want = desired(s.psi_rad, prev_rx_ + vx_[model_] * p_.dt_s, prev_ry_ + vy_[model_] * p_.dt_s);
-  // Once per tick: the surfaces within reach of any check of passes().
+  return guarded(s, want, false);
+}
+
+TrackCommand OrbitTracker::approach(const SensorSet& s) { return guarded(s, approach_heading(s), true); }
+
+float OrbitTracker::approach_heading(const SensorSet& s) {
+  const float amax = p_.action_max_rad;
+  const float goal = wrap_angle(s.chi_rad - s.psi_rad);  // the target's body angle
+  const float half = 0.5f * kPi;
+  if (std::fabs(goal) > half) {
+    // Behind: turn toward it the short way.
+    return goal >= 0.0f ? amax : -amax;
+  }
+  // A direction is open when the ranges reach the target or cfg::kRuleOpen. The
+  // target's own direction reads the nearer of the two rays around it.
+  const float need = std::fmin(s.d0_m, static_cast<float>(cfg::kRuleOpen));
+  const float fan = static_cast<float>(cfg::ray_angle(1) - cfg::ray_angle(0));
+  const float pos = (goal + half) / fan;  // in [0, kRays - 1]
+  const std::size_t i0 = pos >= static_cast<float>(arch::kRays - 1) ? arch::kRays - 2 : static_cast<std::size_t>(pos);
+  if (std::fmin(s.ranges_m[i0], s.ranges_m[i0 + 1]) >= need) {
+    detour_ = 0;
+    return clamp(goal, -amax, amax);
+  }
+  // Else the open ray nearest the target's direction (ties: the detour's side).
+  float best = 0.0f;
+  float best_gap = -1.0f;
+  int best_side = 0;
+  for (std::size_t i = 0; i < arch::kRays; ++i) {
+    if (!(s.ranges_m[i] >= need)) continue;
+    const float beta = static_cast<float>(cfg::ray_angle(i));
+    const float gap = std::fabs(beta - goal);
+    const int side = beta >= goal ? 1 : -1;
+    if (best_gap < 0.0f || gap < best_gap - 1e-6f || (gap <= best_gap + 1e-6f && side == detour_)) {
+      best = beta;
+      best_gap = gap;
+      best_side = side;
+    }
+  }
+  if (best_gap < 0.0f) {
+    // Nothing open: the longest range (ties: the detour's side, else the left).
+    float far = -1.0f;
+    for (std::size_t i = 0; i < arch::kRays; ++i) {
+      const float beta = static_cast<float>(cfg::ray_angle(i));
+      const int side = beta >= 0.0f ? 1 : -1;
+      if (s.ranges_m[i] > far || (s.ranges_m[i] >= far && side == detour_)) {
+        far = s.ranges_m[i];
+        best = beta;
+        best_side = side;
+      }
+    }
+  }
+  detour_ = best_side;
+  return clamp(best, -amax, amax);
+}
+
+TrackCommand OrbitTracker::guarded(const SensorSet& s, float want, bool later) {
+  // Once per tick: the surfaces within reach of any check of passes() (and of passes_later()).
   Near near;
+  Near far;
   for (std::size_t i = 0; i < hits_n_; ++i) {
     if (near2_[i] <= reach2_) near.i[near.n++] = static_cast<std::uint8_t>(i);
+    if (later && near2_[i] <= later_reach2_) far.i[far.n++] = static_cast<std::uint8_t>(i);
   }
   Killers kill;
   kill.fill(static_cast<std::uint8_t>(arch::kTrackHits));
+  const auto ok = [&](float a) {
+    return passes(s.psi_rad, a, near, kill) || (later && passes_later(s.psi_rad, a, far));
+  };
   // The wanted action if it keeps an escape orbit clear of the remembered surfaces,
   // else the nearest of the fixed actions that does.
-  if (passes(s.psi_rad, want, near, kill)) return {want / p_.action_max_rad, true};
+  if (ok(want)) return {want / p_.action_max_rad, true};
   // Nearest first (ties: the lower k), so the first that passes is the answer.
   const float gap_max = 3.0f * p_.action_max_rad;
   std::array<float, arch::kTrackCandidates> gap{};
@@ -334,7 +438,7 @@ TrackCommand OrbitTracker::act(const SensorSet& s) {
   }
   for (std::size_t j = 0; j < n; ++j) {
     const float a_n = candidate(order[j]);
-    if (passes(s.psi_rad, a_n * p_.action_max_rad, near, kill)) return {a_n, true};
+    if (ok(a_n * p_.action_max_rad)) return {a_n, true};
   }
   return {escape(s, want), false};
 }

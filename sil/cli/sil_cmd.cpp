@@ -22,6 +22,7 @@ struct SilArgs {
   std::string dynamics = "kinematic";
   std::string mode = "capture";
   std::string tracker = "orbit";
+  std::string controller = "policy";
   std::string shield = "off";
   std::string pilot = "firmware";
   std::string faults;
@@ -41,6 +42,8 @@ void run(SilArgs& a) {
   if (!sil::parse_dynamics(a.dynamics, a.opt.dynamics)) fail("--dynamics must be kinematic or ode, not " + a.dynamics);
   if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
   if (!fw::parse_tracker(a.tracker, a.opt.tracker)) fail("--tracker must be policy or orbit, not " + a.tracker);
+  if (!fw::parse_controller(a.controller, a.opt.controller))
+    fail("--controller must be policy or rule, not " + a.controller);
   if (a.shield == "map") {
     a.opt.map_shield = sil::MapShieldOptions{};
   } else if (a.shield != "off") {
@@ -62,6 +65,9 @@ void run(SilArgs& a) {
   if (!a.opt.target.empty() && a.opt.tracker != fw::TrackerKind::kOrbit)
     fail("--tracker " + a.tracker + " needs the host firmware (--bus): the " + std::string(sil::kTargetBoard) +
          " image flies the orbit tracker");
+  if (!a.opt.target.empty() && a.opt.controller != fw::ControllerKind::kPolicy)
+    fail("--controller " + a.controller + " needs the host firmware (--bus): the " + std::string(sil::kTargetBoard) +
+         " image flies the policy");
   // Under QEMU the deadline only tells a hung image from a slow host: an emulator
   // thread descheduled on a loaded machine must not count as a missed command.
   if (!a.opt.target.empty() && !a.timeout_given) a.opt.timeout_ms = sil::kTargetTimeoutMs;
@@ -119,6 +125,9 @@ void add_sil_commands(CLI::App& app) {
   s->add_option("--dynamics", a->dynamics, "kinematic (paper eq. 14) or ode (Open Dynamics Engine)");
   s->add_option("--mode", a->mode, "capture (capture ends an episode) or tracking (500 ticks)");
   s->add_option("--tracker", a->tracker, "who flies after capture: orbit (rule-based standoff) or policy")
+      ->capture_default_str();
+  s->add_option("--controller", a->controller,
+                "who flies to the target: policy (the blob's network) or rule (the firmware's rule controller)")
       ->capture_default_str();
   s->add_option("--shield", a->shield,
                 "off, or map: the reference monitor with the true map between firmware and airframe (docs/SHIELD.md)")

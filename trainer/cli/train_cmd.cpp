@@ -296,6 +296,7 @@ struct EvalArgs {
   std::uint64_t seed = 0;
   std::string mode = "capture";
   std::string tracker = "orbit";
+  std::string controller = "policy";
   std::string algo;
   std::string trajectories;
   std::uint32_t trajectory_episodes = 10;
@@ -315,6 +316,8 @@ void run_eval(const EvalArgs& a) {
   if (!arcpilot::sil::parse_mode(a.mode, opt.mode)) fail("eval", "unknown --mode '" + a.mode + "' (capture, tracking)");
   if (!arcpilot::fw::parse_tracker(a.tracker, opt.tracker))
     fail("eval", "unknown --tracker '" + a.tracker + "' (policy, orbit)");
+  if (!arcpilot::fw::parse_controller(a.controller, opt.controller))
+    fail("eval", "unknown --controller '" + a.controller + "' (policy, rule)");
   if (a.shield == "map" || a.shield == "rays" || a.shield == "seen") {
     opt.map_shield = arcpilot::sil::MapShieldOptions{};
     if (a.shield == "rays") opt.map_shield->map = arcpilot::sil::ShieldMapKind::kRays;
@@ -498,6 +501,9 @@ void add_train_commands(CLI::App& app) {
       ->transform(tools::integer_in<std::uint64_t>());
   e->add_option("--mode", ea->mode, "capture or tracking")->capture_default_str();
   e->add_option("--tracker", ea->tracker, "who flies after capture: orbit (rule-based standoff) or policy")
+      ->capture_default_str();
+  e->add_option("--controller", ea->controller,
+                "who flies to the target: policy (the blob's network) or rule (the firmware's rule controller)")
       ->capture_default_str();
   e->add_option("--algo", ea->algo, "expected algorithm of the blob (arc, ddpg)");
   e->add_option("--trajectories", ea->trajectories, "folder for trajectory CSV and plots");

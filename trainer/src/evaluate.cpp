@@ -15,6 +15,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
     throw tools::Error(std::string("blob rejected: ") + fw::blob_error_message(fc.error()));
   }
   fc.set_tracker(opt.tracker);
+  fc.set_controller(opt.controller);
   sil::KinematicDynamics dyn(layout, fw::FlightParams{});
   std::optional<sil::HostilePilot> hostile;
   if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed, &fc);
@@ -30,6 +31,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   res.summary.scenario = layout.name;
   res.summary.mode = opt.mode;
   res.summary.tracker = opt.tracker;
+  res.summary.controller = opt.controller;
   if (shield) res.summary.shield = sil::shield_map_name(opt.map_shield->map);
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint32_t ep = 0; ep < opt.episodes; ++ep) {

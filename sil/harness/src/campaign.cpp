@@ -86,7 +86,8 @@ struct InProcessApp {
 
   // The firmware on the other end of the SIL's loopback bus, answering as soon
   // as it is pumped. A rejected blob shows in its Status frames, as from a process.
-  void start(hal::host::LinuxCanBus& sil_bus, std::span<const std::uint8_t> flash_bytes, fw::TrackerKind tracker) {
+  void start(hal::host::LinuxCanBus& sil_bus, std::span<const std::uint8_t> flash_bytes, fw::TrackerKind tracker,
+             fw::ControllerKind controller = fw::ControllerKind::kPolicy) {
     std::string err;
     bus = sil_bus.open_peer(err);
     if (!bus) throw CampaignError("loopback: " + err);
@@ -95,6 +96,7 @@ struct InProcessApp {
     cfg.status_period_us = 0;
     app = std::make_unique<fw::FlightApp>(*bus, clock, log, *ctrl, cfg);
     ctrl->set_tracker(tracker);
+    ctrl->set_controller(controller);
     (void)app->init(flash_bytes);
   }
 };
@@ -266,11 +268,11 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   std::function<void()> pump;
   if (!on_target && opt.bus == "loopback") {
     local.flash = std::make_unique<tools::AlignedBlob>(blob);
-    local.start(*bus, local.flash->bytes(), opt.tracker);
+    local.start(*bus, local.flash->bytes(), opt.tracker, opt.controller);
     pump = [&local] { local.app->poll(); };
   } else if (child_fw) {
     const fs::path fw_log = files ? files->firmware_log.temp_path() : fs::path{};
-    campaign_step([&] { child.start(fw_bin, opt.bus, blob, fw_log, {"--tracker", fw::tracker_name(opt.tracker)}); });
+    campaign_step([&] { child.start(fw_bin, opt.bus, blob, fw_log, {"--tracker", fw::tracker_name(opt.tracker), "--controller", fw::controller_name(opt.controller)}); });
   }
 
   // Faults sit between the SIL and the bus; the start-up handshake below is
@@ -345,6 +347,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   res.summary.scenario = layout.name;
   res.summary.mode = opt.mode;
   res.summary.tracker = opt.tracker;
+  res.summary.controller = opt.controller;
   if (shield) res.summary.shield = shield_map_name(opt.map_shield->map);
   const auto t0 = std::chrono::steady_clock::now();
   std::uint32_t ep = 0;

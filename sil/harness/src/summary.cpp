@@ -52,6 +52,7 @@ nlohmann::json Summary::to_json() const {
       {"wall_seconds", wall_seconds},
       {"ticks_per_second", wall_seconds > 0 ? static_cast<double>(ticks) / wall_seconds : 0.0},
   };
+  j["controller"] = fw::controller_name(controller);
   if (!shield.empty()) {
     j["shield"] = shield;
     j["interventions"] = interventions;

@@ -136,6 +136,12 @@ inline constexpr double kTrackKeep = 60.0;           // m: surfaces farther than
 inline constexpr double kTrackMerge = 1.0;           // m: a surface this close to a remembered one is a copy
 inline constexpr double kTrackOrbitClear = 4.0;      // m: the escape orbit after it, likewise
 inline constexpr double kTrackEscapeNear = 2.0;      // m (d_min1): the escape rule weighs nearer ranges as this
+// The rule controller's approach (orbit_tracker.hpp): a ray direction is open
+// when its range reaches this (or the target, if nearer).
+inline constexpr double kRuleOpen = 40.0;  // m
+// ... and its guard also admits an action whose escape orbit comes after this
+// many straight ticks (a gap narrower than an orbit is flown through this way).
+inline constexpr std::array<std::uint8_t, 5> kRuleStraightTicks{3, 6, 10, 15, 20};
 // State machine (SPEC §4).
 inline constexpr std::uint32_t kStaleTicks = 3;
 // Bus freshness (docs/PROTOCOL.md, "Freshness"). A SYNC is in sequence when its

@@ -6,10 +6,12 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 #include "arcpilot/fw/flight_params.hpp"
 #include "arcpilot/fw/history.hpp"
 #include "arcpilot/fw/limiter.hpp"
+#include "arcpilot/fw/named.hpp"
 #include "arcpilot/fw/orbit_tracker.hpp"
 #include "arcpilot/fw/policy.hpp"
 #include "arcpilot/fw/state_machine.hpp"
@@ -17,6 +19,17 @@
 #include "arcpilot/hal/clock.hpp"
 
 namespace arcpilot::fw {
+
+// Who flies APPROACH: the policy, or the rule controller (OrbitTracker::approach;
+// SPEC §7's rule-based pilot flying alone). TRACK is the tracker's (set_tracker).
+enum class ControllerKind : std::uint8_t { kPolicy = 0, kRule = 1 };
+inline constexpr Named<ControllerKind> kControllerNames[] = {{ControllerKind::kPolicy, "policy"},
+                                                             {ControllerKind::kRule, "rule"}};
+constexpr const char* controller_name(ControllerKind k) { return name_of(kControllerNames, k); }
+// False (and `out` untouched) for anything but "policy" or "rule".
+constexpr bool parse_controller(std::string_view name, ControllerKind& out) {
+  return parse_named(kControllerNames, name, out);
+}
 
 // Everything the status and health frames report.
 struct Status {
@@ -33,8 +46,9 @@ struct Status {
   FlightMode flight_mode = FlightMode::kApproach;
   bool tracker_flew = false;      // the orbit tracker, not the policy, flew the latest step
   bool track_escaped = false;     // ... with its escape rule: no orbit was clear
+  bool rule_flew = false;         // the rule controller flew the latest step's APPROACH
   std::uint32_t track_ticks = 0;  // steps in TRACK since the arm (reset_episode / init), saturating
-  std::uint32_t escapes = 0;      // steps the escape rule flew since the arm, saturating
+  std::uint32_t escapes = 0;      // steps the escape rule flew since the arm (TRACK or the rule's APPROACH), saturating
 };
 
 class Controller {
@@ -68,6 +82,9 @@ class Controller {
   // Who flies TRACK (docs/CONTROL.md, "Tracking"). Takes effect at the next step.
   void set_tracker(TrackerKind k) { tracker_ = k; }
   TrackerKind tracker() const { return tracker_; }
+  // Who flies APPROACH. Takes effect at the next step.
+  void set_controller(ControllerKind k) { controller_ = k; }
+  ControllerKind controller() const { return controller_; }
 
   // Report-only faults seen outside the controller (kFaultBusDecode): shown by
   // the next step's status, no state change.
@@ -92,6 +109,7 @@ class Controller {
   FlightModeSwitch mode_{};
   OrbitTracker orbit_{};
   TrackerKind tracker_ = TrackerKind::kOrbit;
+  ControllerKind controller_ = ControllerKind::kPolicy;
   Status status_{};
   std::uint16_t pending_faults_ = 0;
 };

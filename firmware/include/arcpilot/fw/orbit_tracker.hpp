@@ -33,6 +33,13 @@
 // This is a guard for the tracker's own geometry, not the runtime-assurance
 // monitor (SPEC §7).
 //
+// The rule controller (SPEC §7's rule-based pilot, flying alone with
+// `--controller rule`) is this tracker flying APPROACH too: approach() steers to
+// the open sector nearest the target's bearing (VFH-like: a ray direction is open
+// when its range reaches cfg::kRuleOpen, or the target if nearer) under the same
+// guard, and act() orbits after capture. The surfaces it remembers on the way in
+// stay remembered in TRACK.
+//
 // No heap; every loop is bounded by arch::kTrackHits, arch::kTrackCandidates or arch::kRays.
 #pragma once
 
@@ -93,6 +100,11 @@ class OrbitTracker {
   void observe(const SensorSet& s);
   // a_n in [-1, 1] for the set last observed.
   TrackCommand act(const SensorSet& s);
+  // The rule controller's APPROACH: a_n in [-1, 1] toward the target, guarded alike.
+  TrackCommand approach(const SensorSet& s);
+  // A new orbit after an approach flown by approach(): the side is chosen again,
+  // the surfaces and the target's motion stay known.
+  void begin_orbit() { side_ = 0; }
 
   // +1: the target is kept on the left (counter-clockwise), -1: right; 0 before the first act().
   int side() const { return side_; }
@@ -121,8 +133,16 @@ class OrbitTracker {
   // Whether heading change a keeps the tick's chord and one full-turn orbit after
   // it their clearances from every remembered surface (stops at the first miss).
   bool passes(float psi, float a, const Near& near, Killers& kill) const;
+  // The rule controller's longer plans: after the tick, cfg::kRuleStraightTicks
+  // straight ticks and then the orbit, each against the surfaces in `near`.
+  bool passes_later(float psi, float a, const Near& near) const;
   float annulus_clearance(Vec c, const Seg& g) const;
   float desired(float psi, float px, float py) const;
+  // approach()'s heading change before the guard (rad, within +-a_max).
+  float approach_heading(const SensorSet& s);
+  // want if it passes, else the nearest fixed action that does, else the escape rule.
+  // `later`: passes_later() admits too (the rule controller's approach).
+  TrackCommand guarded(const SensorSet& s, float want, bool later);
   // The arc model's lock: the action whose full-turn circle after this tick is
   // centred nearest (px, py); false when none is within cfg::kTrackLockError.
   bool arc_lock(float psi, float px, float py, float& a) const;
@@ -134,7 +154,9 @@ class OrbitTracker {
   float apothem_m_ = 0;  // rho
   float circum_m_ = 0;   // R
   float reach2_ = 0;     // squared distance beyond which a surface passes every check of passes()
+  float later_reach2_ = 0;  // ... and of passes_later()
   int side_ = 0;
+  int detour_ = 0;  // approach(): the side of the latest detour, +1 left, -1 right, 0 none
   bool have_prev_ = false;
   std::uint32_t prev_tick_ = 0;
   float prev_rx_ = 0;  // target relative to the UAV at the previous tick, m

@@ -26,6 +26,7 @@ struct EvalOptions {
   std::uint64_t seed = 0;
   EvalMode mode = EvalMode::kCapture;
   fw::TrackerKind tracker = fw::TrackerKind::kOrbit;  // who flies TRACK
+  fw::ControllerKind controller = fw::ControllerKind::kPolicy;  // who flies APPROACH
   // A hostile pilot in place of the blob's policy (SPEC §7); the blob is still checked.
   std::optional<sil::HostileKind> hostile;
   // The reference monitor with the true map (sil/map_shield.hpp), when set.

@@ -39,6 +39,7 @@ class InProcessFirmware final : public FlightComputer {
   fw::BlobError error() const { return error_; }
   const fw::Controller& controller() const { return *ctrl_; }
   void set_tracker(fw::TrackerKind k) { ctrl_->set_tracker(k); }
+  void set_controller(fw::ControllerKind k) { ctrl_->set_controller(k); }
   fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
 
  private:

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "arcpilot/fw/controller.hpp"
 #include "arcpilot/fw/orbit_tracker.hpp"
 #include "arcpilot/sil/episode.hpp"
 
@@ -21,6 +22,7 @@ struct Summary {
   std::string scenario;
   EvalMode mode = EvalMode::kCapture;
   fw::TrackerKind tracker = fw::TrackerKind::kOrbit;
+  fw::ControllerKind controller = fw::ControllerKind::kPolicy;  // who flew APPROACH
   std::uint64_t episodes = 0;
   std::uint64_t successes = 0;
   std::uint64_t collisions = 0;
