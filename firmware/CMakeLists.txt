@@ -22,6 +22,11 @@ add_library(arcpilot_firmware STATIC
   src/bus_decoder.cpp
   src/flight_app.cpp)
 target_include_directories(arcpilot_firmware PUBLIC include)
+if(NOT ARCPILOT_HOST)
+  # The image's flash is tight (docs/BUDGETS.md): the guard's geometry is not the
+  # network's hot path, so it is built for size, not unrolled.
+  set_source_files_properties(src/orbit_tracker.cpp PROPERTIES COMPILE_OPTIONS -Os)
+endif()
 target_link_libraries(arcpilot_firmware PUBLIC arcpilot_hal_api PRIVATE arcpilot_firmware_flags)
 
 # The self-test's golden-vector format, shared by the image and the host harness.

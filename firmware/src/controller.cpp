@@ -51,6 +51,9 @@ void Controller::reset_episode() {
   status_.tracker_flew = false;
   status_.track_escaped = false;
   status_.rule_flew = false;
+  status_.shield_override = false;
+  status_.overrides = 0;
+  hold_ = 0;
   status_.track_ticks = 0;
   status_.escapes = 0;
   status_.faults = sm_.state() == FwState::kBoot ? std::uint16_t{kFaultBlob} : std::uint16_t{0};
@@ -81,6 +84,9 @@ Command Controller::step(const SensorSet& s) {
     const bool track = status_.flight_mode == FlightMode::kTrack;
     status_.tracker_flew = track && tracker_ == TrackerKind::kOrbit;
     status_.rule_flew = !track && controller_ == ControllerKind::kRule;
+    status_.shield_override = false;
+    // The guard's memory must see every tick the rule controller may need to fly.
+    const bool guard_sees = !track && (controller_ == ControllerKind::kRule || shield_);
     status_.track_escaped = false;
     count(status_.track_ticks, track);
     float a_n = 0.0f;
@@ -89,7 +95,7 @@ Command Controller::step(const SensorSet& s) {
       // network does not run: such a step costs the tracker alone. After the rule
       // controller's approach the orbit keeps what the approach saw.
       if (track && before != FlightMode::kTrack) {
-        if (controller_ == ControllerKind::kRule) {
+        if (controller_ == ControllerKind::kRule || shield_) {
           orbit_.begin_orbit();
         } else {
           orbit_.reset();
@@ -103,6 +109,18 @@ Command Controller::step(const SensorSet& s) {
     } else {
       a_n = policy_.act(history_.window());
       status_.last_action = a_n;
+      if (guard_sees) {
+        orbit_.observe(s);
+        if (hold_ > 0 || !orbit_.admits(s, a_n)) {
+          hold_ = orbit_.admits(s, a_n) ? hold_ - 1 : cfg::kShieldHold;
+          const TrackCommand t = orbit_.approach(s);
+          a_n = t.a_n;
+          status_.rule_flew = status_.shield_override = true;
+          status_.track_escaped = !t.safe;
+          count(status_.escapes, !t.safe);
+          count(status_.overrides, true);
+        }
+      }
     }
     const LimitResult r = limiter_.from_action(a_n);
     faults = r.faults;

@@ -72,6 +72,14 @@ float segment_distance(Vec p, Vec q, Vec a, Vec b) {
 // held for the tick.
 float turn_of(float a) { return 2.0f * det::tan(0.5f * a); }
 
+// The ray body angles in float, folded at compile time (cfg::ray_angle at run
+// time would be soft double on the Cortex-M4F).
+constexpr std::array<float, arch::kRays> kRayAngle = [] {
+  std::array<float, arch::kRays> a{};
+  for (std::size_t i = 0; i < arch::kRays; ++i) a[i] = static_cast<float>(cfg::ray_angle(i));
+  return a;
+}();
+
 // The fixed actions a_n = -1 .. +1.
 float candidate(std::size_t k) {
   return -1.0f + 2.0f * static_cast<float>(k) / static_cast<float>(arch::kTrackCandidates - 1);
@@ -97,9 +105,9 @@ void OrbitTracker::configure(const FlightParams& p) {
   circum_m_ = 0.5f * step_m_ / det::sin(0.5f * p.action_max_rad);
   // The chord stays within V dt of here, an orbit within 2 R: beyond both (and the
   // clearances, with slack) a surface cannot fail a check.
-  const float reach = hi(step_m_ + static_cast<float>(cfg::kTrackChordClear),
-                         2.0f * circum_m_ + static_cast<float>(cfg::kTrackOrbitClear)) +
-                      2.0f * kSlack;
+  const float chord = hi(static_cast<float>(cfg::kTrackChordClear), static_cast<float>(cfg::kRuleChordClear));
+  const float orbit = hi(static_cast<float>(cfg::kTrackOrbitClear), static_cast<float>(cfg::kRuleOrbitClear));
+  const float reach = hi(step_m_ + chord, 2.0f * circum_m_ + orbit) + 2.0f * kSlack;
   reach2_ = reach * reach;
   const float later = reach + step_m_ * static_cast<float>(cfg::kRuleStraightTicks.back());
   later_reach2_ = later * later;
@@ -138,7 +146,7 @@ void OrbitTracker::remember_hits(const SensorSet& s, bool continuous, Vec move) 
   for (std::size_t i = 0; i < arch::kRays; ++i) {
     hit[i] = s.ranges_m[i] < p_.ray_range_m;
     if (!hit[i]) continue;  // a ray that saw nothing has no point
-    const float b = s.psi_rad + static_cast<float>(cfg::ray_angle(i));
+    const float b = s.psi_rad + kRayAngle[i];
     at[i] = {s.ranges_m[i] * det::cos(b), s.ranges_m[i] * det::sin(b)};
   }
   // Two neighbouring hits close together are one surface (a wall, an obstacle's
@@ -187,7 +195,7 @@ void OrbitTracker::push(const Seg& g) {
   }
 }
 
-bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill) const {
+bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill, bool rule) const {
   const float step = p_.speed_mps * p_.dt_s;
   // The tick's move 0 -> end, and the full-turn orbits from the state after it,
   // whose path lies in the annulus rho..R around their centres. Eq. 14: a straight
@@ -212,8 +220,8 @@ bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill) c
     left = (0.5f * step) * u + apothem_m_ * n;
     right = (0.5f * step) * u - apothem_m_ * n;
   }
-  const float need_chord = static_cast<float>(cfg::kTrackChordClear);
-  const float need_orbit = static_cast<float>(cfg::kTrackOrbitClear);
+  const float need_chord = static_cast<float>(rule ? cfg::kRuleChordClear : cfg::kTrackChordClear);
+  const float need_orbit = static_cast<float>(rule ? cfg::kRuleOrbitClear : cfg::kTrackOrbitClear);
   // Box gaps beyond these (squared) pass the chord and the orbit checks.
   const float chord_skip = need_chord + kSlack;
   const float orbit_skip = circum_m_ + need_orbit + kSlack;
@@ -259,15 +267,14 @@ bool OrbitTracker::passes_later(float psi, float a, const Near& near) const {
   Vec centre;  // the left centre relative to the end of the tick, minus side rho n
   if (model_ == kArc) {
     const float delta = turn_of(a);
-    end = std::fabs(delta) < 1e-4f ? step * u
-                                   : (step / delta) * Vec{-n.x - det::sin(psi), det::cos(psi) - n.y};
+    end = std::fabs(delta) < 1e-4f ? step * u : (step / delta) * Vec{-n.x - det::sin(psi), det::cos(psi) - n.y};
     centre = end;
   } else {
     end = step * u;
     centre = (0.5f * step) * u;
   }
-  const float need_chord = static_cast<float>(cfg::kTrackChordClear);
-  const float need_orbit = static_cast<float>(cfg::kTrackOrbitClear);
+  const float need_chord = static_cast<float>(cfg::kRuleChordClear);
+  const float need_orbit = static_cast<float>(cfg::kRuleOrbitClear);
   for (const std::uint8_t k : cfg::kRuleStraightTicks) {
     const Vec shift = (step * static_cast<float>(k)) * u;
     const Vec stop = end + shift;
@@ -365,7 +372,7 @@ float OrbitTracker::approach_heading(const SensorSet& s) {
   // A direction is open when the ranges reach the target or cfg::kRuleOpen. The
   // target's own direction reads the nearer of the two rays around it.
   const float need = std::fmin(s.d0_m, static_cast<float>(cfg::kRuleOpen));
-  const float fan = static_cast<float>(cfg::ray_angle(1) - cfg::ray_angle(0));
+  const float fan = kRayAngle[1] - kRayAngle[0];
   const float pos = (goal + half) / fan;  // in [0, kRays - 1]
   const std::size_t i0 = pos >= static_cast<float>(arch::kRays - 1) ? arch::kRays - 2 : static_cast<std::size_t>(pos);
   if (std::fmin(s.ranges_m[i0], s.ranges_m[i0 + 1]) >= need) {
@@ -378,7 +385,7 @@ float OrbitTracker::approach_heading(const SensorSet& s) {
   int best_side = 0;
   for (std::size_t i = 0; i < arch::kRays; ++i) {
     if (!(s.ranges_m[i] >= need)) continue;
-    const float beta = static_cast<float>(cfg::ray_angle(i));
+    const float beta = kRayAngle[i];
     const float gap = std::fabs(beta - goal);
     const int side = beta >= goal ? 1 : -1;
     if (best_gap < 0.0f || gap < best_gap - 1e-6f || (gap <= best_gap + 1e-6f && side == detour_)) {
@@ -391,7 +398,7 @@ float OrbitTracker::approach_heading(const SensorSet& s) {
     // Nothing open: the longest range (ties: the detour's side, else the left).
     float far = -1.0f;
     for (std::size_t i = 0; i < arch::kRays; ++i) {
-      const float beta = static_cast<float>(cfg::ray_angle(i));
+      const float beta = kRayAngle[i];
       const int side = beta >= 0.0f ? 1 : -1;
       if (s.ranges_m[i] > far || (s.ranges_m[i] >= far && side == detour_)) {
         far = s.ranges_m[i];
@@ -404,18 +411,33 @@ float OrbitTracker::approach_heading(const SensorSet& s) {
   return clamp(best, -amax, amax);
 }
 
-TrackCommand OrbitTracker::guarded(const SensorSet& s, float want, bool later) {
-  // Once per tick: the surfaces within reach of any check of passes() (and of passes_later()).
-  Near near;
-  Near far;
+void OrbitTracker::within_reach(bool later, Near& near, Near& far) const {
   for (std::size_t i = 0; i < hits_n_; ++i) {
     if (near2_[i] <= reach2_) near.i[near.n++] = static_cast<std::uint8_t>(i);
     if (later && near2_[i] <= later_reach2_) far.i[far.n++] = static_cast<std::uint8_t>(i);
   }
+}
+
+bool OrbitTracker::admits(const SensorSet& s, float a_n) {
+  if (!std::isfinite(a_n)) return false;
+  Near near;
+  Near far;
+  within_reach(true, near, far);
+  Killers kill;
+  kill.fill(static_cast<std::uint8_t>(arch::kTrackHits));
+  const float a = clamp(a_n, -1.0f, 1.0f) * p_.action_max_rad;
+  return passes(s.psi_rad, a, near, kill, true) || passes_later(s.psi_rad, a, far);
+}
+
+TrackCommand OrbitTracker::guarded(const SensorSet& s, float want, bool rule) {
+  // Once per tick: the surfaces within reach of any check of passes() (and of passes_later()).
+  Near near;
+  Near far;
+  within_reach(rule, near, far);
   Killers kill;
   kill.fill(static_cast<std::uint8_t>(arch::kTrackHits));
   const auto ok = [&](float a) {
-    return passes(s.psi_rad, a, near, kill) || (later && passes_later(s.psi_rad, a, far));
+    return passes(s.psi_rad, a, near, kill, rule) || (rule && passes_later(s.psi_rad, a, far));
   };
   // The wanted action if it keeps an escape orbit clear of the remembered surfaces,
   // else the nearest of the fixed actions that does.
@@ -449,7 +471,7 @@ float OrbitTracker::escape(const SensorSet& s, float want) const {
   float lateral = 0.0f;
   for (std::size_t i = 0; i < arch::kRays; ++i) {
     const float w = 1.0f / hi(s.ranges_m[i], floor) - 1.0f / p_.ray_range_m;
-    lateral += w * det::sin(static_cast<float>(cfg::ray_angle(i)));
+    lateral += w * det::sin(kRayAngle[i]);
   }
   if (lateral > 0.0f) return -1.0f;
   if (lateral < 0.0f) return 1.0f;

@@ -1,4 +1,4 @@
-# Control core unit tests: observation, history, limiter, state machine, orbit tracker, its math, controller.
+# Control core unit tests: observation, history, limiter, state machine, orbit tracker, rule controller and shield, its math, controller.
 add_executable(control_unit_tests
   observation_test.cpp
   history_test.cpp
@@ -6,6 +6,7 @@ add_executable(control_unit_tests
   state_machine_test.cpp
   controller_test.cpp
   orbit_tracker_test.cpp
+  rule_controller_test.cpp
   det_math_test.cpp)
 target_link_libraries(control_unit_tests PRIVATE arcpilot_firmware arcpilot_blob_tools GTest::gtest_main arcpilot_warnings)
 gtest_discover_tests(control_unit_tests PROPERTIES LABELS unit)

@@ -267,8 +267,12 @@ TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
   const TempDir dir("arcpilot-cli-shield");
   const std::string out = dir.file("out");
   const Refusals cases = {
-      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "on"},
-       "unknown --shield 'on' (off, map, rays, seen)"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "yes"},
+       "unknown --shield 'yes' (off, on, map, rays, seen)"},
+      {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--controller", "orbit"},
+       "unknown --controller 'orbit' (policy, rule)"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--controller", "vfh"},
+       "--controller must be policy or rule, not vfh"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--pilot", "drunk"},
        "unknown --pilot 'drunk' (policy, turn, flip, nan, random, replay)"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "map", "--shield-turn",
@@ -296,6 +300,32 @@ TEST(CliFlags, EvalUnderTheMapShieldReportsInterventions) {
   EXPECT_EQ(j["collision_rate"], 0.0);
   EXPECT_GT(j["interventions"].get<std::uint64_t>(), 0u);
   EXPECT_GT(j["intervention_rate"].get<double>(), 0.0);
+}
+
+// The rule controller flies alone, and the firmware's shield counts its overrides;
+// the JSON says who flew.
+TEST(CliFlags, EvalFliesTheRuleControllerAndTheFirmwareShield) {
+  const Ran rule = run({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "20", "--seed", "3",
+                        "--controller", "rule", "--json"});
+  ASSERT_EQ(rule.code, 0) << rule.err;
+  const auto jr = nlohmann::json::parse(rule.out);
+  EXPECT_EQ(jr["controller"], "rule");
+  EXPECT_FALSE(jr.contains("shield"));
+  const Ran policy =
+      run({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "20", "--seed", "3", "--json"});
+  ASSERT_EQ(policy.code, 0) << policy.err;
+  const auto jp = nlohmann::json::parse(policy.out);
+  EXPECT_EQ(jp["controller"], "policy");
+  EXPECT_NE(jr["mean_steps"], jp["mean_steps"]);  // a different pilot flew
+  const Ran shielded = run({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "20", "--seed", "3",
+                            "--shield", "on", "--json"});
+  ASSERT_EQ(shielded.code, 0) << shielded.err;
+  const auto js = nlohmann::json::parse(shielded.out);
+  EXPECT_EQ(js["shield"], "on");
+  EXPECT_EQ(js["controller"], "policy");
+  EXPECT_GT(js["interventions"].get<std::uint64_t>(), 0u);
+  EXPECT_GT(js["intervention_rate"].get<double>(), 0.0);
+  EXPECT_FALSE(js.contains("unprotected_starts"));  // the reference monitor's alone
 }
 
 TEST(CliFlags, EpisodesZeroGetsAHumanRange) {

@@ -318,7 +318,9 @@ void run_eval(const EvalArgs& a) {
     fail("eval", "unknown --tracker '" + a.tracker + "' (policy, orbit)");
   if (!arcpilot::fw::parse_controller(a.controller, opt.controller))
     fail("eval", "unknown --controller '" + a.controller + "' (policy, rule)");
-  if (a.shield == "map" || a.shield == "rays" || a.shield == "seen") {
+  if (a.shield == "on") {
+    opt.fw_shield = true;
+  } else if (a.shield == "map" || a.shield == "rays" || a.shield == "seen") {
     opt.map_shield = arcpilot::sil::MapShieldOptions{};
     if (a.shield == "rays") opt.map_shield->map = arcpilot::sil::ShieldMapKind::kRays;
     if (a.shield == "seen") opt.map_shield->map = arcpilot::sil::ShieldMapKind::kSeen;
@@ -330,7 +332,7 @@ void run_eval(const EvalArgs& a) {
     opt.map_shield->turn_max = a.turn_max;
     opt.map_shield->margin_m = a.margin;
   } else if (a.shield != "off") {
-    fail("eval", "unknown --shield '" + a.shield + "' (off, map, rays, seen)");
+    fail("eval", "unknown --shield '" + a.shield + "' (off, on, map, rays, seen)");
   }
   if (a.pilot != "policy") {
     arcpilot::sil::HostileKind k{};
@@ -512,7 +514,8 @@ void add_train_commands(CLI::App& app) {
       ->transform(tools::integer_in<std::uint32_t>(0, kMaxEvalEpisodes));
   e->add_option("--episodes-out", ea->episodes_out, "write one JSON line per episode (outcome, steps) to this file");
   e->add_option("--shield", ea->shield,
-                "off; map: the reference monitor with the true map; rays: on the surfaces the rays hit; seen: on the "
+                "off; on: the firmware's shield; map: the reference monitor with the true map; rays: on the surfaces "
+                "the rays hit; seen: on the "
                 "ground they swept (host only, docs/SHIELD.md)")
       ->capture_default_str();
   e->add_option("--pilot", ea->pilot, "policy (the blob), or a hostile pilot: turn, flip, nan, random, replay")

@@ -16,6 +16,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   }
   fc.set_tracker(opt.tracker);
   fc.set_controller(opt.controller);
+  fc.set_shield(opt.fw_shield);
   sil::KinematicDynamics dyn(layout, fw::FlightParams{});
   std::optional<sil::HostilePilot> hostile;
   if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed, &fc);
@@ -33,12 +34,15 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   res.summary.tracker = opt.tracker;
   res.summary.controller = opt.controller;
   if (shield) res.summary.shield = sil::shield_map_name(opt.map_shield->map);
+  if (opt.fw_shield) res.summary.shield = "on";
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint32_t ep = 0; ep < opt.episodes; ++ep) {
     if (opt.stop != nullptr && (res.stopped_by = opt.stop->load()) != 0) break;
     std::ostream* rows = ep < opt.trajectory_episodes ? opt.trajectories : nullptr;
     res.episodes.push_back(sil::run_episode(layout, dyn, flown, ep, eo, rows));
     if (shield) shield->annotate(res.episodes.back());
+    // The firmware's count: reset_episode() clears it at the next episode's first exchange.
+    if (opt.fw_shield) res.episodes.back().interventions = fc.controller().status().overrides;
     res.summary.add(res.episodes.back());
   }
   res.summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -272,7 +272,10 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
     pump = [&local] { local.app->poll(); };
   } else if (child_fw) {
     const fs::path fw_log = files ? files->firmware_log.temp_path() : fs::path{};
-    campaign_step([&] { child.start(fw_bin, opt.bus, blob, fw_log, {"--tracker", fw::tracker_name(opt.tracker), "--controller", fw::controller_name(opt.controller)}); });
+    campaign_step([&] {
+      child.start(fw_bin, opt.bus, blob, fw_log,
+                  {"--tracker", fw::tracker_name(opt.tracker), "--controller", fw::controller_name(opt.controller)});
+    });
   }
 
   // Faults sit between the SIL and the bus; the start-up handshake below is

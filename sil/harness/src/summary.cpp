@@ -57,8 +57,10 @@ nlohmann::json Summary::to_json() const {
     j["shield"] = shield;
     j["interventions"] = interventions;
     j["intervention_rate"] = ticks ? static_cast<double>(interventions) / static_cast<double>(ticks) : 0.0;
-    j["unprotected_starts"] = unprotected_starts;
-    j["unprotected_collisions"] = unprotected_collisions;
+    if (shield != "on") {  // the reference monitor's plan bookkeeping
+      j["unprotected_starts"] = unprotected_starts;
+      j["unprotected_collisions"] = unprotected_collisions;
+    }
   }
   if (mode == EvalMode::kTracking) {
     j["tracker"] = fw::tracker_name(tracker);

@@ -142,6 +142,14 @@ inline constexpr double kRuleOpen = 40.0;  // m
 // ... and its guard also admits an action whose escape orbit comes after this
 // many straight ticks (a gap narrower than an orbit is flown through this way).
 inline constexpr std::array<std::uint8_t, 5> kRuleStraightTicks{3, 6, 10, 15, 20};
+// ... and its guard's clearances (the tracker's are kTrackChordClear and
+// kTrackOrbitClear): the rays sample a surface 22.5 degrees apart, so more margin
+// than the orbit needs (chosen on tuning layouts, docs/RESULTS.md).
+inline constexpr double kRuleChordClear = 5.0;  // m
+inline constexpr double kRuleOrbitClear = 5.0;  // m
+// The shield (controller.hpp): after an override the rule controller keeps
+// flying until the policy's command has been admitted this many steps in a row.
+inline constexpr std::uint32_t kShieldHold = 20;
 // State machine (SPEC §4).
 inline constexpr std::uint32_t kStaleTicks = 3;
 // Bus freshness (docs/PROTOCOL.md, "Freshness"). A SYNC is in sequence when its

@@ -47,6 +47,8 @@ struct Status {
   bool tracker_flew = false;      // the orbit tracker, not the policy, flew the latest step
   bool track_escaped = false;     // ... with its escape rule: no orbit was clear
   bool rule_flew = false;         // the rule controller flew the latest step's APPROACH
+  bool shield_override = false;   // ... because the shield overrode the policy's command
+  std::uint32_t overrides = 0;    // steps the shield overrode since the arm, saturating
   std::uint32_t track_ticks = 0;  // steps in TRACK since the arm (reset_episode / init), saturating
   std::uint32_t escapes = 0;      // steps the escape rule flew since the arm (TRACK or the rule's APPROACH), saturating
 };
@@ -82,6 +84,11 @@ class Controller {
   // Who flies TRACK (docs/CONTROL.md, "Tracking"). Takes effect at the next step.
   void set_tracker(TrackerKind k) { tracker_ = k; }
   TrackerKind tracker() const { return tracker_; }
+  // The shield (SPEC §7): in APPROACH the policy's command flies only when the
+  // rule controller's guard admits it, else the rule controller's flies. Takes
+  // effect at the next step.
+  void set_shield(bool on) { shield_ = on; }
+  bool shield() const { return shield_; }
   // Who flies APPROACH. Takes effect at the next step.
   void set_controller(ControllerKind k) { controller_ = k; }
   ControllerKind controller() const { return controller_; }
@@ -110,6 +117,8 @@ class Controller {
   OrbitTracker orbit_{};
   TrackerKind tracker_ = TrackerKind::kOrbit;
   ControllerKind controller_ = ControllerKind::kPolicy;
+  bool shield_ = false;
+  std::uint32_t hold_ = 0;  // steps the rule controller keeps flying after an override
   Status status_{};
   std::uint16_t pending_faults_ = 0;
 };

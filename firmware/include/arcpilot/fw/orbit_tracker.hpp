@@ -102,6 +102,10 @@ class OrbitTracker {
   TrackCommand act(const SensorSet& s);
   // The rule controller's APPROACH: a_n in [-1, 1] toward the target, guarded alike.
   TrackCommand approach(const SensorSet& s);
+  // The firmware shield's monitor (controller.hpp): whether the policy's a_n for
+  // the set last observed keeps the guard's plans (approach()'s, the longer ones
+  // included) clear of the remembered surfaces. A non-finite a_n never passes.
+  bool admits(const SensorSet& s, float a_n);
   // A new orbit after an approach flown by approach(): the side is chosen again,
   // the surfaces and the target's motion stay known.
   void begin_orbit() { side_ = 0; }
@@ -132,7 +136,8 @@ class OrbitTracker {
   using Killers = std::array<std::uint8_t, 3>;
   // Whether heading change a keeps the tick's chord and one full-turn orbit after
   // it their clearances from every remembered surface (stops at the first miss).
-  bool passes(float psi, float a, const Near& near, Killers& kill) const;
+  // `rule`: the rule controller's clearances, else the tracker's.
+  bool passes(float psi, float a, const Near& near, Killers& kill, bool rule) const;
   // The rule controller's longer plans: after the tick, cfg::kRuleStraightTicks
   // straight ticks and then the orbit, each against the surfaces in `near`.
   bool passes_later(float psi, float a, const Near& near) const;
@@ -141,8 +146,10 @@ class OrbitTracker {
   // approach()'s heading change before the guard (rad, within +-a_max).
   float approach_heading(const SensorSet& s);
   // want if it passes, else the nearest fixed action that does, else the escape rule.
-  // `later`: passes_later() admits too (the rule controller's approach).
-  TrackCommand guarded(const SensorSet& s, float want, bool later);
+  // `rule`: the rule controller's approach: its clearances, and passes_later() admits too.
+  TrackCommand guarded(const SensorSet& s, float want, bool rule);
+  // The surfaces within reach of passes() (near) and of passes_later() (far, when `later`).
+  void within_reach(bool later, Near& near, Near& far) const;
   // The arc model's lock: the action whose full-turn circle after this tick is
   // centred nearest (px, py); false when none is within cfg::kTrackLockError.
   bool arc_lock(float psi, float px, float py, float& a) const;
@@ -150,10 +157,10 @@ class OrbitTracker {
   float escape(const SensorSet& s, float want) const;
 
   FlightParams p_{};
-  float step_m_ = 0;     // V dt
-  float apothem_m_ = 0;  // rho
-  float circum_m_ = 0;   // R
-  float reach2_ = 0;     // squared distance beyond which a surface passes every check of passes()
+  float step_m_ = 0;        // V dt
+  float apothem_m_ = 0;     // rho
+  float circum_m_ = 0;      // R
+  float reach2_ = 0;        // squared distance beyond which a surface passes every check of passes()
   float later_reach2_ = 0;  // ... and of passes_later()
   int side_ = 0;
   int detour_ = 0;  // approach(): the side of the latest detour, +1 left, -1 right, 0 none

@@ -25,8 +25,9 @@ struct EvalOptions {
   std::uint32_t episodes = 1000;
   std::uint64_t seed = 0;
   EvalMode mode = EvalMode::kCapture;
-  fw::TrackerKind tracker = fw::TrackerKind::kOrbit;  // who flies TRACK
+  fw::TrackerKind tracker = fw::TrackerKind::kOrbit;            // who flies TRACK
   fw::ControllerKind controller = fw::ControllerKind::kPolicy;  // who flies APPROACH
+  bool fw_shield = false;                                       // the firmware's shield (Controller::set_shield)
   // A hostile pilot in place of the blob's policy (SPEC §7); the blob is still checked.
   std::optional<sil::HostileKind> hostile;
   // The reference monitor with the true map (sil/map_shield.hpp), when set.

@@ -43,7 +43,7 @@ struct CampaignOptions {
   std::uint64_t seed = 0;
   DynamicsKind dynamics = DynamicsKind::kKinematic;
   EvalMode mode = EvalMode::kCapture;
-  fw::TrackerKind tracker = fw::TrackerKind::kOrbit;  // who flies TRACK (arcpilot-fw --tracker)
+  fw::TrackerKind tracker = fw::TrackerKind::kOrbit;            // who flies TRACK (arcpilot-fw --tracker)
   fw::ControllerKind controller = fw::ControllerKind::kPolicy;  // who flies APPROACH (arcpilot-fw --controller)
   // The reference monitor between the firmware's command and the airframe, when set
   // (map_shield.hpp; host only: it reads the true map and state).

@@ -40,6 +40,7 @@ class InProcessFirmware final : public FlightComputer {
   const fw::Controller& controller() const { return *ctrl_; }
   void set_tracker(fw::TrackerKind k) { ctrl_->set_tracker(k); }
   void set_controller(fw::ControllerKind k) { ctrl_->set_controller(k); }
+  void set_shield(bool on) { ctrl_->set_shield(on); }
   fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
 
  private:

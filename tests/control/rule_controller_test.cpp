@@ -1,0 +1,226 @@
+// The rule controller (OrbitTracker::approach) and the shield built on its guard
+// (OrbitTracker::admits, Controller::set_shield).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+
+#include "arcpilot/fw/controller.hpp"
+#include "arcpilot/fw/orbit_tracker.hpp"
+#include "random_blob.hpp"
+
+namespace fw = arcpilot::fw;
+namespace cfg = arcpilot::cfg;
+namespace arch = arcpilot::arch;
+
+namespace {
+
+constexpr float kPi = static_cast<float>(cfg::kPi);
+constexpr float kAmax = kPi / 20;
+
+// The UAV at the origin heading +x, the target at body angle `goal` and distance d0.
+fw::SensorSet sensors(float goal, float d0, float range = 50.0f, std::uint32_t tick = 1) {
+  fw::SensorSet s;
+  s.tick = tick;
+  s.psi_rad = 0.0f;
+  s.speed_mps = 3.0f;
+  s.chi_rad = goal;
+  s.d0_m = d0;
+  s.ranges_m.fill(range);
+  return s;
+}
+
+fw::OrbitTracker configured() {
+  fw::OrbitTracker t;
+  t.configure(fw::FlightParams{});
+  return t;
+}
+
+fw::TrackCommand approach(fw::OrbitTracker& t, const fw::SensorSet& s) {
+  t.observe(s);
+  return t.approach(s);
+}
+
+TEST(RuleController, NamesParseAndPrint) {
+  fw::ControllerKind k = fw::ControllerKind::kPolicy;
+  EXPECT_TRUE(fw::parse_controller("rule", k));
+  EXPECT_EQ(k, fw::ControllerKind::kRule);
+  EXPECT_STREQ(fw::controller_name(k), "rule");
+  EXPECT_FALSE(fw::parse_controller("orbit", k));
+  EXPECT_EQ(k, fw::ControllerKind::kRule);  // untouched
+  EXPECT_STREQ(fw::controller_name(fw::ControllerKind::kPolicy), "policy");
+}
+
+// Open ground: it turns toward the target, as far as one tick's turn allows.
+TEST(RuleController, OpenGroundSteersAtTheTarget) {
+  fw::OrbitTracker t = configured();
+  const fw::TrackCommand c = approach(t, sensors(0.05f, 200.0f));
+  EXPECT_TRUE(c.safe);
+  EXPECT_NEAR(c.a_n, 0.05f / kAmax, 1e-5f);
+  fw::OrbitTracker t2 = configured();
+  EXPECT_EQ(approach(t2, sensors(0.6f, 200.0f)).a_n, 1.0f);
+  fw::OrbitTracker t3 = configured();
+  EXPECT_EQ(approach(t3, sensors(-0.6f, 200.0f)).a_n, -1.0f);
+}
+
+// A target behind is turned to the short way round.
+TEST(RuleController, TargetBehindTurnsTheShortWay) {
+  fw::OrbitTracker t = configured();
+  EXPECT_EQ(approach(t, sensors(2.9f, 200.0f)).a_n, 1.0f);
+  fw::OrbitTracker t2 = configured();
+  EXPECT_EQ(approach(t2, sensors(-2.9f, 200.0f)).a_n, -1.0f);
+}
+
+// The target's direction is blocked short of cfg::kRuleOpen: it heads for the
+// open ray nearest the target's bearing; of two equally near it keeps the side of
+// the detour it began.
+TEST(RuleController, BlockedTargetTakesTheNearestOpenRayAndKeepsTheDetourSide) {
+  // Rays 3, 4, 5 (-22.5, 0, +22.5 degrees) see something 35 m ahead; the rest
+  // are clear. The target is dead ahead, 200 m off.
+  fw::SensorSet s = sensors(0.0f, 200.0f);
+  s.ranges_m[3] = s.ranges_m[4] = s.ranges_m[5] = 35.0f;
+  s.ranges_m[6] = 38.0f;  // left of the block: not open either
+  fw::OrbitTracker t = configured();
+  fw::TrackCommand c = approach(t, s);  // nearest open: ray 2 (-45 degrees), right
+  EXPECT_TRUE(c.safe);
+  EXPECT_EQ(c.a_n, -1.0f);
+  // Next tick ray 6 opens: rays 2 and 6 are equally near the target, and the
+  // right-hand detour goes on.
+  s.ranges_m[6] = 50.0f;
+  s.tick = 2;
+  c = approach(t, s);
+  EXPECT_TRUE(c.safe);
+  EXPECT_EQ(c.a_n, -1.0f);
+  // A fresh controller with the same set breaks the tie to the right (ray 2 first),
+  // and one whose detour went left keeps left.
+  s.ranges_m[2] = 38.0f;
+  fw::OrbitTracker left = configured();
+  s.tick = 1;
+  EXPECT_EQ(approach(left, s).a_n, 1.0f);  // only ray 6 is open
+  s.ranges_m[2] = 50.0f;
+  s.tick = 2;
+  EXPECT_EQ(approach(left, s).a_n, 1.0f);
+}
+
+// The target nearer than cfg::kRuleOpen: its own distance is what must be clear.
+TEST(RuleController, NearTargetNeedsOnlyItsOwnDistanceClear) {
+  fw::SensorSet s = sensors(0.0f, 30.0f);
+  s.ranges_m[3] = s.ranges_m[4] = s.ranges_m[5] = 35.0f;  // beyond the target
+  fw::OrbitTracker t = configured();
+  const fw::TrackCommand c = approach(t, s);
+  EXPECT_TRUE(c.safe);
+  EXPECT_EQ(c.a_n, 0.0f);
+}
+
+// Boxed in at 6 m: no plan is clear, and the escape rule flies a full turn.
+TEST(RuleController, BoxedInFliesTheEscapeRule) {
+  fw::OrbitTracker t = configured();
+  const fw::TrackCommand c = approach(t, sensors(0.0f, 200.0f, 6.0f));
+  EXPECT_FALSE(c.safe);
+  EXPECT_EQ(std::fabs(c.a_n), 1.0f);
+}
+
+// A wall 40 m ahead: no immediate full-turn orbit is refused, so a straight tick
+// passes; at 12 m ahead across the whole front nothing straight passes.
+TEST(RuleController, GuardAdmitsAndRefusesByTheRememberedSurfaces) {
+  fw::OrbitTracker t = configured();
+  fw::SensorSet s = sensors(0.0f, 200.0f);
+  for (std::size_t i = 0; i < arch::kRays; ++i) {
+    const float ux = std::cos(static_cast<float>(cfg::ray_angle(i)));
+    s.ranges_m[i] = ux > 1e-3f ? std::fmin(50.0f, 40.0f / ux) : 50.0f;
+  }
+  t.observe(s);
+  EXPECT_TRUE(t.admits(s, 0.0f));
+  EXPECT_TRUE(t.admits(s, 1.0f));
+  EXPECT_TRUE(t.admits(s, 7.0f));  // what flies is clamped to a full turn
+  EXPECT_FALSE(t.admits(s, std::numeric_limits<float>::quiet_NaN()));
+  EXPECT_FALSE(t.admits(s, std::numeric_limits<float>::infinity()));
+
+  fw::OrbitTracker near = configured();
+  fw::SensorSet w = sensors(0.0f, 200.0f, 12.0f);
+  near.observe(w);
+  EXPECT_FALSE(near.admits(w, 0.0f));
+}
+
+// Whatever finite sensor set arrives, the approach command is finite and in [-1, 1].
+TEST(RuleController, CommandIsAlwaysFiniteAndInRange) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> angle(-3.14159f, 3.14159f);
+  std::uniform_real_distribution<float> dist(0.0f, 800.0f);
+  std::uniform_real_distribution<float> range(0.0f, 50.0f);
+  fw::OrbitTracker t = configured();
+  for (int i = 0; i < 20000; ++i) {
+    fw::SensorSet s;
+    s.tick = static_cast<std::uint32_t>(i / 3);
+    s.psi_rad = angle(rng);
+    s.chi_rad = angle(rng);
+    s.d0_m = i % 11 == 0 ? 0.0f : dist(rng);
+    s.speed_mps = range(rng) / 5.0f;
+    for (float& r : s.ranges_m) r = range(rng);
+    t.observe(s);
+    const fw::TrackCommand c = t.approach(s);
+    ASSERT_TRUE(std::isfinite(c.a_n));
+    ASSERT_GE(c.a_n, -1.0f);
+    ASSERT_LE(c.a_n, 1.0f);
+    (void)t.admits(s, range(rng) - 25.0f);
+    if (i % 97 == 0) t.reset();
+  }
+}
+
+// In the controller: --controller rule flies APPROACH without the network.
+TEST(RuleController, ControllerFliesTheRuleInApproach) {
+  const arcpilot::tools::Bytes blob = arcpilot::test::random_f32_blob(11);
+  auto c = std::make_unique<fw::Controller>();
+  ASSERT_EQ(c->init(blob), fw::BlobError::kOk);
+  c->set_controller(fw::ControllerKind::kRule);
+  EXPECT_EQ(c->controller(), fw::ControllerKind::kRule);
+  const fw::Command cmd = c->step(sensors(0.6f, 200.0f));
+  EXPECT_EQ(c->status().state, fw::FwState::kActive);
+  EXPECT_TRUE(c->status().rule_flew);
+  EXPECT_FALSE(c->status().shield_override);
+  EXPECT_EQ(c->status().last_action, 0.0f);  // the network did not run
+  EXPECT_NEAR(cmd.a_lat_mps2, fw::lat_acc_from_action(1.0f, fw::FlightParams{}), 1e-5f);
+  (void)c->step(sensors(0.0f, 200.0f, 6.0f, 2));
+  EXPECT_TRUE(c->status().track_escaped);
+  EXPECT_EQ(c->status().escapes, 1u);
+  c->reset_episode();
+  EXPECT_FALSE(c->status().rule_flew);
+  EXPECT_EQ(c->status().escapes, 0u);
+}
+
+// The shield: the policy flies while its command is admitted; a refused one is
+// replaced by the rule controller's, which then keeps flying for
+// cfg::kShieldHold admitted steps before the policy has it back.
+TEST(RuleController, ShieldOverridesARefusedCommandAndHoldsBeforeHandingBack) {
+  const arcpilot::tools::Bytes blob = arcpilot::test::random_f32_blob(11);
+  auto c = std::make_unique<fw::Controller>();
+  ASSERT_EQ(c->init(blob), fw::BlobError::kOk);
+  c->set_shield(true);
+  EXPECT_TRUE(c->shield());
+  std::uint32_t tick = 1;
+  (void)c->step(sensors(0.0f, 200.0f, 50.0f, tick++));
+  EXPECT_FALSE(c->status().shield_override);
+  EXPECT_FALSE(c->status().rule_flew);
+  EXPECT_NE(c->status().last_action, 0.0f);  // the policy ran and flew
+  // Boxed in: nothing is admitted, the rule controller (its escape rule) flies.
+  (void)c->step(sensors(0.0f, 200.0f, 6.0f, tick++));
+  EXPECT_TRUE(c->status().shield_override);
+  EXPECT_TRUE(c->status().rule_flew);
+  EXPECT_EQ(c->status().overrides, 1u);
+  // Open again after a gap in ticks (so the box is forgotten): still the rule's.
+  tick += 5;
+  for (std::uint32_t k = 0; k < cfg::kShieldHold; ++k) {
+    (void)c->step(sensors(0.0f, 200.0f, 50.0f, tick++));
+    EXPECT_TRUE(c->status().shield_override) << k;
+  }
+  EXPECT_EQ(c->status().overrides, 1u + cfg::kShieldHold);
+  (void)c->step(sensors(0.0f, 200.0f, 50.0f, tick++));
+  EXPECT_FALSE(c->status().shield_override);
+  EXPECT_EQ(c->status().overrides, 1u + cfg::kShieldHold);
+  c->reset_episode();
+  EXPECT_EQ(c->status().overrides, 0u);
+}
+
+}  // namespace
