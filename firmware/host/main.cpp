@@ -1,6 +1,6 @@
 // arcpilot-fw: the firmware as a Linux process (SIL over a CAN transport).
 //   arcpilot-fw --bus SPEC --flash FILE [--status-period-ms N] [--log-level L] [--tracker orbit|policy]
-//               [--controller policy|rule]
+//               [--controller policy|rule] [--shield on|off]
 // Exit codes: 0 stopped by SIGINT/SIGTERM; 2 bad command line; 3 the bus cannot
 // be opened; 4 the flash file cannot be read or exceeds the partition. A flash
 // file whose blob is rejected is not an exit: the firmware stays in BOOT, says
@@ -63,6 +63,7 @@ int main(int argc, char** argv) try {
   std::string level_name = "info";
   std::string tracker_name = "orbit";
   std::string controller_name = "policy";
+  std::string shield_name = "off";
   const std::map<std::string, LogLevel> levels{
       {"error", LogLevel::kError}, {"warn", LogLevel::kWarn}, {"info", LogLevel::kInfo}, {"debug", LogLevel::kDebug}};
   app.add_option("--bus", bus_spec, "CAN transport: socketcan:IFACE, unix:PATH, slcan:PATH or loopback")->required();
@@ -78,6 +79,9 @@ int main(int argc, char** argv) try {
   app.add_option("--controller", controller_name,
                  "who flies to the target: policy (the blob's network) or rule (the rule controller)")
       ->check(CLI::IsMember({"policy", "rule"}))
+      ->capture_default_str();
+  app.add_option("--shield", shield_name, "the shield: on (the policy flies only what the rule's guard admits) or off")
+      ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   try {
     app.parse(argc, argv);
@@ -109,6 +113,7 @@ int main(int argc, char** argv) try {
   fw::ControllerKind pilot = fw::ControllerKind::kPolicy;
   (void)fw::parse_controller(controller_name, pilot);  // checked by IsMember above
   controller.set_controller(pilot);
+  controller.set_shield(shield_name == "on");
   fw::FlightAppConfig config;
   config.status_period_us = status_period_ms * 1000u;
   fw::FlightApp flight(*bus, clock, log, controller, config);

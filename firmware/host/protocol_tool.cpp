@@ -79,7 +79,8 @@ std::string dbc() {
     put(out, {" ;\n"});
   }
   put(out, {"VAL_ ", std::to_string(proto::id::kFlight), " Mode 0 \"APPROACH\" 1 \"TRACK\" ;\n"});
-  put(out, {"VAL_ ", std::to_string(proto::id::kFlight), " Pilot 0 \"POLICY\" 1 \"ORBIT\" 2 \"ESCAPE\" ;\n"});
+  put(out, {"VAL_ ", std::to_string(proto::id::kFlight),
+            " Pilot 0 \"POLICY\" 1 \"ORBIT\" 2 \"ESCAPE\" 3 \"RULE\" 4 \"OVERRIDE\" ;\n"});
   return out;
 }
 

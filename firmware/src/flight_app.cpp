@@ -111,8 +111,12 @@ void FlightApp::send_status(bool with_diag) {
   send(f, proto::encode(
               proto::StatusMsg{last_sync_tick_, st.state, static_cast<std::uint8_t>(st.blob_error), st.faults}, f));
   send(f, proto::encode(proto::HealthMsg{low16(last_sync_tick_), sat16(st.inference_us), st.blob_crc}, f));
-  const std::uint8_t pilot =
-      !st.tracker_flew ? proto::kPilotPolicy : (st.track_escaped ? proto::kPilotEscape : proto::kPilotOrbit);
+  std::uint8_t pilot = proto::kPilotPolicy;
+  if (st.tracker_flew) {
+    pilot = st.track_escaped ? proto::kPilotEscape : proto::kPilotOrbit;
+  } else if (st.rule_flew) {
+    pilot = st.shield_override ? proto::kPilotOverride : proto::kPilotRule;
+  }
   send(f, proto::encode(proto::FlightMsg{low16(last_sync_tick_), static_cast<std::uint8_t>(st.flight_mode), pilot,
                                          low16(st.track_ticks), low16(st.escapes)},
                         f));

@@ -46,8 +46,10 @@ void run(SilArgs& a) {
     fail("--controller must be policy or rule, not " + a.controller);
   if (a.shield == "map") {
     a.opt.map_shield = sil::MapShieldOptions{};
+  } else if (a.shield == "on") {
+    a.opt.fw_shield = true;
   } else if (a.shield != "off") {
-    fail("--shield must be off or map, not " + a.shield);
+    fail("--shield must be off, on or map, not " + a.shield);
   }
   if (a.pilot != "firmware") {
     sil::HostileKind k{};
@@ -68,6 +70,9 @@ void run(SilArgs& a) {
   if (!a.opt.target.empty() && a.opt.controller != fw::ControllerKind::kPolicy)
     fail("--controller " + a.controller + " needs the host firmware (--bus): the " + std::string(sil::kTargetBoard) +
          " image flies the policy");
+  if (!a.opt.target.empty() && a.opt.fw_shield)
+    fail("--shield on needs the host firmware (--bus): the " + std::string(sil::kTargetBoard) +
+         " image flies without it");
   // Under QEMU the deadline only tells a hung image from a slow host: an emulator
   // thread descheduled on a loaded machine must not count as a missed command.
   if (!a.opt.target.empty() && !a.timeout_given) a.opt.timeout_ms = sil::kTargetTimeoutMs;
@@ -130,7 +135,8 @@ void add_sil_commands(CLI::App& app) {
                 "who flies to the target: policy (the blob's network) or rule (the firmware's rule controller)")
       ->capture_default_str();
   s->add_option("--shield", a->shield,
-                "off, or map: the reference monitor with the true map between firmware and airframe (docs/SHIELD.md)")
+                "off; on: the firmware's shield; map: the reference monitor with the true map between firmware and "
+                "airframe (docs/SHIELD.md)")
       ->capture_default_str();
   s->add_option("--pilot", a->pilot,
                 "firmware (its commands fly), or a hostile pilot in their place: turn, flip, nan, random, replay")

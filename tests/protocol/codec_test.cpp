@@ -111,8 +111,11 @@ TEST(ProtocolCodec, PhysicalEdgesRoundTrip) {
   EXPECT_EQ(fl2.track_ticks, 65535);
   EXPECT_EQ(fl2.escapes, 7);
   // A pilot beyond the table clamps on the way out and is refused on the way in.
-  EXPECT_EQ(proto::encode(proto::FlightMsg{1, 0, 3, 0, 0}, f), proto::EncodeStatus::kClamped);
-  f.data[3] = 3;
+  ASSERT_EQ(proto::encode(proto::FlightMsg{1, 0, proto::kPilotOverride, 0, 0}, f), proto::EncodeStatus::kOk);
+  ASSERT_EQ(proto::decode(f, fl2), proto::DecodeStatus::kOk);
+  EXPECT_EQ(fl2.pilot, proto::kPilotOverride);
+  EXPECT_EQ(proto::encode(proto::FlightMsg{1, 0, 5, 0, 0}, f), proto::EncodeStatus::kClamped);
+  f.data[3] = 5;
   EXPECT_EQ(proto::decode(f, fl2), proto::DecodeStatus::kOutOfRange);
 
   proto::HealthMsg h{65535, 65535, 0xDEADBEEFu}, h2;

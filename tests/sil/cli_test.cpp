@@ -282,7 +282,7 @@ TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
         "--shield-margin", "-1"},
        "--shield-margin"},
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--shield", "rays"},
-       "--shield must be off or map, not rays"},
+       "--shield must be off, on or map, not rays"},
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--pilot", "drunk"},
        "--pilot must be firmware, turn, flip, nan, random or replay, not drunk"},
   };

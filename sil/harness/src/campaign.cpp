@@ -87,7 +87,7 @@ struct InProcessApp {
   // The firmware on the other end of the SIL's loopback bus, answering as soon
   // as it is pumped. A rejected blob shows in its Status frames, as from a process.
   void start(hal::host::LinuxCanBus& sil_bus, std::span<const std::uint8_t> flash_bytes, fw::TrackerKind tracker,
-             fw::ControllerKind controller = fw::ControllerKind::kPolicy) {
+             fw::ControllerKind controller = fw::ControllerKind::kPolicy, bool shield = false) {
     std::string err;
     bus = sil_bus.open_peer(err);
     if (!bus) throw CampaignError("loopback: " + err);
@@ -97,6 +97,7 @@ struct InProcessApp {
     app = std::make_unique<fw::FlightApp>(*bus, clock, log, *ctrl, cfg);
     ctrl->set_tracker(tracker);
     ctrl->set_controller(controller);
+    ctrl->set_shield(shield);
     (void)app->init(flash_bytes);
   }
 };
@@ -268,13 +269,14 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   std::function<void()> pump;
   if (!on_target && opt.bus == "loopback") {
     local.flash = std::make_unique<tools::AlignedBlob>(blob);
-    local.start(*bus, local.flash->bytes(), opt.tracker, opt.controller);
+    local.start(*bus, local.flash->bytes(), opt.tracker, opt.controller, opt.fw_shield);
     pump = [&local] { local.app->poll(); };
   } else if (child_fw) {
     const fs::path fw_log = files ? files->firmware_log.temp_path() : fs::path{};
     campaign_step([&] {
       child.start(fw_bin, opt.bus, blob, fw_log,
-                  {"--tracker", fw::tracker_name(opt.tracker), "--controller", fw::controller_name(opt.controller)});
+                  {"--tracker", fw::tracker_name(opt.tracker), "--controller", fw::controller_name(opt.controller),
+                   "--shield", opt.fw_shield ? "on" : "off"});
     });
   }
 
@@ -351,6 +353,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   res.summary.mode = opt.mode;
   res.summary.tracker = opt.tracker;
   res.summary.controller = opt.controller;
+  if (opt.fw_shield) res.summary.shield = "on";
   if (shield) res.summary.shield = shield_map_name(opt.map_shield->map);
   const auto t0 = std::chrono::steady_clock::now();
   std::uint32_t ep = 0;
@@ -359,8 +362,13 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
       std::ostream* rows = (files && ep < opt.trajectory_episodes) ? &files->traj : nullptr;
       EpisodeResult r;
       try {
+        const std::uint64_t overrides_before = lockstep.counters().overrides_reported;
         r = run_episode(layout, *dyn, fc, ep, eo, rows);
         if (shield) shield->annotate(r);
+        // Read a tick late: an override on an episode's last tick counts in the next.
+        if (opt.fw_shield) {
+          r.interventions = static_cast<std::uint32_t>(lockstep.counters().overrides_reported - overrides_before);
+        }
       } catch (const FirmwareUnresponsive& e) {
         const auto ended = fw_ended();
         throw CampaignError(std::string(e.what()) + (ended ? "; " + *ended : std::string{}) + " in episode " +

@@ -45,6 +45,11 @@ void Lockstep::note_received(const hal::CanFrame& f) {
   } else if (proto::decode(f, fl) == proto::DecodeStatus::kOk) {
     counters_.track_reported += fl.mode == static_cast<std::uint8_t>(fw::FlightMode::kTrack) ? 1u : 0u;
     counters_.escapes_reported += fl.pilot == proto::kPilotEscape ? 1u : 0u;
+    if (fl.pilot == proto::kPilotOverride && !(have_override_ && fl.tick16 == override_tick16_)) {
+      ++counters_.overrides_reported;
+      have_override_ = true;
+      override_tick16_ = fl.tick16;
+    }
   }
 }
 

@@ -77,6 +77,8 @@ struct DiagMsg {
 inline constexpr std::uint8_t kPilotPolicy = 0;
 inline constexpr std::uint8_t kPilotOrbit = 1;
 inline constexpr std::uint8_t kPilotEscape = 2;
+inline constexpr std::uint8_t kPilotRule = 3;      // the rule controller's APPROACH (--controller rule)
+inline constexpr std::uint8_t kPilotOverride = 4;  // the same, because the shield refused the policy's command
 struct FlightMsg {
   std::uint16_t tick16 = 0;
   std::uint8_t mode = 0;  // FlightMode

@@ -124,7 +124,8 @@ inline constexpr std::array<SignalDef, 40> kSignals{{
   // 35: Flight (FW -> SIL)
   {"Tick16", 0, 2, false, 1, 0, detail::kU16, "", "low 16 bits of the last SYNC tick"},
   {"Mode", 2, 1, false, 1, 0, 1, "", "flight mode: 0 APPROACH, 1 TRACK (FlightMode)"},
-  {"Pilot", 3, 1, false, 1, 0, 2, "", "who flew the step: 0 policy, 1 orbit tracker, 2 its escape rule"},
+  {"Pilot", 3, 1, false, 1, 0, 4, "",
+   "who flew the step: 0 policy, 1 orbit tracker, 2 its escape rule, 3 rule controller, 4 shield override"},
   {"TrackTicks", 4, 2, false, 1, 0, detail::kU16, "", "steps in TRACK since the episode's arm, mod 65536"},
   {"Escapes", 6, 2, false, 1, 0, detail::kU16, "", "steps the escape rule flew since the arm, mod 65536"},
 }};

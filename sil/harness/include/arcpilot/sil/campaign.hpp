@@ -45,6 +45,7 @@ struct CampaignOptions {
   EvalMode mode = EvalMode::kCapture;
   fw::TrackerKind tracker = fw::TrackerKind::kOrbit;            // who flies TRACK (arcpilot-fw --tracker)
   fw::ControllerKind controller = fw::ControllerKind::kPolicy;  // who flies APPROACH (arcpilot-fw --controller)
+  bool fw_shield = false;                                       // the firmware's shield (arcpilot-fw --shield on)
   // The reference monitor between the firmware's command and the airframe, when set
   // (map_shield.hpp; host only: it reads the true map and state).
   std::optional<MapShieldOptions> map_shield;

@@ -41,6 +41,9 @@ struct LockstepCounters {
   // frame is read during the next tick, so the run's last one is not counted.
   std::uint64_t track_reported = 0;
   std::uint64_t escapes_reported = 0;
+  // ... and the shield's overrides, one per tick (a heartbeat repeating a tick's
+  // Flight frame is not counted again).
+  std::uint64_t overrides_reported = 0;
 };
 
 class Lockstep {
@@ -80,6 +83,8 @@ class Lockstep {
   bool have_held_ = false;
   fw::proto::StatusMsg status_{};
   fw::proto::HealthMsg health_{};
+  bool have_override_ = false;
+  std::uint16_t override_tick16_ = 0;  // the last tick counted in overrides_reported
   bool missed_ = false;
   std::uint32_t consecutive_misses_ = 0;
   std::uint32_t bus_tick_ = 0;  // SYNC tick: one past the firmware's at start, +1 per tick (mod 2^32)
