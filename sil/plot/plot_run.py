@@ -58,10 +58,14 @@ def main(argv):
         ty = [float(r["target_y"]) for r in rows]
         ax.plot(tx, ty, ":", color=col, lw=1)
         ax.plot(tx[-1], ty[-1], "*", color="red", ms=10)
+        # The ticks a shield overrode the pilot (the CSV's `shield` column).
+        ov = [(float(r["x"]), float(r["y"])) for r in rows if r.get("shield") == "override"]
+        if ov:
+            ax.plot([p[0] for p in ov], [p[1] for p in ov], "x", color=col, ms=3, mew=0.8)
     ax.set_xlim(0, size)
     ax.set_ylim(0, size)
     ax.set_aspect("equal")
-    ax.set_title(f"{lay.get('name', '')}: trajectories (o start, * target)", parse_math=False)
+    ax.set_title(f"{lay.get('name', '')}: trajectories (o start, * target, x shield override)", parse_math=False)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     if keys:

@@ -317,8 +317,10 @@ TEST(CliFlags, EvalFliesTheRuleControllerAndTheFirmwareShield) {
   const auto jp = nlohmann::json::parse(policy.out);
   EXPECT_EQ(jp["controller"], "policy");
   EXPECT_NE(jr["mean_steps"], jp["mean_steps"]);  // a different pilot flew
+  const TempDir dir("arcpilot-cli-fw-shield");
+  const std::string traj = dir.file("traj");
   const Ran shielded = run({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "20", "--seed", "3",
-                            "--shield", "on", "--json"});
+                            "--shield", "on", "--trajectories", traj, "--trajectory-episodes", "20", "--json"});
   ASSERT_EQ(shielded.code, 0) << shielded.err;
   const auto js = nlohmann::json::parse(shielded.out);
   EXPECT_EQ(js["shield"], "on");
@@ -326,6 +328,18 @@ TEST(CliFlags, EvalFliesTheRuleControllerAndTheFirmwareShield) {
   EXPECT_GT(js["interventions"].get<std::uint64_t>(), 0u);
   EXPECT_GT(js["intervention_rate"].get<double>(), 0.0);
   EXPECT_FALSE(js.contains("unprotected_starts"));  // the reference monitor's alone
+  // The trajectory rows say which ticks were overridden: as many as the JSON counts.
+  std::ifstream csv(traj + "/trajectories.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_TRUE(line.ends_with(",outcome,shield")) << line;
+  std::uint64_t overridden = 0, passed = 0;
+  while (std::getline(csv, line)) {
+    overridden += line.ends_with(",override") ? 1u : 0u;
+    passed += line.ends_with(",pass") ? 1u : 0u;
+  }
+  EXPECT_EQ(overridden, js["interventions"].get<std::uint64_t>());
+  EXPECT_EQ(overridden + passed, js["ticks"].get<std::uint64_t>());
 }
 
 TEST(CliFlags, EpisodesZeroGetsAHumanRange) {

@@ -20,7 +20,7 @@ const char* mode_name(EvalMode m) { return fw::name_of(kModeNames, m); }
 std::string trajectory_header() {
   std::string h = "episode,uav,tick,x,y,psi,target_x,target_y,chi,d0";
   for (std::size_t i = 1; i <= arch::kRays; ++i) h += ",d" + std::to_string(i);
-  h += ",a_n,a_lat,reward,r_los,r_obstacle,r_terminal,r_action,outcome";
+  h += ",a_n,a_lat,reward,r_los,r_obstacle,r_terminal,r_action,outcome,shield";
   return h;
 }
 
@@ -113,7 +113,8 @@ EpisodeResult run_episode(const world::Layout& layout, Dynamics& dyn, FlightComp
         << target.p.y << ',' << after.chi << ',' << after.d0;
       for (const double d : after.ranges) o << ',' << d;
       o << ',' << a_n << ',' << cmd.a_lat_mps2 << ',' << r.total << ',' << r.los << ',' << r.obstacle << ','
-        << r.terminal << ',' << r.action << ',' << world::outcome_name(out) << '\n';
+        << r.terminal << ',' << r.action << ',' << world::outcome_name(out) << ','
+        << shield_state_name(fc.shield_state()) << '\n';
     }
     if (out != world::Outcome::kRunning) {
       res.outcome = out;

@@ -37,6 +37,20 @@ float through_codec(float a_lat_mps2) {
   return proto::decode(f, back) == proto::DecodeStatus::kOk ? back.a_lat_mps2 : 0.0f;
 }
 
+const char* shield_state_name(ShieldState s) {
+  switch (s) {
+    case ShieldState::kPass: return "pass";
+    case ShieldState::kOverride: return "override";
+    case ShieldState::kNone: break;
+  }
+  return "";
+}
+
+ShieldState InProcessFirmware::shield_state() const {
+  if (!ctrl_->shield()) return ShieldState::kNone;
+  return ctrl_->status().shield_override ? ShieldState::kOverride : ShieldState::kPass;
+}
+
 InProcessFirmware::InProcessFirmware(std::span<const std::uint8_t> blob)
     : flash_(blob), ctrl_(std::make_unique<fw::Controller>()), error_(ctrl_->init(flash_.bytes())) {}
 

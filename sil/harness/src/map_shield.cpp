@@ -290,8 +290,9 @@ fw::Command MapShield::exchange(const fw::SensorSet& sensors, std::uint32_t sim_
   const world::UavState s = dyn_.state();
   if (new_episode) map_->reset();
   map_->observe(sensors, s);
+  if (new_episode) overrides_ = 0;
+  overrides_before_ = overrides_;
   if (new_episode) {
-    overrides_ = 0;
     plan_ = find_plan(s, 0);
     start_unprotected_ = !plan_.valid();
   }

@@ -23,12 +23,18 @@ namespace arcpilot::sil {
 fw::SensorSet through_codec(const fw::SensorSet& s);
 float through_codec(float a_lat_mps2);
 
+// What a shield did with the latest exchange's command (the trajectory CSV's
+// `shield` column): none (no shield, or not known here), pass or override.
+enum class ShieldState : std::uint8_t { kNone = 0, kPass, kOverride };
+const char* shield_state_name(ShieldState s);  // "", "pass", "override"
+
 class FlightComputer {
  public:
   virtual ~FlightComputer() = default;
   // One tick: the sensor set goes to the firmware, its command comes back.
   virtual fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) = 0;
   virtual std::uint64_t missed_deadlines() const { return 0; }
+  virtual ShieldState shield_state() const { return ShieldState::kNone; }
 };
 
 // The firmware's Controller in this process.
@@ -42,6 +48,8 @@ class InProcessFirmware final : public FlightComputer {
   void set_controller(fw::ControllerKind k) { ctrl_->set_controller(k); }
   void set_shield(bool on) { ctrl_->set_shield(on); }
   fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
+  // The firmware's shield, read from its status (exact: in process).
+  ShieldState shield_state() const override;
 
  private:
   tools::AlignedBlob flash_;

@@ -156,6 +156,9 @@ class MapShield final : public FlightComputer {
 
   // Ticks the recovery flew in the current episode.
   std::uint32_t episode_overrides() const { return overrides_; }
+  ShieldState shield_state() const override {
+    return overrides_ > overrides_before_ ? ShieldState::kOverride : ShieldState::kPass;
+  }
   // The episode's start had no clear plan: outside the model, nothing protected it.
   bool start_unprotected() const { return start_unprotected_; }
   // A plan is held for the state the last command flies to.
@@ -190,6 +193,7 @@ class MapShield final : public FlightComputer {
   double sagitta_ = 0;    // of a full-turn arc over its chord
   EscapePlan plan_{};     // committed: from the state being flown from
   std::uint32_t overrides_ = 0;
+  std::uint32_t overrides_before_ = 0;  // overrides_ as the latest exchange began
   bool start_unprotected_ = false;
 };
 
