@@ -9,6 +9,7 @@
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/fw/limiter.hpp"
 #include "random_blob.hpp"
+#include "random_sensors.hpp"
 
 namespace fw = arcpilot::fw;
 namespace cfg = arcpilot::cfg;
@@ -276,18 +277,9 @@ TEST(OrbitTracker, TurnsAwayFromAWallAcrossTheOrbit) {
 // Whatever finite sensor set arrives, the command is finite and within [-1, 1].
 TEST(OrbitTracker, CommandIsAlwaysFiniteAndInRange) {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<float> angle(-3.14159f, 3.14159f);
-  std::uniform_real_distribution<float> dist(0.0f, 800.0f);
-  std::uniform_real_distribution<float> range(0.0f, 50.0f);
   fw::OrbitTracker t = configured();
   for (int i = 0; i < 20000; ++i) {
-    fw::SensorSet s;
-    s.tick = static_cast<std::uint32_t>(i / 3);  // repeats and steps
-    s.psi_rad = angle(rng);
-    s.chi_rad = angle(rng);
-    s.d0_m = i % 11 == 0 ? 0.0f : dist(rng);
-    s.speed_mps = range(rng) / 5.0f;
-    for (float& r : s.ranges_m) r = range(rng);
+    const fw::SensorSet s = arcpilot::test::random_sensor_set(rng, i);
     const fw::TrackCommand c = tick(t, s);
     ASSERT_TRUE(std::isfinite(c.a_n));
     ASSERT_GE(c.a_n, -1.0f);

@@ -10,6 +10,7 @@
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/fw/orbit_tracker.hpp"
 #include "random_blob.hpp"
+#include "random_sensors.hpp"
 
 namespace fw = arcpilot::fw;
 namespace cfg = arcpilot::cfg;
@@ -147,24 +148,16 @@ TEST(RuleController, GuardAdmitsAndRefusesByTheRememberedSurfaces) {
 // Whatever finite sensor set arrives, the approach command is finite and in [-1, 1].
 TEST(RuleController, CommandIsAlwaysFiniteAndInRange) {
   std::mt19937 rng(11);
-  std::uniform_real_distribution<float> angle(-3.14159f, 3.14159f);
-  std::uniform_real_distribution<float> dist(0.0f, 800.0f);
-  std::uniform_real_distribution<float> range(0.0f, 50.0f);
+  std::uniform_real_distribution<float> command(-25.0f, 25.0f);
   fw::OrbitTracker t = configured();
   for (int i = 0; i < 20000; ++i) {
-    fw::SensorSet s;
-    s.tick = static_cast<std::uint32_t>(i / 3);
-    s.psi_rad = angle(rng);
-    s.chi_rad = angle(rng);
-    s.d0_m = i % 11 == 0 ? 0.0f : dist(rng);
-    s.speed_mps = range(rng) / 5.0f;
-    for (float& r : s.ranges_m) r = range(rng);
+    const fw::SensorSet s = arcpilot::test::random_sensor_set(rng, i);
     t.observe(s);
     const fw::TrackCommand c = t.approach(s);
     ASSERT_TRUE(std::isfinite(c.a_n));
     ASSERT_GE(c.a_n, -1.0f);
     ASSERT_LE(c.a_n, 1.0f);
-    (void)t.admits(s, range(rng) - 25.0f);
+    (void)t.admits(s, command(rng));
     if (i % 97 == 0) t.reset();
   }
 }
