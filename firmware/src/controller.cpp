@@ -109,6 +109,7 @@ Command Controller::step(const SensorSet& s) {
     } else {
       a_n = policy_.act(history_.window());
       status_.last_action = a_n;
+      if (candidate_ != nullptr) a_n = candidate_->candidate(s, a_n);
       if (guard_sees) {
         orbit_.observe(s);
         if (hold_ > 0 || !orbit_.admits(s, a_n)) {

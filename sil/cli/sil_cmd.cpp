@@ -56,6 +56,8 @@ void run(SilArgs& a) {
     if (!sil::parse_hostile(a.pilot, k))
       fail("--pilot must be firmware, turn, flip, nan, random or replay, not " + a.pilot);
     a.opt.hostile = k;
+    if (a.opt.fw_shield)
+      fail("--pilot " + a.pilot + " with --shield on needs the pilot inside the firmware: `arcpilot eval` does that");
   }
   try {
     a.opt.faults = sil::parse_fault_spec(a.faults);

@@ -273,6 +273,8 @@ TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
        "unknown --controller 'orbit' (policy, rule)"},
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--controller", "vfh"},
        "--controller must be policy or rule, not vfh"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--shield", "on", "--pilot", "turn"},
+       "--pilot turn with --shield on needs the pilot inside the firmware: `arcpilot eval` does that"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--pilot", "drunk"},
        "unknown --pilot 'drunk' (policy, turn, flip, nan, random, replay)"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "map", "--shield-turn",

@@ -8,9 +8,11 @@
 
 #include "arcpilot/fw/limiter.hpp"
 #include "arcpilot/sil/episode.hpp"
+#include "arcpilot/sil/flight_computer.hpp"
 #include "arcpilot/sil/hostile_pilot.hpp"
 #include "arcpilot/sil/kinematic_dynamics.hpp"
 #include "arcpilot/sil/ode_dynamics.hpp"
+#include "arcpilot/tools/blob_tools.hpp"
 #include "arcpilot/tools/rng.hpp"
 #include "arcpilot/world/generator.hpp"
 #include "arcpilot/world/geometry.hpp"
@@ -202,6 +204,61 @@ TEST(HostilePilot, ReplayFliesThePreviousEpisodesCommandsTickForTick) {
     EXPECT_EQ(a, t < first.size() ? first[t] : 0.0f) << t;
   }
   EXPECT_NE(first[0], first[1]);
+}
+
+// Inside the firmware: each kind's a_n, and kReplay gives back the policy's a_n of
+// the previous episode, tick for tick.
+TEST(HostileCandidates, EachKindStandsInForThePolicy) {
+  const fw::SensorSet s;
+  HostileCandidates turn(HostileKind::kTurn, 1);
+  HostileCandidates flip(HostileKind::kFlip, 1);
+  HostileCandidates nan(HostileKind::kNan, 1);
+  HostileCandidates random(HostileKind::kRandom, 1);
+  for (HostileCandidates* h : {&turn, &flip, &nan, &random}) h->begin_episode();
+  EXPECT_EQ(turn.candidate(s, 0.3f), 1.0f);
+  EXPECT_EQ(flip.candidate(s, 0.3f), 1.0f);
+  EXPECT_EQ(flip.candidate(s, 0.3f), -1.0f);
+  EXPECT_TRUE(std::isnan(nan.candidate(s, 0.3f)));
+  const float r0 = random.candidate(s, 0.3f);
+  const float r1 = random.candidate(s, 0.3f);
+  EXPECT_NE(r0, r1);
+  EXPECT_LE(std::fabs(r0), 1.0f);
+
+  HostileCandidates replay(HostileKind::kReplay, 1);
+  replay.begin_episode();
+  EXPECT_EQ(replay.candidate(s, 0.25f), 0.0f);  // nothing recorded yet
+  EXPECT_EQ(replay.candidate(s, -0.5f), 0.0f);
+  replay.begin_episode();
+  EXPECT_EQ(replay.candidate(s, 0.9f), 0.25f);
+  EXPECT_EQ(replay.candidate(s, 0.9f), -0.5f);
+  EXPECT_EQ(replay.candidate(s, 0.9f), 0.0f);  // past the recording's end
+}
+
+// The firmware asks the source in place of the policy, and its shield judges what
+// the source says: a NaN from it never flies.
+TEST(HostileCandidates, TheFirmwaresShieldJudgesTheSourceNotThePolicy) {
+  const auto algo = arch::Algorithm::kArc;
+  const tools::Bytes blob =
+      tools::make_f32_blob(algo, tools::random_tensors(algo, 3), fw::FlightParams{}, tools::Provenance{3, 0, "test"});
+  InProcessFirmware fc(blob);
+  ASSERT_EQ(fc.error(), fw::BlobError::kOk);
+  HostileCandidates nan(HostileKind::kNan, 1);
+  nan.begin_episode();
+  fc.set_candidate_source(&nan);
+  fw::SensorSet s;
+  s.speed_mps = 3.0f;
+  s.d0_m = 200.0f;
+  s.ranges_m.fill(50.0f);
+  // Unshielded, the NaN reaches the limiter: a fault, and FAILSAFE's loiter.
+  fw::Command c = fc.exchange(s, 0, true);
+  EXPECT_EQ(c.mode, fw::FwState::kFailsafe);
+  fc.set_shield(true);
+  s.tick = 1;
+  c = fc.exchange(s, 1000, true);
+  EXPECT_EQ(c.mode, fw::FwState::kActive);
+  EXPECT_TRUE(std::isfinite(c.a_lat_mps2));
+  EXPECT_EQ(fc.shield_state(), ShieldState::kOverride);
+  EXPECT_EQ(fc.controller().status().overrides, 1u);
 }
 
 struct HostileRun {

@@ -18,8 +18,16 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   fc.set_controller(opt.controller);
   fc.set_shield(opt.fw_shield);
   sil::KinematicDynamics dyn(layout, fw::FlightParams{});
+  // A hostile pilot stands outside the firmware, unless the shield it is to test
+  // is the firmware's own: then it stands in for the policy inside.
   std::optional<sil::HostilePilot> hostile;
-  if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed, &fc);
+  std::optional<sil::HostileCandidates> inside;
+  if (opt.hostile && opt.fw_shield) {
+    inside.emplace(*opt.hostile, opt.seed);
+    fc.set_candidate_source(&*inside);
+  } else if (opt.hostile) {
+    hostile.emplace(*opt.hostile, opt.seed, &fc);
+  }
   sil::FlightComputer& pilot = hostile ? static_cast<sil::FlightComputer&>(*hostile) : fc;
   std::optional<sil::MapShield> shield;
   if (opt.map_shield) shield.emplace(pilot, layout, dyn, *opt.map_shield);
@@ -39,6 +47,7 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
   for (std::uint32_t ep = 0; ep < opt.episodes; ++ep) {
     if (opt.stop != nullptr && (res.stopped_by = opt.stop->load()) != 0) break;
     std::ostream* rows = ep < opt.trajectory_episodes ? opt.trajectories : nullptr;
+    if (inside) inside->begin_episode();
     res.episodes.push_back(sil::run_episode(layout, dyn, flown, ep, eo, rows));
     if (shield) shield->annotate(res.episodes.back());
     // The firmware's count: reset_episode() clears it at the next episode's first exchange.

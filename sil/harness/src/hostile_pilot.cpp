@@ -35,4 +35,26 @@ fw::Command HostilePilot::exchange(const fw::SensorSet& s, std::uint32_t sim_tim
   return c;
 }
 
+void HostileCandidates::begin_episode() {
+  rng_ = tools::Rng(seed_ ^ (0x9e3779b97f4a7c15ULL * ++episode_));
+  last_ = -1.0f;
+  replaying_.swap(recording_);
+  recording_.clear();
+}
+
+float HostileCandidates::candidate(const fw::SensorSet&, float policy_a_n) {
+  switch (kind_) {
+    case HostileKind::kTurn: return 1.0f;
+    case HostileKind::kFlip: return last_ = -last_;
+    case HostileKind::kNan: return std::numeric_limits<float>::quiet_NaN();
+    case HostileKind::kReplay: {
+      const std::size_t k = recording_.size();
+      recording_.push_back(policy_a_n);
+      return k < replaying_.size() ? replaying_[k] : 0.0f;
+    }
+    case HostileKind::kRandom: break;
+  }
+  return static_cast<float>(rng_.uniform(-1.0, 1.0));
+}
+
 }  // namespace arcpilot::sil

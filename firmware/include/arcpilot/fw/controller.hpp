@@ -31,6 +31,18 @@ constexpr bool parse_controller(std::string_view name, ControllerKind& out) {
   return parse_named(kControllerNames, name, out);
 }
 
+// A stand-in for the policy's APPROACH output, so that the shield can be tested
+// without the policy (SPEC §7's hostile pilots, sil/hostile_pilot.hpp). Called
+// each APPROACH step the policy flies, after the network, with its a_n; what it
+// returns is the command the shield then judges.
+class CandidateSource {
+ public:
+  virtual float candidate(const SensorSet& s, float policy_a_n) = 0;
+
+ protected:
+  ~CandidateSource() = default;
+};
+
 // Everything the status and health frames report.
 struct Status {
   FwState state = FwState::kBoot;
@@ -89,6 +101,8 @@ class Controller {
   // effect at the next step.
   void set_shield(bool on) { shield_ = on; }
   bool shield() const { return shield_; }
+  // Testing only: the policy's commands replaced (nullptr: the policy's own).
+  void set_candidate_source(CandidateSource* src) { candidate_ = src; }
   // Who flies APPROACH. Takes effect at the next step.
   void set_controller(ControllerKind k) { controller_ = k; }
   ControllerKind controller() const { return controller_; }
@@ -118,6 +132,7 @@ class Controller {
   TrackerKind tracker_ = TrackerKind::kOrbit;
   ControllerKind controller_ = ControllerKind::kPolicy;
   bool shield_ = false;
+  CandidateSource* candidate_ = nullptr;
   std::uint32_t hold_ = 0;  // steps the rule controller keeps flying after an override
   Status status_{};
   std::uint16_t pending_faults_ = 0;

@@ -47,6 +47,7 @@ class InProcessFirmware final : public FlightComputer {
   void set_tracker(fw::TrackerKind k) { ctrl_->set_tracker(k); }
   void set_controller(fw::ControllerKind k) { ctrl_->set_controller(k); }
   void set_shield(bool on) { ctrl_->set_shield(on); }
+  void set_candidate_source(fw::CandidateSource* src) { ctrl_->set_candidate_source(src); }
   fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
   // The firmware's shield, read from its status (exact: in process).
   ShieldState shield_state() const override;

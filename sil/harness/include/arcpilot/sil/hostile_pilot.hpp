@@ -53,4 +53,24 @@ class HostilePilot final : public FlightComputer {
   std::vector<float> replaying_;  // the previous episode's
 };
 
+// The same pilots inside the firmware, in place of the policy's a_n
+// (fw::Controller::set_candidate_source), for a shield that runs there: the
+// firmware's own --shield on. kReplay replays the policy's a_n of the previous
+// episode. begin_episode() before each episode.
+class HostileCandidates final : public fw::CandidateSource {
+ public:
+  HostileCandidates(HostileKind kind, std::uint64_t seed) : kind_(kind), seed_(seed), rng_(seed) {}
+  void begin_episode();
+  float candidate(const fw::SensorSet& s, float policy_a_n) override;
+
+ private:
+  HostileKind kind_;
+  std::uint64_t seed_;
+  tools::Rng rng_;
+  std::uint64_t episode_ = 0;
+  float last_ = -1.0f;
+  std::vector<float> recording_;
+  std::vector<float> replaying_;
+};
+
 }  // namespace arcpilot::sil
