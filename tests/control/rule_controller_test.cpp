@@ -115,6 +115,27 @@ TEST(RuleController, NearTargetNeedsOnlyItsOwnDistanceClear) {
   EXPECT_EQ(c.a_n, 0.0f);
 }
 
+// Nothing open: the heading law steers at the longest range; of equal ranges, at
+// the detour's side. (The guard refuses any plan into a wall this near, so the
+// law is checked alone.)
+TEST(RuleController, NothingOpenSteersAtTheLongestRange) {
+  fw::SensorSet s = sensors(0.0f, 200.0f, 39.0f);
+  s.ranges_m[7] = 39.5f;  // +67.5 degrees
+  fw::OrbitTracker t = configured();
+  EXPECT_EQ(t.approach_heading(s), kAmax);
+  s.ranges_m[7] = 39.0f;
+  s.ranges_m[1] = 39.5f;  // -67.5 degrees
+  EXPECT_EQ(t.approach_heading(s), -kAmax);
+  // All equal: the detour's side, right (from the step before).
+  s.ranges_m[1] = 39.0f;
+  EXPECT_EQ(t.approach_heading(s), -kAmax);
+  // A fresh law with all equal takes the first longest, ray 0 (right), and an
+  // open target is steered at again.
+  fw::OrbitTracker fresh = configured();
+  EXPECT_EQ(fresh.approach_heading(s), -kAmax);
+  EXPECT_EQ(fresh.approach_heading(sensors(0.02f, 200.0f)), 0.02f);
+}
+
 // Boxed in at 6 m: no plan is clear, and the escape rule flies a full turn.
 TEST(RuleController, BoxedInFliesTheEscapeRule) {
   fw::OrbitTracker t = configured();

@@ -102,6 +102,9 @@ class OrbitTracker {
   TrackCommand act(const SensorSet& s);
   // The rule controller's APPROACH: a_n in [-1, 1] toward the target, guarded alike.
   TrackCommand approach(const SensorSet& s);
+  // approach()'s heading law alone, before the guard (rad, within +-a_max); it
+  // updates the detour side as approach() does.
+  float approach_heading(const SensorSet& s);
   // The firmware shield's monitor (controller.hpp): whether the policy's a_n for
   // the set last observed keeps the guard's plans (approach()'s, the longer ones
   // included) clear of the remembered surfaces. A non-finite a_n never passes.
@@ -143,8 +146,6 @@ class OrbitTracker {
   bool passes_later(float psi, float a, const Near& near) const;
   float annulus_clearance(Vec c, const Seg& g) const;
   float desired(float psi, float px, float py) const;
-  // approach()'s heading change before the guard (rad, within +-a_max).
-  float approach_heading(const SensorSet& s);
   // want if it passes, else the nearest fixed action that does, else the escape rule.
   // `rule`: the rule controller's approach: its clearances, and passes_later() admits too.
   TrackCommand guarded(const SensorSet& s, float want, bool rule);
