@@ -112,8 +112,9 @@ Command Controller::step(const SensorSet& s) {
       if (candidate_ != nullptr) a_n = candidate_->candidate(s, a_n);
       if (guard_sees) {
         orbit_.observe(s);
-        if (hold_ > 0 || !orbit_.admits(s, a_n)) {
-          hold_ = orbit_.admits(s, a_n) ? hold_ - 1 : cfg::kShieldHold;
+        const bool admitted = orbit_.admits(s, a_n);
+        if (hold_ > 0 || !admitted) {
+          hold_ = admitted ? hold_ - 1 : cfg::kShieldHold;
           const TrackCommand t = orbit_.approach(s);
           a_n = t.a_n;
           status_.rule_flew = status_.shield_override = true;

@@ -195,31 +195,33 @@ void OrbitTracker::push(const Seg& g) {
   }
 }
 
-bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill, bool rule) const {
+OrbitTracker::Tick OrbitTracker::tick_after(float psi, float a) const {
+  // The full-turn orbits from the state after the tick lie in the annulus rho..R
+  // around their centres, base +- rho n'. Eq. 14: a straight move along psi + a,
+  // base (s/2) u'. The arc model: the arc's chord (it bulges s delta / 8 < 0.1 m),
+  // base its end.
   const float step = p_.speed_mps * p_.dt_s;
-  // The tick's move 0 -> end, and the full-turn orbits from the state after it,
-  // whose path lies in the annulus rho..R around their centres. Eq. 14: a straight
-  // move along psi + a, centres (s/2) u' + side rho n' from here. The arc model:
-  // the arc's chord (it bulges s delta / 8 < 0.1 m), centres end + side rho n'.
-  Vec end;
-  Vec left;
-  Vec right;
+  const float delta = model_ == kArc ? turn_of(a) : a;
+  const float h = psi + delta;
+  Tick t;
+  t.u = {det::cos(h), det::sin(h)};
+  t.n = {-t.u.y, t.u.x};
   if (model_ == kArc) {
-    const float delta = turn_of(a);
-    const float h = psi + delta;
-    const Vec n{-det::sin(h), det::cos(h)};
-    end = std::fabs(delta) < 1e-4f ? Vec{step * n.y, -step * n.x}
-                                   : (step / delta) * Vec{-n.x - det::sin(psi), det::cos(psi) - n.y};
-    left = end + apothem_m_ * n;
-    right = end - apothem_m_ * n;
+    t.end = std::fabs(delta) < 1e-4f ? step * t.u : (step / delta) * Vec{-t.n.x - det::sin(psi), det::cos(psi) - t.n.y};
+    t.base = t.end;
   } else {
-    const float h = psi + a;
-    const Vec u{det::cos(h), det::sin(h)};
-    const Vec n{-u.y, u.x};
-    end = step * u;
-    left = (0.5f * step) * u + apothem_m_ * n;
-    right = (0.5f * step) * u - apothem_m_ * n;
+    t.end = step * t.u;
+    t.base = (0.5f * step) * t.u;
   }
+  return t;
+}
+
+bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill, bool rule) const {
+  // The tick's move 0 -> end, and the full-turn orbits from the state after it.
+  const Tick t = tick_after(psi, a);
+  const Vec end = t.end;
+  const Vec left = t.base + apothem_m_ * t.n;
+  const Vec right = t.base - apothem_m_ * t.n;
   const float need_chord = static_cast<float>(rule ? cfg::kRuleChordClear : cfg::kTrackChordClear);
   const float need_orbit = static_cast<float>(rule ? cfg::kRuleOrbitClear : cfg::kTrackOrbitClear);
   // Box gaps beyond these (squared) pass the chord and the orbit checks.
@@ -257,29 +259,18 @@ bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill, b
 }
 
 bool OrbitTracker::passes_later(float psi, float a, const Near& near) const {
-  // The tick as in passes(), then k straight ticks along the new heading h: the
-  // orbit centres shift by k V dt u(h).
+  // The tick as in passes(), then k straight ticks along the new heading: the
+  // orbit centres shift by k V dt u'.
   const float step = p_.speed_mps * p_.dt_s;
-  const float h = model_ == kArc ? psi + turn_of(a) : psi + a;
-  const Vec u{det::cos(h), det::sin(h)};
-  const Vec n{-u.y, u.x};
-  Vec end;
-  Vec centre;  // the left centre relative to the end of the tick, minus side rho n
-  if (model_ == kArc) {
-    const float delta = turn_of(a);
-    end = std::fabs(delta) < 1e-4f ? step * u : (step / delta) * Vec{-n.x - det::sin(psi), det::cos(psi) - n.y};
-    centre = end;
-  } else {
-    end = step * u;
-    centre = (0.5f * step) * u;
-  }
+  const Tick t = tick_after(psi, a);
+  const Vec end = t.end;
   const float need_chord = static_cast<float>(cfg::kRuleChordClear);
   const float need_orbit = static_cast<float>(cfg::kRuleOrbitClear);
   for (const std::uint8_t k : cfg::kRuleStraightTicks) {
-    const Vec shift = (step * static_cast<float>(k)) * u;
+    const Vec shift = (step * static_cast<float>(k)) * t.u;
     const Vec stop = end + shift;
-    const Vec left = centre + shift + apothem_m_ * n;
-    const Vec right = centre + shift - apothem_m_ * n;
+    const Vec left = t.base + shift + apothem_m_ * t.n;
+    const Vec right = t.base + shift - apothem_m_ * t.n;
     bool clear = true;
     bool left_ok = true;
     bool right_ok = true;

@@ -139,6 +139,16 @@ class OrbitTracker {
   using Killers = std::array<std::uint8_t, 3>;
   // Whether heading change a keeps the tick's chord and one full-turn orbit after
   // it their clearances from every remembered surface (stops at the first miss).
+  // The tick after heading change a from psi, under the model flown: its end, the
+  // new heading's unit vector u and normal n, and the point the two full-turn
+  // orbit centres sit rho either side of (along n).
+  struct Tick {
+    Vec end;
+    Vec u;
+    Vec n;
+    Vec base;
+  };
+  Tick tick_after(float psi, float a) const;
   // `rule`: the rule controller's clearances, else the tracker's.
   bool passes(float psi, float a, const Near& near, Killers& kill, bool rule) const;
   // The rule controller's longer plans: after the tick, cfg::kRuleStraightTicks
