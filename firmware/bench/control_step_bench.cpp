@@ -1,7 +1,7 @@
 // arcpilot-bench: one whole firmware control step, as on the bus:
 //   decode (6 frames: nav, target, 3 ranges, SYNC) -> observation -> history
 //   -> inference -> limiter -> encode (command, status, health),
-// in APPROACH and in TRACK (the orbit tracker flying), plus the controller
+// in APPROACH, in APPROACH behind the shield and in TRACK (the orbit tracker flying), plus the controller
 // without the bus codec, and the network alone, ours
 // against a plain fixed-size Eigen version.
 // Per iteration the only SIL-side work is stamping the tick into the six
@@ -36,8 +36,10 @@ using TickFrames = std::array<hal::CanFrame, kFramesPerTick>;
 
 // Where the target is: APPROACH (d0 from 25 m out, the policy flies) or TRACK
 // (d0 inside d_min2 from the first tick, the orbit tracker flies with its guard
-// over a memory that fills with the random ranges' hits).
-enum class Phase { kApproach, kTrack };
+// over a memory that fills with the random ranges' hits). kShielded: APPROACH
+// with the shield on, its monitor judging each policy command over that memory
+// and the rule controller flying when it refuses.
+enum class Phase { kApproach, kTrack, kShielded };
 
 std::vector<TickFrames> make_frames(Phase phase) {
   tools::Rng rng(77);
@@ -109,6 +111,7 @@ void control_step(benchmark::State& state, fw::NumberType type, Phase phase) {
     state.SkipWithError("blob rejected");
     return;
   }
+  rig.controller->set_shield(phase == Phase::kShielded);
   for (int i = 0; i < 10; ++i) rig.run_tick();  // arm: STANDBY -> ACTIVE
   const std::uint32_t fresh_before = rig.decoder.counters().syncs_fresh;
   for (auto _ : state) rig.run_tick();
@@ -121,6 +124,13 @@ void control_step(benchmark::State& state, fw::NumberType type, Phase phase) {
     state.SkipWithError("the loop is not in the flight mode the row names");
   }
   state.counters["fresh_syncs"] = static_cast<double>(rig.decoder.counters().syncs_fresh - fresh_before);
+  if (phase == Phase::kShielded) {
+    // Overridden steps per step. The random ranges leave the monitor little to
+    // admit, so these rows time its dearer branch: refuse, and the rule plans.
+    state.counters["override_share"] =
+        benchmark::Counter(static_cast<double>(st.overrides) / static_cast<double>(st.steps));
+    if (st.overrides == 0) state.SkipWithError("the shield never overrode: the row times one branch only");
+  }
 }
 
 // The controller alone (observation -> history -> inference -> limiter, two
@@ -186,6 +196,9 @@ BENCHMARK_CAPTURE(control_step, f32, fw::NumberType::kF32, Phase::kApproach)->Na
 BENCHMARK_CAPTURE(control_step, fixed, fw::NumberType::kFixed, Phase::kApproach)->Name("ControlStep/fixed");
 BENCHMARK_CAPTURE(control_step, f32_track, fw::NumberType::kF32, Phase::kTrack)->Name("ControlStep/f32+track");
 BENCHMARK_CAPTURE(control_step, fixed_track, fw::NumberType::kFixed, Phase::kTrack)->Name("ControlStep/fixed+track");
+BENCHMARK_CAPTURE(control_step, f32_shield, fw::NumberType::kF32, Phase::kShielded)->Name("ControlStep/f32+shield");
+BENCHMARK_CAPTURE(control_step, fixed_shield, fw::NumberType::kFixed, Phase::kShielded)
+    ->Name("ControlStep/fixed+shield");
 BENCHMARK(controller_only)->Name("ControllerOnly/f32");
 BENCHMARK_CAPTURE(policy_act, f32, fw::NumberType::kF32, arch::Algorithm::kArc)->Name("PolicyAct/f32");
 BENCHMARK_CAPTURE(policy_act, fixed, fw::NumberType::kFixed, arch::Algorithm::kArc)->Name("PolicyAct/fixed");

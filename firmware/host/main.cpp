@@ -63,7 +63,7 @@ int main(int argc, char** argv) try {
   std::string level_name = "info";
   std::string tracker_name = "orbit";
   std::string controller_name = "policy";
-  std::string shield_name = "off";
+  std::string shield_name = "on";
   const std::map<std::string, LogLevel> levels{
       {"error", LogLevel::kError}, {"warn", LogLevel::kWarn}, {"info", LogLevel::kInfo}, {"debug", LogLevel::kDebug}};
   app.add_option("--bus", bus_spec, "CAN transport: socketcan:IFACE, unix:PATH, slcan:PATH or loopback")->required();
@@ -80,7 +80,8 @@ int main(int argc, char** argv) try {
                  "who flies to the target: policy (the blob's network) or rule (the rule controller)")
       ->check(CLI::IsMember({"policy", "rule"}))
       ->capture_default_str();
-  app.add_option("--shield", shield_name, "the shield: on (the policy flies only what the rule's guard admits) or off")
+  app.add_option("--shield", shield_name,
+                 "the shield: on (the policy flies only what the rule's guard admits; the default) or off")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   try {

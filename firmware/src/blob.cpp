@@ -18,10 +18,10 @@ struct ErrorText {
 
 constexpr std::array<ErrorText, static_cast<std::size_t>(BlobError::kCount)> kErrorText = {{
     {"ok", "blob valid"},
-    {"too_small", "blob smaller than its 256-byte v1 header"},
+    {"too_small", "blob smaller than its 256-byte header"},
     {"bad_magic", "not a weight blob: magic is not \"APWB\""},
-    {"bad_version", "unsupported blob format version (this firmware reads version 1)"},
-    {"bad_header_size", "header size field is not 256 (the v1 header size)"},
+    {"bad_version", "unsupported blob format version (this firmware reads versions 1 and 2)"},
+    {"bad_header_size", "header size field is not 256 (the header size of v1 and v2)"},
     {"bad_number_type", "unknown number type (expected 1 = f32 or 2 = fixed)"},
     {"bad_algorithm", "unknown algorithm (expected 1 = ARC or 2 = DDPG)"},
     {"bad_reserved", "a reserved header field is not zero"},
@@ -38,6 +38,9 @@ constexpr std::array<ErrorText, static_cast<std::size_t>(BlobError::kCount)> kEr
     {"bad_padding", "padding byte between tensors is not zero"},
     {"bad_crc", "CRC32 mismatch: blob corrupted"},
     {"buffer_too_small", "output buffer too small for the blob"},
+    {"bad_shield_params",
+     "shield parameter out of range: clearances finite in [0, 50] m, look-ahead at most 20 ticks, hold at most 1000 "
+     "steps"},
 }};
 
 bool all_zero(std::span<const std::uint8_t> b) {
@@ -103,7 +106,12 @@ BlobError check_params(const FlightParams& p) {
   const bool good = ok(p.speed_mps, kMaxSpeedMps) && ok(p.dt_s, kMaxDtS) && ok(p.action_max_rad, kMaxActionRad) &&
                     ok(p.d0_norm_m, kMaxD0NormM) && ok(p.ray_range_m, kMaxRayRangeM) &&
                     ok(p.lat_acc_limit_mps2, kMaxLatAccMps2) && ok(p.lat_jerk_limit_mps2, kMaxLatJerkMps2);
-  return good ? BlobError::kOk : BlobError::kBadParams;
+  if (!good) return BlobError::kBadParams;
+  const auto clear_ok = [](float v) { return std::isfinite(v) && v >= 0.0f && v <= kMaxShieldClearM; };
+  const bool shield = clear_ok(p.shield_chord_clear_m) && clear_ok(p.shield_orbit_clear_m) &&
+                      p.shield_lookahead_ticks <= kMaxShieldLookaheadTicks &&
+                      p.shield_hold_steps <= kMaxShieldHoldSteps;
+  return shield ? BlobError::kOk : BlobError::kBadShieldParams;
 }
 
 BlobError parse_blob(std::span<const std::uint8_t> bytes, BlobInfo& out) {
@@ -113,7 +121,8 @@ BlobError parse_blob(std::span<const std::uint8_t> bytes, BlobInfo& out) {
   }
   BlobInfo info{};
   info.format_version = get_u16(bytes, kOffVersion);
-  if (info.format_version != kFormatVersion) return BlobError::kBadVersion;
+  if (info.format_version < kOldestFormatVersion || info.format_version > kFormatVersion) return BlobError::kBadVersion;
+  const bool v1 = info.format_version == 1;
   if (get_u16(bytes, kOffHeaderSize) != kHeaderSize) return BlobError::kBadHeaderSize;
   const std::uint8_t nt = bytes[kOffNumberType];
   if (nt != static_cast<std::uint8_t>(NumberType::kF32) && nt != static_cast<std::uint8_t>(NumberType::kFixed)) {
@@ -127,7 +136,8 @@ BlobError parse_blob(std::span<const std::uint8_t> bytes, BlobInfo& out) {
   }
   info.algorithm = static_cast<arch::Algorithm>(al);
   if (get_u16(bytes, kOffReserved0) != 0 || get_u16(bytes, kOffReserved1) != 0 || get_u32(bytes, kOffReserved2) != 0 ||
-      !all_zero(bytes.subspan(kOffReserved3, kHeaderSize - kOffReserved3))) {
+      !all_zero(
+          bytes.subspan(v1 ? kOffReserved3V1 : kOffReserved3, kHeaderSize - (v1 ? kOffReserved3V1 : kOffReserved3)))) {
     return BlobError::kBadReserved;
   }
   info.total_size = get_u32(bytes, kOffTotalSize);
@@ -150,7 +160,9 @@ BlobError parse_blob(std::span<const std::uint8_t> bytes, BlobInfo& out) {
     }
   }
   info.layout_hash = get_u32(blob, kOffLayoutHash);
-  if (info.layout_hash != layout_hash(info.number_type, info.algorithm)) return BlobError::kLayoutHashMismatch;
+  if (info.layout_hash != layout_hash(info.number_type, info.algorithm, info.format_version)) {
+    return BlobError::kLayoutHashMismatch;
+  }
 
   for (std::size_t i = 0; i < arch::kTensorCount; ++i)
     info.q.weight[i] = static_cast<std::int8_t>(blob[kOffWeightQ + i]);
@@ -164,6 +176,12 @@ BlobError parse_blob(std::span<const std::uint8_t> bytes, BlobInfo& out) {
   info.params.ray_range_m = get_f32(blob, kOffParams + 16);
   info.params.lat_acc_limit_mps2 = get_f32(blob, kOffParams + 20);
   info.params.lat_jerk_limit_mps2 = get_f32(blob, kOffParams + 24);
+  if (!v1) {  // v1 flies FlightParams' shield defaults
+    info.params.shield_chord_clear_m = get_f32(blob, kOffShieldChord);
+    info.params.shield_orbit_clear_m = get_f32(blob, kOffShieldOrbit);
+    info.params.shield_lookahead_ticks = get_u16(blob, kOffShieldLookahead);
+    info.params.shield_hold_steps = get_u16(blob, kOffShieldHold);
+  }
   if (const auto e = check_params(info.params); e != BlobError::kOk) return e;
 
   info.seed = get_u64(blob, kOffSeed);

@@ -1,4 +1,4 @@
-// Blob writer: the one serialiser of format v1, heap-free so that any side
+// Blob writer: the one serialiser of format v2, heap-free so that any side
 // (trainer, tools, a test on the target) can use it.
 #include <bit>
 #include <cstring>
@@ -47,6 +47,10 @@ WriteResult write_blob(const BlobContents& c, std::span<std::uint8_t> out) {
                                                  c.params.ray_range_m,        c.params.lat_acc_limit_mps2,
                                                  c.params.lat_jerk_limit_mps2};
   for (std::size_t i = 0; i < kParamCount; ++i) put_u32(b, kOffParams + 4 * i, std::bit_cast<std::uint32_t>(params[i]));
+  put_u32(b, kOffShieldChord, std::bit_cast<std::uint32_t>(c.params.shield_chord_clear_m));
+  put_u32(b, kOffShieldOrbit, std::bit_cast<std::uint32_t>(c.params.shield_orbit_clear_m));
+  put_u16(b, kOffShieldLookahead, c.params.shield_lookahead_ticks);
+  put_u16(b, kOffShieldHold, c.params.shield_hold_steps);
   put_u64(b, kOffSeed, c.seed);
   put_u32(b, kOffEpisodes, c.episodes);
   for (std::size_t i = 0; i < kTagSize; ++i) b[kOffTag + i] = c.tag[i];

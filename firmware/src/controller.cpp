@@ -114,7 +114,7 @@ Command Controller::step(const SensorSet& s) {
         orbit_.observe(s);
         const bool admitted = orbit_.admits(s, a_n);
         if (hold_ > 0 || !admitted) {
-          hold_ = admitted ? hold_ - 1 : cfg::kShieldHold;
+          hold_ = admitted ? hold_ - 1 : limiter_.params().shield_hold_steps;
           const TrackCommand t = orbit_.approach(s);
           a_n = t.a_n;
           status_.rule_flew = status_.shield_override = true;

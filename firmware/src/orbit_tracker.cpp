@@ -10,6 +10,14 @@ namespace {
 
 constexpr float kPi = static_cast<float>(cfg::kPi);
 
+constexpr bool ascending(const auto& v) {
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    if (v[i] <= v[i - 1]) return false;
+  }
+  return true;
+}
+static_assert(ascending(cfg::kRuleStraightTicks), "passes_later stops at the first plan beyond the look-ahead");
+
 float clamp(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
 using Vec = OrbitTracker::Vec;
@@ -105,11 +113,11 @@ void OrbitTracker::configure(const FlightParams& p) {
   circum_m_ = 0.5f * step_m_ / det::sin(0.5f * p.action_max_rad);
   // The chord stays within V dt of here, an orbit within 2 R: beyond both (and the
   // clearances, with slack) a surface cannot fail a check.
-  const float chord = hi(static_cast<float>(cfg::kTrackChordClear), static_cast<float>(cfg::kRuleChordClear));
-  const float orbit = hi(static_cast<float>(cfg::kTrackOrbitClear), static_cast<float>(cfg::kRuleOrbitClear));
+  const float chord = hi(static_cast<float>(cfg::kTrackChordClear), p.shield_chord_clear_m);
+  const float orbit = hi(static_cast<float>(cfg::kTrackOrbitClear), p.shield_orbit_clear_m);
   const float reach = hi(step_m_ + chord, 2.0f * circum_m_ + orbit) + 2.0f * kSlack;
   reach2_ = reach * reach;
-  const float later = reach + step_m_ * static_cast<float>(cfg::kRuleStraightTicks.back());
+  const float later = reach + step_m_ * static_cast<float>(p.shield_lookahead_ticks);
   later_reach2_ = later * later;
   reset();
 }
@@ -222,8 +230,8 @@ bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill, b
   const Vec end = t.end;
   const Vec left = t.base + apothem_m_ * t.n;
   const Vec right = t.base - apothem_m_ * t.n;
-  const float need_chord = static_cast<float>(rule ? cfg::kRuleChordClear : cfg::kTrackChordClear);
-  const float need_orbit = static_cast<float>(rule ? cfg::kRuleOrbitClear : cfg::kTrackOrbitClear);
+  const float need_chord = rule ? p_.shield_chord_clear_m : static_cast<float>(cfg::kTrackChordClear);
+  const float need_orbit = rule ? p_.shield_orbit_clear_m : static_cast<float>(cfg::kTrackOrbitClear);
   // Box gaps beyond these (squared) pass the chord and the orbit checks.
   const float chord_skip = need_chord + kSlack;
   const float orbit_skip = circum_m_ + need_orbit + kSlack;
@@ -264,9 +272,10 @@ bool OrbitTracker::passes_later(float psi, float a, const Near& near) const {
   const float step = p_.speed_mps * p_.dt_s;
   const Tick t = tick_after(psi, a);
   const Vec end = t.end;
-  const float need_chord = static_cast<float>(cfg::kRuleChordClear);
-  const float need_orbit = static_cast<float>(cfg::kRuleOrbitClear);
+  const float need_chord = p_.shield_chord_clear_m;
+  const float need_orbit = p_.shield_orbit_clear_m;
   for (const std::uint8_t k : cfg::kRuleStraightTicks) {
+    if (k > p_.shield_lookahead_ticks) break;  // ascending: the rest look further still
     const Vec shift = (step * static_cast<float>(k)) * t.u;
     const Vec stop = end + shift;
     const Vec left = t.base + shift + apothem_m_ * t.n;

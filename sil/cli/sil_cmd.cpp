@@ -23,7 +23,7 @@ struct SilArgs {
   std::string mode = "capture";
   std::string tracker = "orbit";
   std::string controller = "policy";
-  std::string shield = "off";
+  std::string shield = "on";
   std::string pilot = "firmware";
   std::string faults;
   std::string out;
@@ -31,6 +31,7 @@ struct SilArgs {
   bool quiet = false;
   bool no_plots = false;
   bool timeout_given = false;
+  bool shield_given = false;
 };
 
 [[noreturn]] void fail(const std::string& what, int code = 2) {
@@ -39,6 +40,9 @@ struct SilArgs {
 }
 
 void run(SilArgs& a) {
+  // The image flies without the shield (docs/TARGET.md: SPEC §6's step budget
+  // has no room for it), so there the default is what it flies.
+  if (!a.opt.target.empty() && !a.shield_given) a.shield = "off";
   if (!sil::parse_dynamics(a.dynamics, a.opt.dynamics)) fail("--dynamics must be kinematic or ode, not " + a.dynamics);
   if (!sil::parse_mode(a.mode, a.opt.mode)) fail("--mode must be capture or tracking, not " + a.mode);
   if (!fw::parse_tracker(a.tracker, a.opt.tracker)) fail("--tracker must be policy or orbit, not " + a.tracker);
@@ -57,7 +61,9 @@ void run(SilArgs& a) {
       fail("--pilot must be firmware, turn, flip, nan, random or replay, not " + a.pilot);
     a.opt.hostile = k;
     if (a.opt.fw_shield)
-      fail("--pilot " + a.pilot + " with --shield on needs the pilot inside the firmware: `arcpilot eval` does that");
+      fail("--pilot " + a.pilot +
+           " with --shield on (the default) needs the pilot inside the firmware: `arcpilot eval` does that; "
+           "or fly it with --shield off or map");
   }
   try {
     a.opt.faults = sil::parse_fault_spec(a.faults);
@@ -74,7 +80,7 @@ void run(SilArgs& a) {
          " image flies the policy");
   if (!a.opt.target.empty() && a.opt.fw_shield)
     fail("--shield on needs the host firmware (--bus): the " + std::string(sil::kTargetBoard) +
-         " image flies without it");
+         " image flies without it (its step budget has no room for it, docs/TARGET.md)");
   // Under QEMU the deadline only tells a hung image from a slow host: an emulator
   // thread descheduled on a loaded machine must not count as a missed command.
   if (!a.opt.target.empty() && !a.timeout_given) a.opt.timeout_ms = sil::kTargetTimeoutMs;
@@ -137,8 +143,9 @@ void add_sil_commands(CLI::App& app) {
                 "who flies to the target: policy (the blob's network) or rule (the firmware's rule controller)")
       ->capture_default_str();
   s->add_option("--shield", a->shield,
-                "off; on: the firmware's shield; map: the reference monitor with the true map between firmware and "
-                "airframe (docs/SHIELD.md)")
+                "on: the firmware's shield; off; map: the reference monitor with the true map between firmware and "
+                "airframe, the firmware's own shield off (docs/SHIELD.md); with --target: off, as the image flies")
+      ->each([a](const std::string&) { a->shield_given = true; })
       ->capture_default_str();
   s->add_option("--pilot", a->pilot,
                 "firmware (its commands fly), or a hostile pilot in their place: turn, flip, nan, random, replay")

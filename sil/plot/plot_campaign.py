@@ -16,6 +16,8 @@ MAX_CELLS = 200  # beyond this a bar per cell is unreadable
 def label(cell):
     blob = cell["blob"].rsplit("/", 1)[-1]
     extra = f'  {cell["tracker"]}' if "tracker" in cell else ""
+    if "shield" in cell:
+        extra += f'  shield {cell["shield"]}'
     if "faults" in cell:
         extra += f'  {cell["faults"]["spec"]}'
     return f'{cell["scenario"]}  {cell["dynamics"]}  {cell["mode"]}{extra}  {blob}'
@@ -41,8 +43,9 @@ def main(argv):
     n = len(cells)
     y = list(range(n))[::-1]
     succ = [100 * c["success_rate"] for c in cells]
-    lo = [100 * (c["success_rate"] - c["ci95"][0]) for c in cells]
-    hi = [100 * (c["ci95"][1] - c["success_rate"]) for c in cells]
+    # Clamped: at 0 % or 100 % the Wilson bound can sit a rounding error past the rate.
+    lo = [max(0.0, 100 * (c["success_rate"] - c["ci95"][0])) for c in cells]
+    hi = [max(0.0, 100 * (c["ci95"][1] - c["success_rate"])) for c in cells]
     coll = [100 * c["collision_rate"] for c in cells]
     fig, ax = plt.subplots(figsize=(9, 1.2 + 0.32 * n))
     ax.barh(y, succ, xerr=[lo, hi], color="#4c72b0", capsize=3, label="success (95 % Wilson interval)")

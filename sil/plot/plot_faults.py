@@ -56,16 +56,20 @@ def pooled(cells):
 
 
 def series(cells):
-    """{axis: {scenario or family: [(x, cell), ...]}}"""
+    """{axis: {scenario or family (and shield, when both fly): [(x, cell), ...]}}"""
     groups = {}
     for c in cells:
-        groups.setdefault((group_of(c["scenario"]), c["faults"]["spec"]), []).append(c)
+        key = (group_of(c["scenario"]), c.get("shield", "off"), c["faults"]["spec"])
+        groups.setdefault(key, []).append(c)
+    shields = {k[1] for k in groups}
     layouts = {}
-    for (g, _), cs in groups.items():
+    for (g, _, _), cs in groups.items():
         layouts[g] = len(cs)
     out = {"drop": {}, "delay": {}}
-    for (g, spec), cs in groups.items():
+    for (g, shield, spec), cs in groups.items():
         name = g if g.split(":")[0] != "family" else f"{g} ({layouts[g]} layouts)"
+        if len(shields) > 1:
+            name += f", shield {shield}"
         for axis, x in axis_of(spec):
             out[axis].setdefault(name, []).append((x, pooled(cs)))
     for axis in out.values():
@@ -134,9 +138,11 @@ def main(argv):
         return plotkit.EXIT_NO_MATPLOTLIB
     eps = summary.get("episodes_per_cell", "?")  # per layout
     blob = summary["cells"][0]["blob"].rsplit("/", 1)[-1]
-    what = f'campaign {summary.get("campaign", "?")}: {blob}, {eps} episodes per layout and point, shield off'
-    plot(plt, s["drop"], "frame-drop rate, each direction (%)", 100, what + " (shield on: issue 12)", argv[2])
-    plot(plt, s["delay"], "delay, each direction (ticks)", 1, what + " (shield on: issue 12)", argv[3])
+    shields = sorted({c.get("shield", "off") for c in summary["cells"]})
+    what = (f'campaign {summary.get("campaign", "?")}: {blob}, {eps} episodes per layout and point, '
+            f'shield {" and ".join(shields)}')
+    plot(plt, s["drop"], "frame-drop rate, each direction (%)", 100, what, argv[2])
+    plot(plt, s["delay"], "delay, each direction (ticks)", 1, what, argv[3])
     return 0
 
 

@@ -1,7 +1,8 @@
 // The golden blobs under tests/data, read back field by field at the byte
-// offsets of docs/BLOB_FORMAT.md. They were written by
+// offsets of docs/BLOB_FORMAT.md. They were written (format v1, before v2) by
 //   arcpilot blob new --random --seed 7 --type f32|fixed --out tests/data/golden-arc-<type>.bin
-// so a change of the format or of the generator shows up here.
+// so a change of the format or of the generator shows up here, and a v1 blob
+// must keep loading.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -29,7 +30,7 @@ void check_golden(const std::string& name, fw::NumberType type) {
   EXPECT_EQ(b[9], 1);
   EXPECT_EQ(get_u16(b, 10), 0);
   EXPECT_EQ(get_u32(b, 12), b.size());
-  EXPECT_EQ(get_u32(b, 20), layout_hash(type, algo));
+  EXPECT_EQ(get_u32(b, 20), layout_hash(type, algo, 1));
   const std::uint16_t dims[] = {12, 5, 20, 4, 200, 1, 9, 0};
   for (std::size_t i = 0; i < 8; ++i) EXPECT_EQ(get_u16(b, 24 + 2 * i), dims[i]) << i;
   const std::uint16_t shapes[9][2] = {{80, 12},   {80, 20}, {80, 1},  {200, 20}, {200, 1},
@@ -58,6 +59,12 @@ void check_golden(const std::string& name, fw::NumberType type) {
   fw::BlobInfo info;
   ASSERT_EQ(fw::parse_blob(b, info), fw::BlobError::kOk);
   EXPECT_EQ(info.policy_params, 47241u);
+  // Format v1: the shield flies FlightParams' defaults (docs/BLOB_FORMAT.md).
+  EXPECT_EQ(info.format_version, 1);
+  EXPECT_EQ(info.params.shield_chord_clear_m, defaults.shield_chord_clear_m);
+  EXPECT_EQ(info.params.shield_orbit_clear_m, defaults.shield_orbit_clear_m);
+  EXPECT_EQ(info.params.shield_lookahead_ticks, defaults.shield_lookahead_ticks);
+  EXPECT_EQ(info.params.shield_hold_steps, defaults.shield_hold_steps);
   EXPECT_EQ(info.crc32, get_u32(b, 16));
   // Q formats: zero for f32, in range for fixed (the reader checked the rules).
   for (std::size_t i = 0; i < 9; ++i) {
@@ -79,8 +86,19 @@ void check_golden(const std::string& name, fw::NumberType type) {
       EXPECT_EQ(std::bit_cast<float>(get_u32(b, offsets[d2] + 4 * k)), t[d2][k]) << k;
     }
   }
-  // And the current writer reproduces the file byte for byte.
-  EXPECT_EQ(tools::make_random_blob(7, type, algo), b);
+  // And the current writer (format v2) reproduces the file, upgraded, byte for
+  // byte: version 2, v2's layout hash, the shield defaults at 240, the CRC.
+  const auto now = tools::make_random_blob(7, type, algo);
+  EXPECT_EQ(get_u16(now, 4), 2);
+  EXPECT_EQ(get_u32(now, 20), layout_hash(type, algo, 2));
+  EXPECT_EQ(std::bit_cast<float>(get_u32(now, 240)), defaults.shield_chord_clear_m);
+  EXPECT_EQ(std::bit_cast<float>(get_u32(now, 244)), defaults.shield_orbit_clear_m);
+  EXPECT_EQ(get_u16(now, 248), defaults.shield_lookahead_ticks);
+  EXPECT_EQ(get_u16(now, 250), defaults.shield_hold_steps);
+  for (std::size_t i = 252; i < 256; ++i) EXPECT_EQ(now[i], 0) << i;
+  const auto upgraded = tools::set_shield_params(b, defaults);
+  ASSERT_EQ(upgraded.error, fw::BlobError::kOk);
+  EXPECT_EQ(now, upgraded.blob);
 }
 
 TEST(BlobGolden, ArcF32FieldByField) { check_golden("golden-arc-f32.bin", fw::NumberType::kF32); }

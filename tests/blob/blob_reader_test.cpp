@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "arcpilot/fw/blob.hpp"
 #include "arcpilot/fw/policy.hpp"
@@ -48,7 +49,7 @@ TEST_P(BlobReader, AcceptsValidBlobAndReportsFields) {
   ASSERT_EQ(b.size(), blob_size(GetParam().type, GetParam().algo));
   fw::BlobInfo info;
   ASSERT_EQ(fw::parse_blob(b, info), BlobError::kOk);
-  EXPECT_EQ(info.format_version, 1);
+  EXPECT_EQ(info.format_version, 2);
   EXPECT_EQ(info.number_type, GetParam().type);
   EXPECT_EQ(info.algorithm, GetParam().algo);
   EXPECT_EQ(info.policy_params, arch::policy_params(GetParam().algo));
@@ -86,7 +87,7 @@ TEST_P(BlobReader, EachFieldWrongHasItsOwnCode) {
   };
   using B = std::vector<std::uint8_t>;
   expect("magic", BlobError::kBadMagic, [](B& b) { b[kOffMagic + 3] = 'X'; });
-  expect("version", BlobError::kBadVersion, [](B& b) { put_u16(b, kOffVersion, 2); });
+  expect("version", BlobError::kBadVersion, [](B& b) { put_u16(b, kOffVersion, 3); });
   expect("version 0", BlobError::kBadVersion, [](B& b) { put_u16(b, kOffVersion, 0); });
   expect("header size", BlobError::kBadHeaderSize, [](B& b) { put_u16(b, kOffHeaderSize, 240); });
   expect("number type 0", BlobError::kBadNumberType, [](B& b) { b[kOffNumberType] = 0; });
@@ -96,6 +97,14 @@ TEST_P(BlobReader, EachFieldWrongHasItsOwnCode) {
   expect("reserved1", BlobError::kBadReserved, [](B& b) { b[kOffReserved1 + 1] = 1; });
   expect("reserved2", BlobError::kBadReserved, [](B& b) { b[kOffReserved2 + 2] = 1; });
   expect("reserved3", BlobError::kBadReserved, [](B& b) { b[kHeaderSize - 1] = 1; });
+  expect("reserved3 first byte", BlobError::kBadReserved, [](B& b) { b[kOffReserved3] = 1; });
+  // A v2 blob's header relabelled v1: its shield fields are v1's reserved bytes.
+  expect("v2 header as v1", BlobError::kBadReserved, [](B& b) { put_u16(b, kOffVersion, 1); });
+  // ... and with them zeroed, the layout hash is v2's, not v1's.
+  expect("v2 hash in a v1 blob", BlobError::kLayoutHashMismatch, [](B& b) {
+    put_u16(b, kOffVersion, 1);
+    for (std::size_t i = kOffReserved3V1; i < kHeaderSize; ++i) b[i] = 0;
+  });
   expect("total size +16", BlobError::kBadTotalSize,
          [](B& b) { put_u32(b, kOffTotalSize, get_u32(b, kOffTotalSize) + 16); });
   expect("total size odd", BlobError::kBadTotalSize,
@@ -150,6 +159,17 @@ TEST_P(BlobReader, EachFieldWrongHasItsOwnCode) {
       put_u32(b, kOffParams + 4 * p, std::bit_cast<std::uint32_t>(std::numeric_limits<float>::infinity()));
     });
   }
+  for (const std::size_t off : {kOffShieldChord, kOffShieldOrbit}) {
+    expect("shield clearance NaN", BlobError::kBadShieldParams,
+           [off](B& b) { put_u32(b, off, std::bit_cast<std::uint32_t>(std::numeric_limits<float>::quiet_NaN())); });
+    expect("shield clearance negative", BlobError::kBadShieldParams,
+           [off](B& b) { put_u32(b, off, std::bit_cast<std::uint32_t>(-0.5f)); });
+    expect("shield clearance too large", BlobError::kBadShieldParams,
+           [off](B& b) { put_u32(b, off, std::bit_cast<std::uint32_t>(std::nextafter(kMaxShieldClearM, 100.0f))); });
+  }
+  expect("shield look-ahead", BlobError::kBadShieldParams,
+         [](B& b) { put_u16(b, kOffShieldLookahead, kMaxShieldLookaheadTicks + 1); });
+  expect("shield hold", BlobError::kBadShieldParams, [](B& b) { put_u16(b, kOffShieldHold, kMaxShieldHoldSteps + 1); });
   constexpr std::size_t d2 = static_cast<std::size_t>(arch::Tensor::kDense2W);
   constexpr std::size_t d3b = static_cast<std::size_t>(arch::Tensor::kDense3B);
   expect("count", BlobError::kTensorSizeMismatch, [](B& b) { put_u32(b, kOffDirectory + 8 * d2 + 4, 39999); });
@@ -251,6 +271,70 @@ TEST(BlobWriter, RejectsBadContents) {
   auto c5 = c;
   c5.algorithm = Algorithm::kDdpg;  // ARC tensors in a DDPG blob
   EXPECT_EQ(fw::write_blob(c5, out).error, BlobError::kTensorSizeMismatch);
+}
+
+// Format v2 carries the shield's parameters; the ends of their ranges load.
+TEST_P(BlobReader, CarriesTheShieldParameters) {
+  const auto base = good();
+  fw::BlobInfo info;
+  ASSERT_EQ(fw::parse_blob(base, info), BlobError::kOk);
+  const fw::FlightParams defaults{};
+  EXPECT_EQ(info.params.shield_chord_clear_m, defaults.shield_chord_clear_m);
+  EXPECT_EQ(info.params.shield_orbit_clear_m, defaults.shield_orbit_clear_m);
+  EXPECT_EQ(info.params.shield_lookahead_ticks, defaults.shield_lookahead_ticks);
+  EXPECT_EQ(info.params.shield_hold_steps, defaults.shield_hold_steps);
+  EXPECT_EQ(std::bit_cast<float>(get_u32(base, kOffShieldChord)), defaults.shield_chord_clear_m);
+  EXPECT_EQ(get_u16(base, kOffShieldHold), defaults.shield_hold_steps);
+  for (const auto& [chord, orbit, look, hold] :
+       {std::tuple{0.0f, kMaxShieldClearM, std::uint16_t{0}, kMaxShieldHoldSteps},
+        std::tuple{kMaxShieldClearM, 0.0f, kMaxShieldLookaheadTicks, std::uint16_t{0}},
+        std::tuple{7.5f, 2.25f, std::uint16_t{6}, std::uint16_t{3}}}) {
+    fw::FlightParams p;
+    p.shield_chord_clear_m = chord;
+    p.shield_orbit_clear_m = orbit;
+    p.shield_lookahead_ticks = look;
+    p.shield_hold_steps = hold;
+    const auto r = tools::set_shield_params(base, p);
+    ASSERT_EQ(r.error, BlobError::kOk);
+    ASSERT_EQ(fw::parse_blob(r.blob, info), BlobError::kOk);
+    EXPECT_EQ(info.params.shield_chord_clear_m, chord);
+    EXPECT_EQ(info.params.shield_orbit_clear_m, orbit);
+    EXPECT_EQ(info.params.shield_lookahead_ticks, look);
+    EXPECT_EQ(info.params.shield_hold_steps, hold);
+    // Only the shield fields and the CRC differ; the weights are the input's.
+    for (std::size_t i = 0; i < base.size(); ++i) {
+      if ((i >= kOffShieldChord && i < kOffReserved3) || (i >= kOffCrc && i < kOffCrc + 4)) continue;
+      ASSERT_EQ(r.blob[i], base[i]) << "byte " << i;
+    }
+  }
+  fw::FlightParams bad;
+  bad.shield_lookahead_ticks = kMaxShieldLookaheadTicks + 1;
+  EXPECT_EQ(tools::set_shield_params(base, bad).error, BlobError::kBadShieldParams);
+  auto broken = base;
+  broken[kOffMagic] = 'x';
+  EXPECT_EQ(tools::set_shield_params(broken, fw::FlightParams{}).error, BlobError::kBadMagic);
+}
+
+// A v1 blob (no shield fields: those bytes reserved, zero) still loads, with the
+// documented defaults; set_shield_params makes it a v2 blob with the same weights.
+TEST_P(BlobReader, LoadsAVersion1BlobWithTheShieldDefaults) {
+  auto v1 = good();
+  put_u16(v1, kOffVersion, 1);
+  for (std::size_t i = kOffReserved3V1; i < kHeaderSize; ++i) v1[i] = 0;
+  put_u32(v1, kOffLayoutHash, layout_hash(GetParam().type, GetParam().algo, 1));
+  fix_crc(v1);
+  fw::BlobInfo info;
+  ASSERT_EQ(fw::parse_blob(v1, info), BlobError::kOk);
+  EXPECT_EQ(info.format_version, 1);
+  const fw::FlightParams defaults{};
+  EXPECT_EQ(info.params.shield_chord_clear_m, defaults.shield_chord_clear_m);
+  EXPECT_EQ(info.params.shield_orbit_clear_m, defaults.shield_orbit_clear_m);
+  EXPECT_EQ(info.params.shield_lookahead_ticks, defaults.shield_lookahead_ticks);
+  EXPECT_EQ(info.params.shield_hold_steps, defaults.shield_hold_steps);
+  // Upgraded with the defaults, it is byte for byte the v2 blob it came from.
+  const auto up = tools::set_shield_params(v1, defaults);
+  ASSERT_EQ(up.error, BlobError::kOk);
+  EXPECT_EQ(up.blob, good());
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <string>
 
 #include "arcpilot/fw/controller.hpp"
 #include "arcpilot/fw/orbit_tracker.hpp"
@@ -235,6 +236,70 @@ TEST(RuleController, ShieldOverridesARefusedCommandAndHoldsBeforeHandingBack) {
   EXPECT_EQ(c->status().overrides, 1u + cfg::kShieldHold);
   c->reset_episode();
   EXPECT_EQ(c->status().overrides, 0u);
+}
+
+// The guard's parameters come from the blob (FlightParams, format v2). A
+// corridor 30 m wide whose walls the rays see to 36 m ahead: no orbit fits
+// beside them, so only the plan of 20 straight ticks passes. The default
+// look-ahead (20) admits straight on; a look-ahead of 15 does not. Clearances of
+// 50 m refuse even the open ground of a wall 40 m ahead.
+TEST(RuleController, GuardParametersComeFromTheFlightParams) {
+  fw::SensorSet s = sensors(0.0f, 200.0f);
+  for (std::size_t i = 0; i < arch::kRays; ++i) {
+    const float b = static_cast<float>(cfg::ray_angle(i));
+    const bool side = std::fabs(b) > 0.3f;  // +-22.5 degrees and beyond
+    s.ranges_m[i] = side ? std::fmin(50.0f, 15.0f / std::fabs(std::sin(b))) : 50.0f;
+  }
+  fw::OrbitTracker t = configured();
+  t.observe(s);
+  EXPECT_TRUE(t.admits(s, 0.0f));
+  fw::FlightParams p;
+  p.shield_lookahead_ticks = 15;
+  fw::OrbitTracker shortsighted;
+  shortsighted.configure(p);
+  shortsighted.observe(s);
+  EXPECT_FALSE(shortsighted.admits(s, 0.0f));
+
+  fw::SensorSet w = sensors(0.0f, 200.0f);
+  for (std::size_t i = 0; i < arch::kRays; ++i) {
+    const float ux = std::cos(static_cast<float>(cfg::ray_angle(i)));
+    w.ranges_m[i] = ux > 1e-3f ? std::fmin(50.0f, 40.0f / ux) : 50.0f;
+  }
+  fw::FlightParams wide;
+  wide.shield_chord_clear_m = 50.0f;
+  wide.shield_orbit_clear_m = 50.0f;
+  fw::OrbitTracker careful;
+  careful.configure(wide);
+  careful.observe(w);
+  EXPECT_FALSE(careful.admits(w, 0.0f));
+  fw::OrbitTracker usual = configured();
+  usual.observe(w);
+  EXPECT_TRUE(usual.admits(w, 0.0f));
+}
+
+// The hold after an override comes from the blob too: 3 steps, or none.
+TEST(RuleController, ShieldHoldComesFromTheBlob) {
+  for (const std::uint16_t hold : {std::uint16_t{3}, std::uint16_t{0}}) {
+    SCOPED_TRACE("hold " + std::to_string(hold));
+    fw::FlightParams p;
+    p.shield_hold_steps = hold;
+    const arcpilot::tools::Bytes blob = arcpilot::test::random_f32_blob(11, p);
+    auto c = std::make_unique<fw::Controller>();
+    ASSERT_EQ(c->init(blob), fw::BlobError::kOk);
+    EXPECT_EQ(c->params().shield_hold_steps, hold);
+    c->set_shield(true);
+    std::uint32_t tick = 1;
+    (void)c->step(sensors(0.0f, 200.0f, 6.0f, tick++));  // boxed in: overridden
+    EXPECT_TRUE(c->status().shield_override);
+    tick += 5;
+    for (std::uint32_t k = 0; k < hold; ++k) {
+      (void)c->step(sensors(0.0f, 200.0f, 50.0f, tick++));
+      EXPECT_TRUE(c->status().shield_override) << k;
+    }
+    (void)c->step(sensors(0.0f, 200.0f, 50.0f, tick++));
+    EXPECT_FALSE(c->status().shield_override);
+    EXPECT_EQ(c->status().overrides, 1u + hold);
+  }
 }
 
 }  // namespace

@@ -168,6 +168,7 @@ TEST_F(FwProcess, FliesLockstepTicksLikeTheInProcessController) {
   // The same frames through an in-process decoder and controller.
   fw::BusDecoder ref_decoder;
   static fw::Controller ref;
+  ref.set_shield(true);  // arcpilot-fw's default
   ASSERT_EQ(ref.init(blob), fw::BlobError::kOk);
   auto reference = [&](std::uint32_t tick, const std::vector<hal::CanFrame>& frames, std::uint8_t flags) {
     for (const auto& fr : frames) (void)ref_decoder.feed(fr);

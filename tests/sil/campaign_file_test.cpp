@@ -69,8 +69,8 @@ TEST(CampaignFile, BaseLoadsAsTheCrossProduct) {
   EXPECT_EQ(c.name, "t");
   EXPECT_EQ(c.seed, 5u);
   ASSERT_EQ(c.cells.size(), 4u);  // 1 blob x 2 scenarios x 2 dynamics x 1 mode
-  EXPECT_EQ(c.cell_label(0), "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture");
-  EXPECT_EQ(c.cell_label(3), "blob=arc-f32.bin scenario=env7 dynamics=ode mode=capture");
+  EXPECT_EQ(c.cell_label(0), "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture shield=on");
+  EXPECT_EQ(c.cell_label(3), "blob=arc-f32.bin scenario=env7 dynamics=ode mode=capture shield=on");
   EXPECT_EQ(c.blobs[0].path, kWeights / "arc-f32.bin");
   EXPECT_EQ(c.total_episodes(), 40u);
   // Units of 4, 4 and 2 episodes per cell, cell-major.
@@ -149,8 +149,8 @@ TEST(CampaignFile, RefusesBadFilesWithFileAndLine) {
   expect_error(replaced("[\"kinematic\", \"ode\"]", "[\"kinematic\", \"rigid\"]"), 9,
                "dynamics must be kinematic or ode, not \"rigid\"");
   expect_error(kBase + "mode = \"orbit\"\n", 10, "mode must be capture or tracking, not \"orbit\"");
-  expect_error(kBase + "shield = [\"on\"]\n", 10, "the 'shield' axis waits for issue 12");
-  expect_error(kBase + "shield = [\"off\"]\n", 10, "every cell flies without a shield");
+  expect_error(kBase + "shield = [\"on\", \"map\"]\n", 10, "shield must be on or off, not \"map\"");
+  expect_error(kBase + "shield = []\n", 10, "'shield' must not be empty");
   expect_error(kBase + "tracker = \"orbit\"\ntracker = \"policy\"\n", 11, "");  // TOML: a key twice
   expect_error(kBase + "tracker = [\"orbit\", \"ring\"]\n", 10, "tracker must be orbit or policy, not \"ring\"");
   expect_error(kBase + "\nfaults = [\"bus-drop\"]\n", 11,
@@ -169,21 +169,32 @@ TEST(CampaignFile, RefusesBadFilesWithFileAndLine) {
 }
 
 // The optional axes: cells as their cross product, innermost, labels that name
-// them; a campaign without them keeps its labels.
+// them; a campaign without them keeps its labels, but for the shield: absent, it
+// is on (as wherever a user flies), and every label says so.
 TEST(CampaignFile, TrackerAndFaultsAxes) {
   const Campaign c = load(kBase + "tracker = [\"orbit\", \"policy\"]\nfaults = [\"none\", \"delay=2,drop=.25\"]\n");
   ASSERT_EQ(c.cells.size(), 16u);  // 4 x 2 trackers x 2 fault specs
   EXPECT_EQ(c.cell_label(0),
-            "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture tracker=orbit faults=none");
+            "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture shield=on tracker=orbit faults=none");
   EXPECT_EQ(c.cell_label(3),
-            "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture tracker=policy faults=delay=2,drop=.25");
+            "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture shield=on tracker=policy "
+            "faults=delay=2,drop=.25");
   EXPECT_EQ(c.cells[3].tracker, fw::TrackerKind::kPolicy);
   EXPECT_EQ(c.faults[c.cells[3].faults].text(), "drop=0.25,delay=2");
   EXPECT_FALSE(c.faults[c.cells[2].faults].any());
   // A unit with faults costs more (it flies over the bus).
   EXPECT_DOUBLE_EQ(unit_cost(c, c.units[3 * 3]), 4 * kUnitCostFaults);
-  EXPECT_EQ(load(kBase).cell_label(0), "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture");
+  EXPECT_EQ(load(kBase).cell_label(0), "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture shield=on");
   EXPECT_FALSE(load(kBase).faults_axis);
+  EXPECT_TRUE(load(kBase).cells.at(0).shield);
+  // The shield axis sits between the tracker and the faults.
+  const Campaign s = load(kBase + "shield = [\"off\", \"on\"]\nfaults = [\"none\", \"drop=0.1\"]\n");
+  ASSERT_EQ(s.cells.size(), 16u);  // 4 x 2 shields x 2 fault specs
+  EXPECT_FALSE(s.cells[0].shield);
+  EXPECT_FALSE(s.cells[1].shield);
+  EXPECT_TRUE(s.cells[2].shield);
+  EXPECT_EQ(s.cells[1].faults, 1u);
+  EXPECT_EQ(s.cell_label(2), "blob=arc-f32.bin scenario=env1 dynamics=kinematic mode=capture shield=on faults=none");
 }
 
 // The example of docs/CAMPAIGN_FORMAT.md, byte for byte, as the doc counts it.
@@ -286,6 +297,7 @@ TEST(EpisodeRecord, RoundTripsEveryField) {
   r.d0_sum_after_capture = 0.1 + 0.2;
   r.d0_max_after_capture = 1.0 / 3.0;
   r.total_reward = -98.76543210987654;
+  r.interventions = 29;
   const EpisodeResult b = episode_from_record(nlohmann::json::parse(episode_record(r).dump()));
   EXPECT_EQ(b.episode, r.episode);
   EXPECT_EQ(b.outcome, r.outcome);
@@ -296,6 +308,7 @@ TEST(EpisodeRecord, RoundTripsEveryField) {
   EXPECT_EQ(b.d0_sum_after_capture, r.d0_sum_after_capture);  // bit for bit
   EXPECT_EQ(b.d0_max_after_capture, r.d0_max_after_capture);
   EXPECT_EQ(b.total_reward, r.total_reward);
+  EXPECT_EQ(b.interventions, r.interventions);
   EXPECT_THAT(
       [] {
         (void)episode_from_record(nlohmann::json{{"episode", 1}});
@@ -304,13 +317,14 @@ TEST(EpisodeRecord, RoundTripsEveryField) {
 }
 
 // Episode e of a cell is episode e of `arcpilot eval --seed SEED` on its
-// scenario: the seeds come from (seed, cell, e) only.
+// scenario (shield on, as both default to): the seeds come from (seed, cell, e) only.
 TEST(CampaignSeeds, ACellsEpisodesAreEvalsEpisodes) {
   const Campaign c = load(kBase);
   const auto blob = tools::read_blob_file((kWeights / "arc-f32.bin").string());
   for (const std::size_t cell : {std::size_t{0}, std::size_t{3}}) {
     const world::Layout& layout = c.scenarios[c.cells[cell].scenario].layout;
     InProcessFirmware fc(blob);
+    fc.set_shield(true);
     auto dyn = make_dynamics(c.cells[cell].dynamics, layout, fw::FlightParams{});
     EpisodeOptions eo;
     eo.seed = c.seed;
@@ -318,7 +332,8 @@ TEST(CampaignSeeds, ACellsEpisodesAreEvalsEpisodes) {
     const std::vector<EpisodeResult> got = run_work_unit(c, u);
     ASSERT_EQ(got.size(), 4u);
     for (std::uint32_t e = 0; e < 8; ++e) {
-      const EpisodeResult want = run_episode(layout, *dyn, fc, e, eo);
+      EpisodeResult want = run_episode(layout, *dyn, fc, e, eo);
+      want.interventions = fc.controller().status().overrides;
       if (e < 4) continue;  // the firmware and world flew episodes 0..3 first: no effect
       EXPECT_EQ(episode_record(got[e - 4]), episode_record(want)) << "cell " << cell << " episode " << e;
     }
@@ -439,7 +454,36 @@ TEST(CampaignRun, TrackerAxisReachesTheFirmware) {
   EXPECT_EQ(cells.at(0).at("tracker"), "orbit");
   EXPECT_EQ(cells.at(1).at("tracker"), "policy");
   EXPECT_NE(cells.at(0).at("tracking_ratio"), cells.at(1).at("tracking_ratio"));
-  EXPECT_THAT(read_text(dir / "run" / "summary.md"), HasSubstr("| tracking | policy | 3 |"));
+  EXPECT_THAT(read_text(dir / "run" / "summary.md"), HasSubstr("| tracking | on | policy | 3 |"));
+}
+
+// The shield axis reaches the firmware, in process and over the bus (a fault
+// cell): off never overrides, on does on env8, and the summary says which.
+TEST(CampaignRun, ShieldAxisReachesTheFirmware) {
+  test::TempDir dir("campaign-shield");
+  std::string text = replaced("[\"env1\", \"env7\"]", "\"env8\"");
+  text.replace(text.find("[\"kinematic\", \"ode\"]"), 20,
+               "\"kinematic\"\nshield = [\"off\", \"on\"]\nfaults = [\"none\", \"delay=1\"]");
+  text.replace(text.find("episodes = 10"), 13, "episodes = 8");
+  const Campaign c = load(text);
+  ASSERT_EQ(c.cells.size(), 4u);
+  ShardRunOptions o;
+  o.plots = false;
+  o.out = dir / "run";
+  (void)run_campaign_shard(c, o);
+  const auto summary = nlohmann::json::parse(read_text(dir / "run" / "summary.json"));
+  const auto& cells = summary.at("cells");
+  for (std::size_t i = 0; i < 4; ++i) {
+    SCOPED_TRACE("cell " + std::to_string(i));
+    const bool on = i >= 2;
+    EXPECT_EQ(cells.at(i).at("shield"), on ? "on" : "off");
+    if (on) {
+      EXPECT_GT(cells.at(i).at("interventions").get<std::uint64_t>(), 0u);
+    } else {
+      EXPECT_EQ(cells.at(i).at("interventions"), 0u);
+    }
+  }
+  EXPECT_THAT(read_text(dir / "run" / "summary.md"), HasSubstr("| capture | on | none | 8 |"));
 }
 
 TEST(CampaignRun, ResumesSkippingFinishedUnits) {

@@ -58,8 +58,8 @@ expect 2 "--shard: k must be in 1..3, got '4/3'" "$cli" campaign run "$work/c.to
 expect 2 "--shard: expected k/N" "$cli" campaign run "$work/c.toml" --shard two --out "$work/x"
 expect 105 "--jobs" "$cli" campaign run "$work/c.toml" --jobs 0 --out "$work/x"
 expect 2 "cannot open campaign file" "$cli" campaign plan "$work/none.toml"
-printf 'format = "arcpilot-campaign"\nversion = 1\nname = "x"\nseed = 1\nepisodes = 2\nblobs = "b.bin"\nscenarios = "env1"\ndynamics = "ode"\nshield = ["off"]\n' >"$work/bad.toml"
-expect 2 "bad.toml:9: the 'shield' axis waits for issue 12" "$cli" campaign plan "$work/bad.toml"
+printf 'format = "arcpilot-campaign"\nversion = 1\nname = "x"\nseed = 1\nepisodes = 2\nblobs = "'"$src/firmware/weights/arc-fixed.bin"'"\nscenarios = "env1"\ndynamics = "ode"\nshield = ["off", "auto"]\n' >"$work/bad.toml"
+expect 2 "bad.toml:9: shield must be on or off, not \"auto\"" "$cli" campaign plan "$work/bad.toml"
 expect 2 "--slurm is required" "$cli" campaign submit "$work/c.toml" --out "$work/x"
 expect 2 "the Slurm scripts need a path without spaces" "$cli" campaign submit "$work/c.toml" --slurm --out "$work/x y"
 # --dry-run writes the job array's script (no Slurm needed): task k runs shard k/N.

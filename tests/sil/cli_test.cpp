@@ -273,8 +273,11 @@ TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
        "unknown --controller 'orbit' (policy, rule)"},
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--controller", "vfh"},
        "--controller must be policy or rule, not vfh"},
-      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--shield", "on", "--pilot", "turn"},
-       "--pilot turn with --shield on needs the pilot inside the firmware: `arcpilot eval` does that"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--pilot", "turn"},
+       "--pilot turn with --shield on (the default) needs the pilot inside the firmware: `arcpilot eval` does that; "
+       "or fly it with --shield off or map"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--target", "mps2-an386", "--shield", "on"},
+       "--shield on needs the host firmware (--bus): the mps2-an386 image flies without it"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--pilot", "drunk"},
        "unknown --pilot 'drunk' (policy, turn, flip, nan, random, replay)"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--shield", "map", "--shield-turn",
@@ -304,25 +307,27 @@ TEST(CliFlags, EvalUnderTheMapShieldReportsInterventions) {
   EXPECT_GT(j["intervention_rate"].get<double>(), 0.0);
 }
 
-// The rule controller flies alone, and the firmware's shield counts its overrides;
-// the JSON says who flew.
+// The rule controller flies alone, and the firmware's shield (on by default)
+// counts its overrides; the JSON says who flew.
 TEST(CliFlags, EvalFliesTheRuleControllerAndTheFirmwareShield) {
   const Ran rule = run({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "20", "--seed", "3",
-                        "--controller", "rule", "--json"});
+                        "--controller", "rule", "--shield", "off", "--json"});
   ASSERT_EQ(rule.code, 0) << rule.err;
   const auto jr = nlohmann::json::parse(rule.out);
   EXPECT_EQ(jr["controller"], "rule");
-  EXPECT_FALSE(jr.contains("shield"));
-  const Ran policy =
-      run({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "20", "--seed", "3", "--json"});
+  EXPECT_EQ(jr["shield"], "off");
+  EXPECT_EQ(jr["interventions"], 0u);
+  const Ran policy = run({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "20", "--seed", "3",
+                          "--shield", "off", "--json"});
   ASSERT_EQ(policy.code, 0) << policy.err;
   const auto jp = nlohmann::json::parse(policy.out);
   EXPECT_EQ(jp["controller"], "policy");
+  EXPECT_EQ(jp["shield"], "off");
   EXPECT_NE(jr["mean_steps"], jp["mean_steps"]);  // a different pilot flew
   const TempDir dir("arcpilot-cli-fw-shield");
   const std::string traj = dir.file("traj");
   const Ran shielded = run({kCli, "eval", "--blob", kBlob, "--scenario", "env8", "--episodes", "20", "--seed", "3",
-                            "--shield", "on", "--trajectories", traj, "--trajectory-episodes", "20", "--json"});
+                            "--trajectories", traj, "--trajectory-episodes", "20", "--json"});
   ASSERT_EQ(shielded.code, 0) << shielded.err;
   const auto js = nlohmann::json::parse(shielded.out);
   EXPECT_EQ(js["shield"], "on");
@@ -684,6 +689,45 @@ TEST(CliBlob, QuantizeReadsCalibrationWindowsAndNamesTheLineOfABadOne) {
     const Ran r = run({kCli, "blob", "quantize", kBlob, "--calib", bad.string(), "--out", none.string()});
     EXPECT_EQ(r.code, 2) << b.line3;
     EXPECT_NE(r.err.find(bad.string() + b.message), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(none));
+  }
+}
+
+// The shipped blobs are format v1: they fly the shield defaults, and `blob shield`
+// writes them as v2 with other margins, which info reports and eval flies.
+TEST(CliBlob, ShieldWritesAVersion2BlobWithItsParameters) {
+  const TempDir dir("arcpilot-cli-blob-shield");
+  const Ran v1 = run({kCli, "blob", "info", kBlob, "--json"});
+  ASSERT_EQ(v1.code, 0) << v1.err;
+  const auto i1 = nlohmann::json::parse(v1.out);
+  EXPECT_EQ(i1["format_version"], 1);
+  EXPECT_EQ(i1["params"]["shield_chord_clear_m"], 5.0);
+  EXPECT_EQ(i1["params"]["shield_hold_steps"], 20);
+  const std::string out = dir.file("v2.bin");
+  const Ran w = run({kCli, "blob", "shield", kBlob, "--out", out, "--chord-clear", "7.5", "--hold", "4"});
+  ASSERT_EQ(w.code, 0) << w.err;
+  const auto i2 = nlohmann::json::parse(run({kCli, "blob", "info", out, "--json"}).out);
+  EXPECT_EQ(i2["format_version"], 2);
+  EXPECT_EQ(i2["params"]["shield_chord_clear_m"], 7.5);
+  EXPECT_EQ(i2["params"]["shield_orbit_clear_m"], 5.0);  // not given: as the input had it
+  EXPECT_EQ(i2["params"]["shield_lookahead_ticks"], 20);
+  EXPECT_EQ(i2["params"]["shield_hold_steps"], 4);
+  EXPECT_EQ(i2["policy_params"], i1["policy_params"]);
+  // Other margins fly other flights (the same starts, seed 3).
+  const auto flown = [](const std::string& blob) {
+    const Ran r =
+        run({kCli, "eval", "--blob", blob, "--scenario", "env8", "--episodes", "20", "--seed", "3", "--json"});
+    EXPECT_EQ(r.code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  EXPECT_NE(flown(kBlob)["interventions"], flown(out)["interventions"]);
+  // Out of range: a specific message, nothing written.
+  const std::string none = dir.file("none.bin");
+  for (const auto& [flag, value] : {std::pair{"--lookahead", "21"}, std::pair{"--chord-clear", "-1"},
+                                    std::pair{"--orbit-clear", "nan"}, std::pair{"--hold", "1001"}}) {
+    const Ran r = run({kCli, "blob", "shield", kBlob, "--out", none, flag, value});
+    EXPECT_EQ(r.code, 2) << flag << " " << value;
+    EXPECT_NE(r.err.find("shield parameter out of range"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(none));
   }
 }

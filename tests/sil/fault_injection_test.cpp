@@ -287,7 +287,9 @@ class ProcessFirmware final : public FirmwareUnderTest {
     const std::string spec = "unix:" + (dir_ / "bus.sock").string();
     bus_ = host::open_bus(spec, error);
     if (!bus_) return false;
-    fw_.start(ARCPILOT_FW_BINARY, spec, blob_, dir_ / "fw.log");
+    // The script's answers come from an unshielded Controller: what is tested
+    // here is the bus path, the same with the shield (FwProcess, CliFlags).
+    fw_.start(ARCPILOT_FW_BINARY, spec, blob_, dir_ / "fw.log", {"--shield", "off"});
     return true;
   }
   bool open_raw(std::string& error) {

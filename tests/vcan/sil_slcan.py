@@ -227,10 +227,11 @@ def check(work):
 
 
 def sil_command(arcpilot, blob, bus, out):
-    """The SIL command line of sil_slcan_guest.sh's loopback run, for the host."""
+    """The SIL command line of sil_slcan_guest.sh's loopback run, for the host (no
+    shield, as the image flies)."""
     return [arcpilot, "sil", "--blob", blob, "--scenario", "env7", "--episodes", str(EPISODES), "--seed",
-            str(SEED), "--dynamics", "kinematic", "--bus", bus, "--timeout-ms", str(DEADLINE_MS), "--out", out,
-            "--no-plots", "--quiet"]
+            str(SEED), "--dynamics", "kinematic", "--bus", bus, "--shield", "off", "--timeout-ms", str(DEADLINE_MS),
+            "--out", out, "--no-plots", "--quiet"]
 
 
 def main(argv):

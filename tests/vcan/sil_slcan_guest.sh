@@ -63,7 +63,7 @@ sleep 0.5
 link_counters "$out/slcan0-before.txt"
 t0=$(uptime_cs)
 "$arcpilot" sil --blob "$blob" --scenario env7 --episodes "$episodes" --seed "$seed" --dynamics kinematic \
-    --bus socketcan:slcan0 --external-fw --timeout-ms "$deadline_ms" --out "$out/slcan" --no-plots --quiet
+    --bus socketcan:slcan0 --external-fw --shield off --timeout-ms "$deadline_ms" --out "$out/slcan" --no-plots --quiet
 rc=$?
 t1=$(uptime_cs)
 echo "$((t1 - t0))" > "$out/slcan-centiseconds"
@@ -74,9 +74,10 @@ dump=
 cp /tmp/candump.log "$out/candump.log" || fail "cp candump.log"
 stop_slcand
 
-# 3. The reference: the same episodes, the same binary, the same (virtual) CPU.
+# 3. The reference: the same episodes, the same binary, the same (virtual) CPU, and
+# no shield, as the image flies.
 "$arcpilot" sil --blob "$blob" --scenario env7 --episodes "$episodes" --seed "$seed" --dynamics kinematic \
-    --bus loopback --timeout-ms "$deadline_ms" --out "$out/loopback" --no-plots --quiet
+    --bus loopback --shield off --timeout-ms "$deadline_ms" --out "$out/loopback" --no-plots --quiet
 rc=$?
 [ $rc -eq 0 ] || fail "arcpilot sil over loopback failed ($rc)"
 save_logs

@@ -301,7 +301,7 @@ struct EvalArgs {
   std::string trajectories;
   std::uint32_t trajectory_episodes = 10;
   std::string episodes_out;
-  std::string shield = "off";
+  std::string shield = "on";
   std::string pilot = "policy";
   std::uint32_t straight_max = arcpilot::sil::MapShieldOptions{}.straight_max;
   std::uint32_t turn_max = arcpilot::sil::MapShieldOptions{}.turn_max;
@@ -514,9 +514,9 @@ void add_train_commands(CLI::App& app) {
       ->transform(tools::integer_in<std::uint32_t>(0, kMaxEvalEpisodes));
   e->add_option("--episodes-out", ea->episodes_out, "write one JSON line per episode (outcome, steps) to this file");
   e->add_option("--shield", ea->shield,
-                "off; on: the firmware's shield; map: the reference monitor with the true map; rays: on the surfaces "
-                "the rays hit; seen: on the "
-                "ground they swept (host only, docs/SHIELD.md)")
+                "on: the firmware's shield; off; map: the reference monitor with the true map; rays: on the surfaces "
+                "the rays hit; seen: on the ground they swept (map, rays, seen: host only, the firmware's shield off; "
+                "docs/SHIELD.md)")
       ->capture_default_str();
   e->add_option("--pilot", ea->pilot, "policy (the blob), or a hostile pilot: turn, flip, nan, random, replay")
       ->capture_default_str();

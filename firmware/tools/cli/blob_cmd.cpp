@@ -86,7 +86,11 @@ nlohmann::ordered_json info_json(const fw::BlobInfo& i) {
                  {"d0_norm_m", i.params.d0_norm_m},
                  {"ray_range_m", i.params.ray_range_m},
                  {"lat_acc_limit_mps2", i.params.lat_acc_limit_mps2},
-                 {"lat_jerk_limit_mps2", i.params.lat_jerk_limit_mps2}};
+                 {"lat_jerk_limit_mps2", i.params.lat_jerk_limit_mps2},
+                 {"shield_chord_clear_m", i.params.shield_chord_clear_m},
+                 {"shield_orbit_clear_m", i.params.shield_orbit_clear_m},
+                 {"shield_lookahead_ticks", i.params.shield_lookahead_ticks},
+                 {"shield_hold_steps", i.params.shield_hold_steps}};
   nlohmann::ordered_json w, a;
   for (std::size_t k = 0; k < arch::kTensorCount; ++k) w[kTensorNames[k]] = i.q.weight[k];
   for (std::size_t k = 0; k < fw::kActPointCount; ++k) a[kActNames[k]] = i.q.act[k];
@@ -190,6 +194,47 @@ void add_blob_commands(CLI::App& app) {
     checked(1, [&] { tools::write_file(qopt->out, r.blob); });
     std::printf("%s: fixed blob, %zu bytes, %zu calibration windows + 4096 random\n", qopt->out.c_str(), r.blob.size(),
                 calib.size());
+  });
+
+  struct ShieldOpts {
+    std::string in, out;
+    float chord = 0, orbit = 0;
+    std::uint16_t lookahead = 0, hold = 0;
+    bool chord_given = false, orbit_given = false, lookahead_given = false, hold_given = false;
+  };
+  auto sopt = std::make_shared<ShieldOpts>();
+  auto* cs = blob->add_subcommand(
+      "shield", "Write the blob as format v2 with these shield parameters (the rest as the input has them)");
+  cs->add_option("in", sopt->in, "Blob (v1: the shield defaults are its values)")->required();
+  cs->add_option("--out", sopt->out, "Output v2 blob")->required();
+  cs->add_option("--chord-clear", sopt->chord, "Guard clearance along the tick's chord, m (0..50)")
+      ->each([sopt](const std::string&) { sopt->chord_given = true; });
+  cs->add_option("--orbit-clear", sopt->orbit, "Guard clearance of the escape orbit, m (0..50)")
+      ->each([sopt](const std::string&) { sopt->orbit_given = true; });
+  cs->add_option("--lookahead", sopt->lookahead, "Longest straight run before the escape orbit, ticks (0..20)")
+      ->transform(tools::integer_in<std::uint16_t>())
+      ->each([sopt](const std::string&) { sopt->lookahead_given = true; });
+  cs->add_option("--hold", sopt->hold, "Admitted steps in a row before the policy flies again (0..1000)")
+      ->transform(tools::integer_in<std::uint16_t>())
+      ->each([sopt](const std::string&) { sopt->hold_given = true; });
+  cs->callback([sopt] {
+    const auto b = load(sopt->in);
+    fw::FlightParams p = parse_or_fail(sopt->in, b).params;
+    if (sopt->chord_given) p.shield_chord_clear_m = sopt->chord;
+    if (sopt->orbit_given) p.shield_orbit_clear_m = sopt->orbit;
+    if (sopt->lookahead_given) p.shield_lookahead_ticks = sopt->lookahead;
+    if (sopt->hold_given) p.shield_hold_steps = sopt->hold;
+    checked(2, [&] { tools::check_output_file(sopt->out); });
+    const auto r = tools::set_shield_params(b, p);
+    if (r.error != BlobError::kOk) fail(std::string(fw::blob_error_message(r.error)) + "; nothing written", 2);
+    commit_point();
+    checked(1, [&] { tools::write_file(sopt->out, r.blob); });
+    fw::BlobInfo info;
+    (void)fw::parse_blob(r.blob, info);
+    std::printf("%s: v2 blob, shield chord %.2f m, orbit %.2f m, look-ahead %u ticks, hold %u steps, crc32 %s\n",
+                sopt->out.c_str(), static_cast<double>(p.shield_chord_clear_m),
+                static_cast<double>(p.shield_orbit_clear_m), static_cast<unsigned>(p.shield_lookahead_ticks),
+                static_cast<unsigned>(p.shield_hold_steps), hex32(info.crc32).c_str());
   });
 
   struct FlashOpts {

@@ -1,9 +1,12 @@
 #include "arcpilot/tools/blob_tools.hpp"
 
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
+#include "arcpilot/fw/byte_order.hpp"
+#include "arcpilot/fw/crc32.hpp"
 #include "arcpilot/fw/fixed_point.hpp"
 #include "arcpilot/tools/error.hpp"
 #include "arcpilot/tools/files.hpp"
@@ -81,6 +84,32 @@ int frac_bits_for(double max_abs) {
   int q = fw::kMaxFracBits;
   while (q > 0 && max_abs * std::ldexp(1.0, q) > 32767.0) --q;
   return q;
+}
+
+ShieldParamsResult set_shield_params(std::span<const std::uint8_t> blob, const fw::FlightParams& p) {
+  using namespace fw::blob;
+  fw::BlobInfo info;
+  if (const auto e = fw::parse_blob(blob, info); e != fw::BlobError::kOk) return {e, {}};
+  fw::FlightParams all = info.params;
+  all.shield_chord_clear_m = p.shield_chord_clear_m;
+  all.shield_orbit_clear_m = p.shield_orbit_clear_m;
+  all.shield_lookahead_ticks = p.shield_lookahead_ticks;
+  all.shield_hold_steps = p.shield_hold_steps;
+  if (const auto e = fw::check_params(all); e != fw::BlobError::kOk) return {e, {}};
+  Bytes out(blob.begin(), blob.begin() + info.total_size);
+  fw::put_u16(out, kOffVersion, kFormatVersion);
+  fw::put_u32(out, kOffLayoutHash, layout_hash(info.number_type, info.algorithm, kFormatVersion));
+  fw::put_u32(out, kOffShieldChord, std::bit_cast<std::uint32_t>(all.shield_chord_clear_m));
+  fw::put_u32(out, kOffShieldOrbit, std::bit_cast<std::uint32_t>(all.shield_orbit_clear_m));
+  fw::put_u16(out, kOffShieldLookahead, all.shield_lookahead_ticks);
+  fw::put_u16(out, kOffShieldHold, all.shield_hold_steps);
+  fw::Crc32 crc;
+  crc.update(std::span<const std::uint8_t>(out).first(kOffCrc));
+  crc.update(std::span<const std::uint8_t>(out).subspan(kOffCrc + 4));
+  fw::put_u32(out, kOffCrc, crc.value());
+  fw::BlobInfo check;
+  if (const auto e = fw::parse_blob(out, check); e != fw::BlobError::kOk) return {e, {}};
+  return {fw::BlobError::kOk, std::move(out)};
 }
 
 QuantizeResult quantize_blob(std::span<const std::uint8_t> f32_blob, std::span<const fw::ObsWindow> calibration,

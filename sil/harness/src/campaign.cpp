@@ -436,7 +436,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
 namespace arcpilot::sil {
 
 EpisodeResult run_faulty_episode(const world::Layout& layout, Dynamics& dyn, const tools::AlignedBlob& flash,
-                                 fw::TrackerKind tracker, const FaultSpec& faults, std::uint64_t episode,
+                                 fw::TrackerKind tracker, bool shield, const FaultSpec& faults, std::uint64_t episode,
                                  const EpisodeOptions& eo, std::array<FaultCounters, 2>* counts) {
   std::string err;
   std::unique_ptr<hal::host::LinuxCanBus> bus = hal::host::open_bus("loopback", err);
@@ -445,7 +445,7 @@ EpisodeResult run_faulty_episode(const world::Layout& layout, Dynamics& dyn, con
   InProcessApp local;
   // FAILSAFE and back is what faults do: thousands of warnings would say nothing.
   local.log.set_threshold(hal::LogLevel::kError);
-  local.start(*bus, flash.bytes(), tracker);
+  local.start(*bus, flash.bytes(), tracker, fw::ControllerKind::kPolicy, shield);
   FaultBus fault_bus(*bus, faults, fault_seed(eo.seed, episode));
   LockstepOptions lo;
   lo.hold_late_commands = true;
@@ -456,7 +456,8 @@ EpisodeResult run_faulty_episode(const world::Layout& layout, Dynamics& dyn, con
   }
   fault_bus.arm();
   BusFirmware fc(lockstep, std::numeric_limits<std::uint32_t>::max());
-  const EpisodeResult r = run_episode(layout, dyn, fc, episode, eo);
+  EpisodeResult r = run_episode(layout, dyn, fc, episode, eo);
+  r.interventions = local.ctrl->status().overrides;  // in process: exact, no tick late
   if (counts != nullptr) {
     (*counts)[0] += fault_bus.counters(FaultDir::kToFirmware);
     (*counts)[1] += fault_bus.counters(FaultDir::kToSil);

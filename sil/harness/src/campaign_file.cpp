@@ -169,12 +169,6 @@ Campaign parse(const toml::table& root, const fs::path& base) {
                  {"format", "version", "name", "description", "seed", "episodes", "unit_episodes", "blobs", "scenarios",
                   "dynamics", "mode", "shield", "tracker", "faults"},
                  "the file");
-  if (const toml::node* n = root.get("shield")) {
-    tr::fail(
-        *n,
-        "the 'shield' axis waits for issue 12 (the runtime-assurance shield is not in this firmware yet): leave it "
-        "out, every cell flies without a shield (docs/CAMPAIGN_FORMAT.md)");
-  }
   Campaign c;
   c.name = tr::text_value(tr::require(root, "name", "the file"), "name", kCampaignNameMaxBytes, true);
   if (const toml::node* d = root.get("description")) (void)tr::text_value(*d, "description", 256, false);
@@ -222,6 +216,13 @@ Campaign parse(const toml::table& root, const fs::path& base) {
       c.trackers.push_back(k);
     }
   }
+  if (const toml::node* n = root.get("shield")) {
+    c.shields.clear();
+    for (const Entry& e : string_list(*n, "shield")) {
+      if (e.text != "on" && e.text != "off") tr::fail(*e.at, "shield must be on or off, not \"" + e.text + "\"");
+      c.shields.push_back(e.text == "on");
+    }
+  }
   if (const toml::node* f = root.get("faults")) {
     c.faults_axis = true;
     c.faults.clear();
@@ -245,8 +246,8 @@ Campaign parse(const toml::table& root, const fs::path& base) {
       c.fault_labels.push_back(e.text);
     }
   }
-  const std::size_t cells =
-      c.blobs.size() * c.scenarios.size() * c.dynamics.size() * c.modes.size() * c.trackers.size() * c.faults.size();
+  const std::size_t cells = c.blobs.size() * c.scenarios.size() * c.dynamics.size() * c.modes.size() *
+                            c.trackers.size() * c.shields.size() * c.faults.size();
   if (cells > kCampaignMaxCells) {
     tr::fail(scen, std::to_string(cells) + " cells (at most " + std::to_string(kCampaignMaxCells) + ")");
   }
@@ -255,7 +256,9 @@ Campaign parse(const toml::table& root, const fs::path& base) {
       for (DynamicsKind d : c.dynamics) {
         for (EvalMode m : c.modes) {
           for (fw::TrackerKind t : c.trackers) {
-            for (std::size_t f = 0; f < c.faults.size(); ++f) c.cells.push_back({b, s, d, m, t, f});
+            for (const bool on : c.shields) {
+              for (std::size_t f = 0; f < c.faults.size(); ++f) c.cells.push_back({b, s, d, m, t, on, f});
+            }
           }
         }
       }
@@ -280,7 +283,8 @@ Campaign parse(const toml::table& root, const fs::path& base) {
 std::string Campaign::cell_label(std::size_t i) const {
   const CampaignCell& c = cells.at(i);
   std::string s = "blob=" + blobs[c.blob].label + " scenario=" + scenarios[c.scenario].label +
-                  " dynamics=" + dynamics_name(c.dynamics) + " mode=" + mode_name(c.mode);
+                  " dynamics=" + dynamics_name(c.dynamics) + " mode=" + mode_name(c.mode) +
+                  " shield=" + (c.shield ? "on" : "off");
   if (tracker_axis) s += std::string(" tracker=") + fw::tracker_name(c.tracker);
   if (faults_axis) s += " faults=" + fault_labels[c.faults];
   return s;

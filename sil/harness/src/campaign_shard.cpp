@@ -57,7 +57,8 @@ json campaign_json(const Campaign& c) {
     json j{{"blob", c.blobs[cell.blob].label},
            {"scenario", c.scenarios[cell.scenario].label},
            {"dynamics", dynamics_name(cell.dynamics)},
-           {"mode", mode_name(cell.mode)}};
+           {"mode", mode_name(cell.mode)},
+           {"shield", cell.shield ? "on" : "off"}};
     // Only with the axis: a campaign without it keeps the bytes it always had.
     if (c.tracker_axis) j["tracker"] = fw::tracker_name(cell.tracker);
     if (c.faults_axis) {
@@ -352,6 +353,7 @@ std::string write_results(const std::vector<ShardDir>& shards, const fs::path& o
     sums[i].scenario = cells[i].at("scenario").get<std::string>();
     (void)parse_mode(cells[i].at("mode").get<std::string>(), sums[i].mode);
     if (tracker_axis) (void)fw::parse_tracker(cells[i].at("tracker").get<std::string>(), sums[i].tracker);
+    sums[i].shield = cells[i].at("shield").get<std::string>();
   }
   tools::OutputDir dir(out);
   tools::StagedFile episodes(dir / "episodes.jsonl");
@@ -375,10 +377,11 @@ std::string write_results(const std::vector<ShardDir>& shards, const fs::path& o
                {"seed", campaign.at("seed")},     {"episodes_per_cell", campaign.at("episodes")},
                {"blobs", campaign.at("blobs")}};
   json jcells = json::array();
-  std::string table = std::string("| cell | blob | scenario | dynamics | mode | ") +
+  std::string table = std::string("| cell | blob | scenario | dynamics | mode | shield | ") +
                       (tracker_axis ? "tracker | " : "") + (faults_axis ? "faults | " : "") +
-                      "episodes | success % [95 % CI] | collision % | timeout % | mean steps |\n|---|---|---|---|---|" +
-                      (tracker_axis ? "---|" : "") + (faults_axis ? "---|" : "") + "---|---|---|---|---|\n";
+                      "episodes | success % [95 % CI] | collision % | timeout % | interventions % | mean steps "
+                      "|\n|---|---|---|---|---|---|" +
+                      (tracker_axis ? "---|" : "") + (faults_axis ? "---|" : "") + "---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < cells.size(); ++i) {
     json j = sums[i].to_json();
     // Wall time differs from run to run; the summary holds results only.
@@ -402,10 +405,11 @@ std::string write_results(const std::vector<ShardDir>& shards, const fs::path& o
     }
     const auto [lo, hi] = wilson_interval(sums[i].successes, sums[i].episodes);
     table += "| " + std::to_string(i) + " | " + cells[i].at("blob").get<std::string>() + " | " + sums[i].scenario +
-             " | " + cells[i].at("dynamics").get<std::string>() + " | " + mode_name(sums[i].mode) + " | " + extra +
-             std::to_string(sums[i].episodes) + " | " + pct(sums[i].success_rate()) + " [" + pct(lo) + ", " + pct(hi) +
-             "] | " + pct(j.at("collision_rate").get<double>()) + " | " + pct(j.at("timeout_rate").get<double>()) +
-             " | " + fixed1(j.at("mean_steps").get<double>()) + " |\n";
+             " | " + cells[i].at("dynamics").get<std::string>() + " | " + mode_name(sums[i].mode) + " | " +
+             sums[i].shield + " | " + extra + std::to_string(sums[i].episodes) + " | " + pct(sums[i].success_rate()) +
+             " [" + pct(lo) + ", " + pct(hi) + "] | " + pct(j.at("collision_rate").get<double>()) + " | " +
+             pct(j.at("timeout_rate").get<double>()) + " | " + pct(j.at("intervention_rate").get<double>()) + " | " +
+             fixed1(j.at("mean_steps").get<double>()) + " |\n";
     jcells.push_back(std::move(j));
   }
   summary["cells"] = std::move(jcells);
@@ -494,7 +498,7 @@ std::vector<EpisodeResult> run_work_unit(const Campaign& c, const WorkUnit& u, c
     flash = std::make_unique<tools::AlignedBlob>(blob);
     fly = [&](std::uint32_t e) {
       try {
-        return run_faulty_episode(layout, *dyn, *flash, cell.tracker, spec, e, eo, faults);
+        return run_faulty_episode(layout, *dyn, *flash, cell.tracker, cell.shield, spec, e, eo, faults);
       } catch (const CampaignError& ex) {
         throw tools::Error(blob_path + ": " + ex.what());
       }
@@ -507,7 +511,12 @@ std::vector<EpisodeResult> run_work_unit(const Campaign& c, const WorkUnit& u, c
       throw tools::Error(blob_path + ": blob rejected: " + fw::blob_error_message(fc->error()));
     }
     if (c.tracker_axis) fc->set_tracker(cell.tracker);
-    fly = [&](std::uint32_t e) { return run_episode(layout, *dyn, *fc, e, eo); };
+    fc->set_shield(cell.shield);
+    fly = [&](std::uint32_t e) {
+      EpisodeResult r = run_episode(layout, *dyn, *fc, e, eo);
+      r.interventions = fc->controller().status().overrides;
+      return r;
+    };
   }
   std::vector<EpisodeResult> out;
   for (std::uint32_t e = u.begin; e < u.end; ++e) {

@@ -53,11 +53,11 @@ nlohmann::json Summary::to_json() const {
       {"ticks_per_second", wall_seconds > 0 ? static_cast<double>(ticks) / wall_seconds : 0.0},
   };
   j["controller"] = fw::controller_name(controller);
-  if (!shield.empty()) {
-    j["shield"] = shield;
-    j["interventions"] = interventions;
-    j["intervention_rate"] = ticks ? static_cast<double>(interventions) / static_cast<double>(ticks) : 0.0;
-    if (shield != "on") {  // the reference monitor's plan bookkeeping
+  j["shield"] = shield;
+  j["interventions"] = interventions;
+  j["intervention_rate"] = ticks ? static_cast<double>(interventions) / static_cast<double>(ticks) : 0.0;
+  if (shield != "on" && shield != "off") {  // the reference monitor's plan bookkeeping
+    {
       j["unprotected_starts"] = unprotected_starts;
       j["unprotected_collisions"] = unprotected_collisions;
     }
@@ -94,6 +94,7 @@ nlohmann::json episode_record(const EpisodeResult& r) {
   j["near_ticks_after_capture"] = r.near_ticks_after_capture;
   j["d0_sum_after_capture"] = r.d0_sum_after_capture;
   j["d0_max_after_capture"] = r.d0_max_after_capture;
+  j["interventions"] = r.interventions;
   return j;
 }
 
@@ -123,6 +124,7 @@ EpisodeResult episode_from_record(const nlohmann::json& j) {
     r.near_ticks_after_capture = field("near_ticks_after_capture").get<std::uint32_t>();
     r.d0_sum_after_capture = field("d0_sum_after_capture").get<double>();
     r.d0_max_after_capture = field("d0_max_after_capture").get<double>();
+    r.interventions = field("interventions").get<std::uint32_t>();
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw tools::Error(std::string("malformed episode record: ") + e.what());

@@ -144,11 +144,13 @@ inline constexpr double kRuleOpen = 40.0;  // m
 inline constexpr std::array<std::uint8_t, 5> kRuleStraightTicks{3, 6, 10, 15, 20};
 // ... and its guard's clearances (the tracker's are kTrackChordClear and
 // kTrackOrbitClear): the rays sample a surface 22.5 degrees apart, so more margin
-// than the orbit needs (chosen on tuning layouts, docs/RESULTS.md).
+// than the orbit needs (chosen on tuning layouts, docs/RESULTS.md). Defaults: a
+// v2 blob carries its own (FlightParams::shield_*).
 inline constexpr double kRuleChordClear = 5.0;  // m
 inline constexpr double kRuleOrbitClear = 5.0;  // m
 // The shield (controller.hpp): after an override the rule controller keeps
-// flying until the policy's command has been admitted this many steps in a row.
+// flying until the policy's command has been admitted this many steps in a row
+// (the default of FlightParams::shield_hold_steps).
 inline constexpr std::uint32_t kShieldHold = 20;
 // State machine (SPEC §4).
 inline constexpr std::uint32_t kStaleTicks = 3;

@@ -1,5 +1,5 @@
-// Weight blob reader and heap-free writer (format v1, see blob_format.hpp and
-// docs/BLOB_FORMAT.md). The reader makes every check and copies nothing.
+// Weight blob reader and heap-free writer (format v2; the reader also takes v1;
+// blob_format.hpp, docs/BLOB_FORMAT.md). The reader makes every check and copies nothing.
 #pragma once
 
 #include <array>
@@ -18,7 +18,7 @@ enum class [[nodiscard]] BlobError : std::uint8_t{
     kOk = 0,
     kTooSmall,            // fewer bytes than a v1 header
     kBadMagic,            // not "APWB"
-    kBadVersion,          // format version is not 1
+    kBadVersion,          // format version is neither 1 nor 2
     kBadHeaderSize,       // header size field is not 256
     kBadNumberType,       // number type neither f32 (1) nor fixed (2)
     kBadAlgorithm,        // algorithm neither ARC (1) nor DDPG (2)
@@ -36,6 +36,7 @@ enum class [[nodiscard]] BlobError : std::uint8_t{
     kBadPadding,          // a padding byte between tensors is not zero
     kBadCrc,              // CRC32 over header and payload does not match
     kBufferTooSmall,      // writer: the output buffer cannot hold the blob
+    kBadShieldParams,     // v2: a shield parameter non-finite or out of range (checked after kBadParams)
     kCount};
 
 // Specific, human readable; never null.

@@ -1,6 +1,6 @@
-// Weight blob format v1: byte offsets, enums and derived sizes shared by the
-// reader (firmware) and the writer (trainer, tools). docs/BLOB_FORMAT.md is the
-// byte-level table; keep the two in step.
+// Weight blob format v2 (and v1, still read): byte offsets, enums and derived
+// sizes shared by the reader (firmware) and the writer (trainer, tools).
+// docs/BLOB_FORMAT.md is the byte-level table; keep the two in step.
 #pragma once
 
 #include <array>
@@ -40,7 +40,10 @@ struct QFormats {
 namespace blob {
 
 inline constexpr std::array<std::uint8_t, 4> kMagic = {'A', 'P', 'W', 'B'};
-inline constexpr std::uint16_t kFormatVersion = 1;
+// The writer writes kFormatVersion; the reader also takes kOldestFormatVersion..
+// (v1: no shield parameters, the defaults of FlightParams fly).
+inline constexpr std::uint16_t kFormatVersion = 2;
+inline constexpr std::uint16_t kOldestFormatVersion = 1;
 inline constexpr std::size_t kAlign = 16;  // tensors, and the blob's base address
 inline constexpr std::size_t kTagSize = 32;
 
@@ -52,6 +55,11 @@ inline constexpr float kMaxD0NormM = 1.0e6f;
 inline constexpr float kMaxRayRangeM = 1.0e5f;
 inline constexpr float kMaxLatAccMps2 = 1000.0f;
 inline constexpr float kMaxLatJerkMps2 = 1000.0f;
+// v2's shield parameters: clearances finite in [0, max]; the look-ahead at most
+// the longest of the guard's straight-then-orbit plans; the hold at most this.
+inline constexpr float kMaxShieldClearM = 50.0f;
+inline constexpr std::uint16_t kMaxShieldLookaheadTicks = cfg::kRuleStraightTicks.back();
+inline constexpr std::uint16_t kMaxShieldHoldSteps = 1000;
 // The LSTM gate sum aligns Wx*x, Wh*h and b to the largest of their fractions
 // in int64: a shift of at most this keeps |sum| < 2^63 (docs/BLOB_FORMAT.md).
 inline constexpr int kMaxLstmAlignShift = 27;
@@ -86,10 +94,16 @@ inline constexpr std::size_t kOffReserved2 = kOffEpisodes + 4;         // u32, z
 inline constexpr std::size_t kOffTag = kOffReserved2 + 4;              // u8[32]
 inline constexpr std::size_t kOffDirectory = kOffTag + kTagSize;       // kTensorCount x (u32 off, u32 count)
 inline constexpr std::size_t kDirectoryEnd = kOffDirectory + 8 * arch::kTensorCount;
-inline constexpr std::size_t kOffReserved3 = kDirectoryEnd;  // zero up to kHeaderSize
+// v2 only (v1: zero, reserved): the shield's parameters.
+inline constexpr std::size_t kOffShieldChord = kDirectoryEnd;            // f32, m
+inline constexpr std::size_t kOffShieldOrbit = kOffShieldChord + 4;      // f32, m
+inline constexpr std::size_t kOffShieldLookahead = kOffShieldOrbit + 4;  // u16, ticks
+inline constexpr std::size_t kOffShieldHold = kOffShieldLookahead + 2;   // u16, steps
+inline constexpr std::size_t kOffReserved3V1 = kDirectoryEnd;            // v1: zero up to kHeaderSize
+inline constexpr std::size_t kOffReserved3 = kOffShieldHold + 2;         // v2: zero up to kHeaderSize
 inline constexpr std::size_t kHeaderSize = 256;
 static_assert(kOffParams == 92 && kOffSeed == 120 && kOffTag == 136 && kOffDirectory == 168);
-static_assert(kDirectoryEnd == 240 && kDirectoryEnd <= kHeaderSize && kHeaderSize % kAlign == 0);
+static_assert(kDirectoryEnd == 240 && kOffReserved3 == 252 && kHeaderSize % kAlign == 0);
 
 constexpr std::size_t align_up(std::size_t n) { return (n + kAlign - 1) / kAlign * kAlign; }
 
@@ -117,14 +131,15 @@ constexpr std::size_t blob_size(NumberType t, arch::Algorithm a) {
 inline constexpr std::size_t kMaxBlobSize = blob_size(NumberType::kF32, arch::Algorithm::kArc);
 
 // FNV-1a 32 over the layout identity: format version, number type, algorithm and
-// the canonical descriptor bytes (dims, tensor count, shapes) for this build.
+// the canonical descriptor bytes (dims, tensor count, shapes) for this build. A
+// blob carries the hash of its own version.
 constexpr std::uint32_t fnv1a_step(std::uint32_t h, std::uint8_t b) { return (h ^ b) * 16777619u; }
 constexpr std::uint32_t fnv1a_u16(std::uint32_t h, std::uint16_t v) {
   return fnv1a_step(fnv1a_step(h, static_cast<std::uint8_t>(v & 0xFFu)), static_cast<std::uint8_t>(v >> 8));
 }
-constexpr std::uint32_t layout_hash(NumberType t, arch::Algorithm a) {
+constexpr std::uint32_t layout_hash(NumberType t, arch::Algorithm a, std::uint16_t version = kFormatVersion) {
   std::uint32_t h = 2166136261u;
-  h = fnv1a_u16(h, kFormatVersion);
+  h = fnv1a_u16(h, version);
   h = fnv1a_step(h, static_cast<std::uint8_t>(t));
   h = fnv1a_step(h, static_cast<std::uint8_t>(a));
   for (std::size_t v : {arch::kObsDim, arch::kWindow, arch::kLstmUnits, arch::kLstmGates, arch::kHidden,

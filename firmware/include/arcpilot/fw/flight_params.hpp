@@ -1,7 +1,10 @@
-// Parameters a blob carries next to its weights: how observations are normalised
-// and how the limiter bounds commands. The firmware uses the blob's values, so a
-// policy flies with exactly the settings it was trained under.
+// Parameters a blob carries next to its weights: how observations are normalised,
+// how the limiter bounds commands and (format v2) the shield's margins. The
+// firmware uses the blob's values, so a policy flies with exactly the settings it
+// was trained and checked under.
 #pragma once
+
+#include <cstdint>
 
 #include "arcpilot/fw/arch.hpp"
 
@@ -15,6 +18,15 @@ struct FlightParams {
   float ray_range_m = static_cast<float>(cfg::kRayRange);
   float lat_acc_limit_mps2 = static_cast<float>(cfg::kLatAccLimit);
   float lat_jerk_limit_mps2 = static_cast<float>(cfg::kLatJerkLimit);
+  // The shield (controller.hpp): the guard's clearances over the remembered
+  // surfaces, for the tick's chord and the escape orbit; the longest straight run
+  // of its straight-then-orbit plans (cfg::kRuleStraightTicks up to this); and
+  // the admitted steps in a row before the policy flies again. The rule
+  // controller flies under the same guard. A v1 blob gets these defaults.
+  float shield_chord_clear_m = static_cast<float>(cfg::kRuleChordClear);
+  float shield_orbit_clear_m = static_cast<float>(cfg::kRuleOrbitClear);
+  std::uint16_t shield_lookahead_ticks = cfg::kRuleStraightTicks.back();
+  std::uint16_t shield_hold_steps = static_cast<std::uint16_t>(cfg::kShieldHold);
 };
 
 }  // namespace arcpilot::fw

@@ -35,6 +35,15 @@ Bytes make_f32_blob(arch::Algorithm algorithm, const F32Tensors& tensors, const 
 F32Tensors random_tensors(arch::Algorithm algorithm, std::uint64_t seed);
 Bytes make_random_blob(std::uint64_t seed, fw::NumberType type, arch::Algorithm algorithm);
 
+// The blob (v1 or v2, valid) as a v2 blob carrying `p`'s shield parameters; its
+// weights and every other field as they were. kOk and the blob, or the input's
+// error, or kBadShieldParams for out-of-range parameters (nothing written).
+struct ShieldParamsResult {
+  fw::BlobError error = fw::BlobError::kOk;
+  Bytes blob;
+};
+ShieldParamsResult set_shield_params(std::span<const std::uint8_t> blob, const fw::FlightParams& p);
+
 // Uniform random normalised windows in [0, 1].
 std::vector<fw::ObsWindow> random_windows(std::uint64_t seed, std::size_t count);
 

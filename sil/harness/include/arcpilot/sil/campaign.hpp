@@ -97,7 +97,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress);
 // fault_seed(seed, episode), so the result is a function of (seed, cell,
 // episode) only. `counts` (optional) gets the episode's faults added.
 EpisodeResult run_faulty_episode(const world::Layout& layout, Dynamics& dyn, const tools::AlignedBlob& flash,
-                                 fw::TrackerKind tracker, const FaultSpec& faults, std::uint64_t episode,
+                                 fw::TrackerKind tracker, bool shield, const FaultSpec& faults, std::uint64_t episode,
                                  const EpisodeOptions& eo, std::array<FaultCounters, 2>* counts = nullptr);
 
 }  // namespace arcpilot::sil

@@ -1,6 +1,7 @@
 // Campaign files (docs/CAMPAIGN_FORMAT.md): a Monte Carlo sweep as the cross
 // product of its axes (blobs x scenarios x dynamics x modes), each cell run for
-// the same number of episodes, cut into work units that shards share out.
+// the same number of episodes, cut into work units that shards share out
+// (and the optional axes tracker, shield and faults).
 // Every result of a cell's episode e is a function of (seed, cell, e) only.
 #pragma once
 
@@ -50,6 +51,7 @@ struct CampaignCell {
   DynamicsKind dynamics = DynamicsKind::kKinematic;
   EvalMode mode = EvalMode::kCapture;
   fw::TrackerKind tracker = fw::TrackerKind::kOrbit;
+  bool shield = true;      // the firmware's shield (SPEC §7)
   std::size_t faults = 0;  // index into Campaign::faults
 };
 
@@ -71,19 +73,21 @@ struct Campaign {
   std::vector<DynamicsKind> dynamics;
   std::vector<EvalMode> modes;
   // The optional axes; absent, a cell flies the orbit tracker without faults
-  // and its labels and JSON say nothing of them (as before they existed).
+  // and its labels and JSON say nothing of them (as before they existed). The
+  // shield, absent, is on, as wherever a user flies; labels and JSON always say.
   bool tracker_axis = false, faults_axis = false;
   std::vector<fw::TrackerKind> trackers{fw::TrackerKind::kOrbit};
+  std::vector<bool> shields{true};
   std::vector<FaultSpec> faults{FaultSpec{}};
   std::vector<std::string> fault_labels{"none"};  // as written in the file
-  // Cross product, blob-major: blob, scenario, dynamics, mode, tracker, faults.
+  // Cross product, blob-major: blob, scenario, dynamics, mode, tracker, shield, faults.
   std::vector<CampaignCell> cells;
   // Cell-major, each cell's episodes in order, unit_episodes at a time.
   std::vector<WorkUnit> units;
 
   std::uint64_t total_episodes() const { return static_cast<std::uint64_t>(episodes) * cells.size(); }
-  // "blob=... scenario=... dynamics=... mode=..." (+ " tracker=... faults=..."
-  // with those axes): what a cell is, for tables and JSON.
+  // "blob=... scenario=... dynamics=... mode=... shield=..." (+ " tracker=...
+  // faults=..." with those axes): what a cell is, for tables and JSON.
   std::string cell_label(std::size_t cell) const;
 };
 

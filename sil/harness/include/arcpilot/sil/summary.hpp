@@ -36,8 +36,9 @@ struct Summary {
   std::uint64_t near_ticks_after_capture = 0;
   double d0_sum_after_capture = 0;
   double d0_max_after_capture = 0;
-  // Under a shield (empty: none): its name, overridden ticks, starts it could not hold.
-  std::string shield;
+  // The shield flown ("off", "on": the firmware's, or the reference monitor's
+  // map name): overridden ticks, and the monitor's starts it could not hold.
+  std::string shield = "off";
   std::uint64_t interventions = 0;
   std::uint64_t unprotected_starts = 0;
   std::uint64_t unprotected_collisions = 0;  // collisions on a tick flown with no plan held
