@@ -23,9 +23,10 @@ add_library(arcpilot_firmware STATIC
   src/flight_app.cpp)
 target_include_directories(arcpilot_firmware PUBLIC include)
 if(NOT ARCPILOT_HOST)
-  # The image's flash is tight (docs/BUDGETS.md): the guard's geometry is not the
-  # network's hot path, so it is built for size, not unrolled.
-  set_source_files_properties(src/orbit_tracker.cpp PROPERTIES COMPILE_OPTIONS -Os)
+  # The image's flash is tight (docs/TARGET.md): the guard's geometry and the
+  # frame traffic around the step are not the network's hot path, so they are
+  # built for size, not unrolled.
+  set_source_files_properties(src/orbit_tracker.cpp src/flight_app.cpp PROPERTIES COMPILE_OPTIONS -Os)
 endif()
 target_link_libraries(arcpilot_firmware PUBLIC arcpilot_hal_api PRIVATE arcpilot_firmware_flags)
 

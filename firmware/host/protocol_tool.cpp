@@ -81,6 +81,9 @@ std::string dbc() {
   put(out, {"VAL_ ", std::to_string(proto::id::kFlight), " Mode 0 \"APPROACH\" 1 \"TRACK\" ;\n"});
   put(out, {"VAL_ ", std::to_string(proto::id::kFlight),
             " Pilot 0 \"POLICY\" 1 \"ORBIT\" 2 \"ESCAPE\" 3 \"RULE\" 4 \"OVERRIDE\" ;\n"});
+  put(out, {"VAL_ ", std::to_string(proto::id::kShield), " State 0 \"IDLE\" 1 \"PASS\" 2 \"OVERRIDE\" ;\n"});
+  put(out, {"VAL_ ", std::to_string(proto::id::kShield),
+            " Reason 0 \"NONE\" 1 \"NON_FINITE\" 2 \"CHORD\" 3 \"NO_ESCAPE\" 4 \"HOLD\" ;\n"});
   return out;
 }
 
@@ -146,6 +149,7 @@ nlohmann::json samples() {
   add(proto::encode(proto::HealthMsg{7, 2500, 0xCBF43926u}, f));
   add(proto::encode(proto::DiagMsg{7, 65535, 1, 2}, f));
   add(proto::encode(proto::FlightMsg{7, 1, proto::kPilotEscape, 412, 65535}, f));
+  add(proto::encode(proto::ShieldMsg{7, proto::kShieldOverride, 3, 65535, 1000}, f));
   return out;
 }
 

@@ -223,6 +223,15 @@ EncodeStatus encode(const FlightMsg& m, hal::CanFrame& f) {
   return worst(st, put_int(f, sig(Msg::kFlight, 4), m.escapes));
 }
 
+EncodeStatus encode(const ShieldMsg& m, hal::CanFrame& f) {
+  begin(f, Msg::kShield);
+  EncodeStatus st = put_int(f, sig(Msg::kShield, 0), m.tick16);
+  st = worst(st, put_int(f, sig(Msg::kShield, 1), m.state));
+  st = worst(st, put_int(f, sig(Msg::kShield, 2), m.reason));
+  st = worst(st, put_int(f, sig(Msg::kShield, 3), m.overrides));
+  return worst(st, put_int(f, sig(Msg::kShield, 4), m.hold));
+}
+
 DecodeStatus decode(const hal::CanFrame& f, NavMsg& m) {
   const DecodeStatus st = expect(f, Msg::kNav);
   if (st != DecodeStatus::kOk) return st;
@@ -310,6 +319,17 @@ DecodeStatus decode(const hal::CanFrame& f, FlightMsg& m) {
   m.pilot = get_u8(f, Msg::kFlight, 2);
   m.track_ticks = get_u16(f, Msg::kFlight, 3);
   m.escapes = get_u16(f, Msg::kFlight, 4);
+  return st;
+}
+
+DecodeStatus decode(const hal::CanFrame& f, ShieldMsg& m) {
+  const DecodeStatus st = expect(f, Msg::kShield);
+  if (st != DecodeStatus::kOk) return st;
+  m.tick16 = get_u16(f, Msg::kShield, 0);
+  m.state = get_u8(f, Msg::kShield, 1);
+  m.reason = get_u8(f, Msg::kShield, 2);
+  m.overrides = get_u16(f, Msg::kShield, 3);
+  m.hold = get_u16(f, Msg::kShield, 4);
   return st;
 }
 

@@ -52,7 +52,11 @@ void Controller::reset_episode() {
   status_.track_escaped = false;
   status_.rule_flew = false;
   status_.shield_override = false;
+  status_.shield_judged = false;
+  status_.shield_reason = ShieldReason::kNone;
+  status_.shield_hold = 0;
   status_.overrides = 0;
+  status_.overrides_by_reason.fill(0);
   hold_ = 0;
   status_.track_ticks = 0;
   status_.escapes = 0;
@@ -85,6 +89,8 @@ Command Controller::step(const SensorSet& s) {
     status_.tracker_flew = track && tracker_ == TrackerKind::kOrbit;
     status_.rule_flew = !track && controller_ == ControllerKind::kRule;
     status_.shield_override = false;
+    status_.shield_judged = false;
+    status_.shield_reason = ShieldReason::kNone;
     // The guard's memory must see every tick the rule controller may need to fly.
     const bool guard_sees = !track && (controller_ == ControllerKind::kRule || shield_);
     status_.track_escaped = false;
@@ -112,8 +118,11 @@ Command Controller::step(const SensorSet& s) {
       if (candidate_ != nullptr) a_n = candidate_->candidate(s, a_n);
       if (guard_sees) {
         orbit_.observe(s);
-        const bool admitted = orbit_.admits(s, a_n);
+        const Refusal why = orbit_.refusal(s, a_n);
+        const bool admitted = why == Refusal::kNone;
+        status_.shield_judged = true;
         if (hold_ > 0 || !admitted) {
+          status_.shield_reason = admitted ? ShieldReason::kHold : static_cast<ShieldReason>(why);
           hold_ = admitted ? hold_ - 1 : limiter_.params().shield_hold_steps;
           const TrackCommand t = orbit_.approach(s);
           a_n = t.a_n;
@@ -121,7 +130,9 @@ Command Controller::step(const SensorSet& s) {
           status_.track_escaped = !t.safe;
           count(status_.escapes, !t.safe);
           count(status_.overrides, true);
+          count(status_.overrides_by_reason[static_cast<std::size_t>(status_.shield_reason)], true);
         }
+        status_.shield_hold = static_cast<std::uint16_t>(hold_);
       }
     }
     const LimitResult r = limiter_.from_action(a_n);

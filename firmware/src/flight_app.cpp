@@ -120,6 +120,13 @@ void FlightApp::send_status(bool with_diag) {
   send(f, proto::encode(proto::FlightMsg{low16(last_sync_tick_), static_cast<std::uint8_t>(st.flight_mode), pilot,
                                          low16(st.track_ticks), low16(st.escapes)},
                         f));
+  if (controller_.shield()) {  // off, it has nothing to say: an unshielded bus keeps its traffic
+    std::uint8_t state = proto::kShieldIdle;
+    if (st.shield_judged) state = st.shield_override ? proto::kShieldOverride : proto::kShieldPass;
+    send(f, proto::encode(proto::ShieldMsg{low16(last_sync_tick_), state, static_cast<std::uint8_t>(st.shield_reason),
+                                           low16(st.overrides), st.shield_hold},
+                          f));
+  }
   if (!with_diag) return;
   const DecoderCounters& dc = decoder_.counters();
   const hal::CanCounters bc = bus_.counters();

@@ -418,15 +418,18 @@ void OrbitTracker::within_reach(bool later, Near& near, Near& far) const {
   }
 }
 
-bool OrbitTracker::admits(const SensorSet& s, float a_n) {
-  if (!std::isfinite(a_n)) return false;
+Refusal OrbitTracker::refusal(const SensorSet& s, float a_n) {
+  if (!std::isfinite(a_n)) return Refusal::kNonFinite;
   Near near;
   Near far;
   within_reach(true, near, far);
   Killers kill;
   kill.fill(static_cast<std::uint8_t>(arch::kTrackHits));
   const float a = clamp(a_n, -1.0f, 1.0f) * p_.action_max_rad;
-  return passes(s.psi_rad, a, near, kill, true) || passes_later(s.psi_rad, a, far);
+  if (passes(s.psi_rad, a, near, kill, true)) return Refusal::kNone;
+  // passes() names the chord's killer; the longer plans share that chord.
+  if (kill[0] != arch::kTrackHits) return Refusal::kChord;
+  return passes_later(s.psi_rad, a, far) ? Refusal::kNone : Refusal::kNoEscape;
 }
 
 TrackCommand OrbitTracker::guarded(const SensorSet& s, float want, bool rule) {

@@ -302,4 +302,76 @@ TEST(RuleController, ShieldHoldComesFromTheBlob) {
   }
 }
 
+// Every reason the shield gives, each from the guard's own refusal: a NaN
+// command, a wall across the tick's own move, no escape orbit after it; and the
+// hold. They are counted by reason since the arm.
+class NanCandidates final : public fw::CandidateSource {
+ public:
+  float candidate(const fw::SensorSet&, float a_n) override {
+    return nan_ ? std::numeric_limits<float>::quiet_NaN() : a_n;
+  }
+  bool nan_ = false;
+};
+
+TEST(RuleController, ShieldSaysWhyItOverrode) {
+  fw::OrbitTracker t = configured();
+  const fw::SensorSet open = sensors(0.0f, 200.0f, 50.0f);
+  t.observe(open);
+  EXPECT_EQ(t.refusal(open, 0.2f), fw::Refusal::kNone);
+  EXPECT_EQ(t.refusal(open, std::numeric_limits<float>::quiet_NaN()), fw::Refusal::kNonFinite);
+  fw::OrbitTracker wall = configured();
+  const fw::SensorSet close = sensors(0.0f, 200.0f, 6.0f);  // 6 m round: the tick's 3 m move comes within 5 m
+  wall.observe(close);
+  EXPECT_EQ(wall.refusal(close, 0.0f), fw::Refusal::kChord);
+  fw::OrbitTracker ring = configured();
+  const fw::SensorSet round = sensors(0.0f, 200.0f, 12.0f);  // 12 m round: the move is clear, no orbit is
+  ring.observe(round);
+  EXPECT_EQ(ring.refusal(round, 0.0f), fw::Refusal::kNoEscape);
+
+  const arcpilot::tools::Bytes blob = arcpilot::test::random_f32_blob(11);
+  auto c = std::make_unique<fw::Controller>();
+  ASSERT_EQ(c->init(blob), fw::BlobError::kOk);
+  NanCandidates nan;
+  c->set_candidate_source(&nan);
+  c->set_shield(true);
+  std::uint32_t tick = 1;
+  const auto step = [&](float range, std::uint32_t gap = 1) {
+    tick += gap;
+    (void)c->step(sensors(0.0f, 200.0f, range, tick));
+    return c->status();
+  };
+  fw::Status st = step(50.0f);
+  EXPECT_TRUE(st.shield_judged);
+  EXPECT_FALSE(st.shield_override);
+  EXPECT_EQ(st.shield_reason, fw::ShieldReason::kNone);
+  nan.nan_ = true;
+  st = step(50.0f);
+  EXPECT_EQ(st.shield_reason, fw::ShieldReason::kNonFinite);
+  EXPECT_TRUE(std::isfinite(st.last_action));  // the network's own output; the NaN was the candidate's
+  nan.nan_ = false;
+  st = step(6.0f, 5);
+  EXPECT_EQ(st.shield_reason, fw::ShieldReason::kChord);
+  st = step(12.0f, 5);
+  EXPECT_EQ(st.shield_reason, fw::ShieldReason::kNoEscape);
+  EXPECT_EQ(st.shield_hold, c->params().shield_hold_steps);
+  st = step(50.0f, 5);
+  EXPECT_EQ(st.shield_reason, fw::ShieldReason::kHold);
+  EXPECT_EQ(st.shield_hold, c->params().shield_hold_steps - 1u);
+  EXPECT_EQ(st.overrides, 4u);
+  EXPECT_EQ(st.overrides_by_reason, (std::array<std::uint32_t, fw::kShieldReasonCount>{0, 1, 1, 1, 1}));
+  EXPECT_STREQ(fw::shield_reason_name(fw::ShieldReason::kNoEscape), "no_escape");
+  // Not judging: TRACK, and the shield off.
+  st = step(50.0f, 5);
+  (void)c->step(sensors(0.0f, 10.0f, 50.0f, ++tick));
+  EXPECT_EQ(c->status().flight_mode, fw::FlightMode::kTrack);
+  EXPECT_FALSE(c->status().shield_judged);
+  EXPECT_EQ(c->status().shield_reason, fw::ShieldReason::kNone);
+  c->reset_episode();
+  EXPECT_EQ(c->status().overrides_by_reason, (std::array<std::uint32_t, fw::kShieldReasonCount>{}));
+  c->set_shield(false);
+  (void)c->step(sensors(0.0f, 200.0f, 12.0f, ++tick));
+  EXPECT_FALSE(c->status().shield_judged);
+  EXPECT_FALSE(c->status().shield_override);
+}
+
 }  // namespace

@@ -41,6 +41,6 @@ TEST(ProtocolDbc, CanmatrixLoadsItAndAgreesFieldByField) {
   const RunResult check = run(std::string("'") + ARCPILOT_PYTHON + "' '" + ARCPILOT_CHECK_DBC + "' '" +
                               ARCPILOT_PROTOCOL_TOOL + "' '" + ARCPILOT_DBC_FILE + "' 2>&1");
   EXPECT_EQ(check.status, 0) << check.out;
-  EXPECT_NE(check.out.find("checked 11 messages, 40 signals, 15 sample frames: 0 mismatches"), std::string::npos)
+  EXPECT_NE(check.out.find("checked 12 messages, 45 signals, 16 sample frames: 0 mismatches"), std::string::npos)
       << check.out;
 }

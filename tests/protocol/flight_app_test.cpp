@@ -129,6 +129,49 @@ TEST(ProtocolFlightApp, FlightFrameReportsTheModeAndWhoFlew) {
   EXPECT_EQ(rig.controller.status().escapes, 1u);
 }
 
+// With the shield on, a Shield frame follows the Flight frame: pass, then an
+// override and why, the count since the arm and the hold; off, none is sent.
+TEST(ProtocolFlightApp, ShieldFrameReportsTheVerdictAndWhy) {
+  Rig rig(3);
+  ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);
+  const auto fly = [&](std::uint32_t t, float range) {
+    fw::SensorSet s = arcpilot::test::make_set(t);
+    s.d0_m = 300.0f;
+    s.ranges_m.fill(range);
+    for (const auto& f : arcpilot::test::sensor_frames(s)) EXPECT_TRUE(rig.sil->send(f));
+    EXPECT_TRUE(rig.sil->send(arcpilot::test::sync_frame(t, t == 1 ? proto::kSyncNewEpisode : 0)));
+    rig.app->poll();
+    return rig.drain();
+  };
+  (void)rig.drain();
+  EXPECT_EQ(ids(fly(1, 50.0f)), (std::vector<std::uint32_t>{proto::id::kCommand, proto::id::kStatus, proto::id::kHealth,
+                                                            proto::id::kFlight}));
+  rig.controller.set_shield(true);
+  const auto shield_of = [](const std::vector<hal::CanFrame>& out) {
+    proto::ShieldMsg m;
+    for (const auto& f : out) {
+      if (proto::decode(f, m) == proto::DecodeStatus::kOk) return m;
+    }
+    ADD_FAILURE() << "no Shield frame";
+    return m;
+  };
+  proto::ShieldMsg m = shield_of(fly(2, 50.0f));
+  EXPECT_EQ(m.tick16, 2u);
+  EXPECT_EQ(m.state, proto::kShieldPass);
+  EXPECT_EQ(m.reason, 0u);
+  EXPECT_EQ(m.overrides, 0u);
+  m = shield_of(fly(3, 12.0f));  // walls 12 m round: the tick's chord is clear, no escape orbit is
+  EXPECT_EQ(m.state, proto::kShieldOverride);
+  EXPECT_EQ(m.reason, static_cast<std::uint8_t>(fw::ShieldReason::kNoEscape));
+  EXPECT_EQ(m.overrides, 1u);
+  EXPECT_EQ(m.hold, rig.controller.params().shield_hold_steps);
+  m = shield_of(fly(10, 50.0f));  // open again, after a gap: admitted, but the hold flies on
+  EXPECT_EQ(m.state, proto::kShieldOverride);
+  EXPECT_EQ(m.reason, static_cast<std::uint8_t>(fw::ShieldReason::kHold));
+  EXPECT_EQ(m.overrides, 2u);
+  EXPECT_EQ(m.hold, rig.controller.params().shield_hold_steps - 1u);
+}
+
 TEST(ProtocolFlightApp, HeartbeatFollowsTheClock) {
   Rig rig(3, 50000);
   ASSERT_EQ(rig.app->init(rig.blob), fw::BlobError::kOk);

@@ -298,6 +298,7 @@ TEST(EpisodeRecord, RoundTripsEveryField) {
   r.d0_max_after_capture = 1.0 / 3.0;
   r.total_reward = -98.76543210987654;
   r.interventions = 29;
+  r.override_reasons = {0, 1, 2, 3, 23};
   const EpisodeResult b = episode_from_record(nlohmann::json::parse(episode_record(r).dump()));
   EXPECT_EQ(b.episode, r.episode);
   EXPECT_EQ(b.outcome, r.outcome);
@@ -309,6 +310,7 @@ TEST(EpisodeRecord, RoundTripsEveryField) {
   EXPECT_EQ(b.d0_max_after_capture, r.d0_max_after_capture);
   EXPECT_EQ(b.total_reward, r.total_reward);
   EXPECT_EQ(b.interventions, r.interventions);
+  EXPECT_EQ(b.override_reasons, r.override_reasons);
   EXPECT_THAT(
       [] {
         (void)episode_from_record(nlohmann::json{{"episode", 1}});
@@ -334,6 +336,7 @@ TEST(CampaignSeeds, ACellsEpisodesAreEvalsEpisodes) {
     for (std::uint32_t e = 0; e < 8; ++e) {
       EpisodeResult want = run_episode(layout, *dyn, fc, e, eo);
       want.interventions = fc.controller().status().overrides;
+      want.override_reasons = fc.controller().status().overrides_by_reason;
       if (e < 4) continue;  // the firmware and world flew episodes 0..3 first: no effect
       EXPECT_EQ(episode_record(got[e - 4]), episode_record(want)) << "cell " << cell << " episode " << e;
     }

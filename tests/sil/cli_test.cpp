@@ -347,6 +347,37 @@ TEST(CliFlags, EvalFliesTheRuleControllerAndTheFirmwareShield) {
   }
   EXPECT_EQ(overridden, js["interventions"].get<std::uint64_t>());
   EXPECT_EQ(overridden + passed, js["ticks"].get<std::uint64_t>());
+  // Why, by reason: they add up to the overrides.
+  std::uint64_t by_reason = 0;
+  for (const auto& [why, n] : js["override_reasons"].items()) by_reason += n.get<std::uint64_t>();
+  EXPECT_EQ(by_reason, js["interventions"].get<std::uint64_t>());
+  EXPECT_GT(js["override_reasons"]["hold"].get<std::uint64_t>(), 0u);
+}
+
+// Over the bus the SIL counts the firmware's Shield frames; they tell what eval
+// reads from the controller, reason by reason. The frames of a tick are read
+// during the next one, so the run's very last tick is not counted: at most one
+// override less, and only if that tick was one.
+TEST(CliFlags, SilCountsTheShieldFramesAsEvalCountsTheController) {
+  const std::vector<std::string> common = {"--blob", kBlob,    "--scenario", "env8",  "--episodes",
+                                           "20",     "--seed", "3",          "--json"};
+  std::vector<std::string> e = {kCli, "eval"}, s = {kCli, "sil", "--bus", "loopback", "--quiet"};
+  e.insert(e.end(), common.begin(), common.end());
+  s.insert(s.end(), common.begin(), common.end());
+  const Ran ev = run(e), sv = run(s);
+  ASSERT_EQ(ev.code, 0) << ev.err;
+  ASSERT_EQ(sv.code, 0) << sv.err;
+  const auto je = nlohmann::json::parse(ev.out), js = nlohmann::json::parse(sv.out);
+  EXPECT_EQ(js["shield"], "on");
+  EXPECT_EQ(js["success_rate"], je["success_rate"]);
+  const auto ne = je["interventions"].get<std::uint64_t>(), ns = js["interventions"].get<std::uint64_t>();
+  EXPECT_GT(ne, 0u);
+  EXPECT_LE(ns, ne);
+  EXPECT_LE(ne - ns, 1u);
+  std::uint64_t differ = 0;
+  for (const auto& [why, n] : je["override_reasons"].items())
+    differ += n.get<std::uint64_t>() - js["override_reasons"][why].get<std::uint64_t>();
+  EXPECT_EQ(differ, ne - ns);
 }
 
 TEST(CliFlags, EpisodesZeroGetsAHumanRange) {

@@ -51,7 +51,10 @@ EvalResult evaluate(std::span<const std::uint8_t> blob, const world::Layout& lay
     res.episodes.push_back(sil::run_episode(layout, dyn, flown, ep, eo, rows));
     if (shield) shield->annotate(res.episodes.back());
     // The firmware's count: reset_episode() clears it at the next episode's first exchange.
-    if (opt.fw_shield) res.episodes.back().interventions = fc.controller().status().overrides;
+    if (opt.fw_shield) {
+      res.episodes.back().interventions = fc.controller().status().overrides;
+      res.episodes.back().override_reasons = fc.controller().status().overrides_by_reason;
+    }
     res.summary.add(res.episodes.back());
   }
   res.summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -362,12 +362,17 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
       std::ostream* rows = (files && ep < opt.trajectory_episodes) ? &files->traj : nullptr;
       EpisodeResult r;
       try {
-        const std::uint64_t overrides_before = lockstep.counters().overrides_reported;
+        const LockstepCounters before = lockstep.counters();
         r = run_episode(layout, *dyn, fc, ep, eo, rows);
         if (shield) shield->annotate(r);
         // Read a tick late: an override on an episode's last tick counts in the next.
         if (opt.fw_shield) {
-          r.interventions = static_cast<std::uint32_t>(lockstep.counters().overrides_reported - overrides_before);
+          const LockstepCounters& now = lockstep.counters();
+          r.interventions = static_cast<std::uint32_t>(now.overrides_reported - before.overrides_reported);
+          for (std::size_t i = 0; i < r.override_reasons.size(); ++i) {
+            r.override_reasons[i] =
+                static_cast<std::uint32_t>(now.override_reasons_reported[i] - before.override_reasons_reported[i]);
+          }
         }
       } catch (const FirmwareUnresponsive& e) {
         const auto ended = fw_ended();
@@ -458,6 +463,7 @@ EpisodeResult run_faulty_episode(const world::Layout& layout, Dynamics& dyn, con
   BusFirmware fc(lockstep, std::numeric_limits<std::uint32_t>::max());
   EpisodeResult r = run_episode(layout, dyn, fc, episode, eo);
   r.interventions = local.ctrl->status().overrides;  // in process: exact, no tick late
+  r.override_reasons = local.ctrl->status().overrides_by_reason;
   if (counts != nullptr) {
     (*counts)[0] += fault_bus.counters(FaultDir::kToFirmware);
     (*counts)[1] += fault_bus.counters(FaultDir::kToSil);

@@ -515,6 +515,7 @@ std::vector<EpisodeResult> run_work_unit(const Campaign& c, const WorkUnit& u, c
     fly = [&](std::uint32_t e) {
       EpisodeResult r = run_episode(layout, *dyn, *fc, e, eo);
       r.interventions = fc->controller().status().overrides;
+      r.override_reasons = fc->controller().status().overrides_by_reason;
       return r;
     };
   }

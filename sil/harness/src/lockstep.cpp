@@ -37,6 +37,7 @@ void Lockstep::note_received(const hal::CanFrame& f) {
   proto::StatusMsg st;
   proto::HealthMsg he;
   proto::FlightMsg fl;
+  proto::ShieldMsg sh;
   if (proto::decode(f, st) == proto::DecodeStatus::kOk) {
     status_ = st;
   } else if (proto::decode(f, he) == proto::DecodeStatus::kOk) {
@@ -45,10 +46,12 @@ void Lockstep::note_received(const hal::CanFrame& f) {
   } else if (proto::decode(f, fl) == proto::DecodeStatus::kOk) {
     counters_.track_reported += fl.mode == static_cast<std::uint8_t>(fw::FlightMode::kTrack) ? 1u : 0u;
     counters_.escapes_reported += fl.pilot == proto::kPilotEscape ? 1u : 0u;
-    if (fl.pilot == proto::kPilotOverride && !(have_override_ && fl.tick16 == override_tick16_)) {
+  } else if (proto::decode(f, sh) == proto::DecodeStatus::kOk) {
+    if (sh.state == proto::kShieldOverride && !(have_override_ && sh.tick16 == override_tick16_)) {
       ++counters_.overrides_reported;
+      ++counters_.override_reasons_reported[sh.reason];  // the decoder checked it against the table (0..4)
       have_override_ = true;
-      override_tick16_ = fl.tick16;
+      override_tick16_ = sh.tick16;
     }
   }
 }

@@ -32,6 +32,7 @@ void Summary::add(const EpisodeResult& r) {
   d0_sum_after_capture += r.d0_sum_after_capture;
   d0_max_after_capture = std::max(d0_max_after_capture, r.d0_max_after_capture);
   interventions += r.interventions;
+  for (std::size_t i = 0; i < override_reasons.size(); ++i) override_reasons[i] += r.override_reasons[i];
   unprotected_starts += r.unprotected_start ? 1u : 0u;
   unprotected_collisions += r.ended_unprotected && r.outcome == world::Outcome::kCollision ? 1u : 0u;
 }
@@ -56,6 +57,12 @@ nlohmann::json Summary::to_json() const {
   j["shield"] = shield;
   j["interventions"] = interventions;
   j["intervention_rate"] = ticks ? static_cast<double>(interventions) / static_cast<double>(ticks) : 0.0;
+  if (shield == "on") {  // why the firmware's shield overrode (docs/PROTOCOL.md, the Shield frame)
+    nlohmann::json why = nlohmann::json::object();
+    for (std::size_t i = 1; i < override_reasons.size(); ++i)
+      why[fw::shield_reason_name(static_cast<fw::ShieldReason>(i))] = override_reasons[i];
+    j["override_reasons"] = why;
+  }
   if (shield != "on" && shield != "off") {  // the reference monitor's plan bookkeeping
     {
       j["unprotected_starts"] = unprotected_starts;
@@ -95,6 +102,7 @@ nlohmann::json episode_record(const EpisodeResult& r) {
   j["d0_sum_after_capture"] = r.d0_sum_after_capture;
   j["d0_max_after_capture"] = r.d0_max_after_capture;
   j["interventions"] = r.interventions;
+  j["override_reasons"] = r.override_reasons;
   return j;
 }
 
@@ -125,6 +133,7 @@ EpisodeResult episode_from_record(const nlohmann::json& j) {
     r.d0_sum_after_capture = field("d0_sum_after_capture").get<double>();
     r.d0_max_after_capture = field("d0_max_after_capture").get<double>();
     r.interventions = field("interventions").get<std::uint32_t>();
+    r.override_reasons = field("override_reasons").get<std::array<std::uint32_t, fw::kShieldReasonCount>>();
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw tools::Error(std::string("malformed episode record: ") + e.what());

@@ -87,6 +87,18 @@ struct FlightMsg {
   std::uint16_t escapes = 0;
 };
 
+// State: the shield on the step. Reason: fw::ShieldReason's values.
+inline constexpr std::uint8_t kShieldIdle = 0;  // not judging: off, TRACK, or the rule controller flying
+inline constexpr std::uint8_t kShieldPass = 1;
+inline constexpr std::uint8_t kShieldOverride = 2;
+struct ShieldMsg {
+  std::uint16_t tick16 = 0;
+  std::uint8_t state = kShieldIdle;
+  std::uint8_t reason = 0;
+  std::uint16_t overrides = 0;
+  std::uint16_t hold = 0;
+};
+
 inline constexpr std::uint16_t tick16(std::uint32_t tick) { return static_cast<std::uint16_t>(tick & 0xFFFFu); }
 
 // Field level: raw little-endian integers, and physical <-> raw with clamping.
@@ -108,6 +120,7 @@ EncodeStatus encode(const StatusMsg& m, hal::CanFrame& f);
 EncodeStatus encode(const HealthMsg& m, hal::CanFrame& f);
 EncodeStatus encode(const DiagMsg& m, hal::CanFrame& f);
 EncodeStatus encode(const FlightMsg& m, hal::CanFrame& f);
+EncodeStatus encode(const ShieldMsg& m, hal::CanFrame& f);
 
 // A tick's sensor frames as a SIL sends them: NavState, TargetRel, RangesA/B/C,
 // each stamped with the low 16 bits of `tick` (the set's own tick is ignored).
@@ -125,5 +138,6 @@ DecodeStatus decode(const hal::CanFrame& f, StatusMsg& m);
 DecodeStatus decode(const hal::CanFrame& f, HealthMsg& m);
 DecodeStatus decode(const hal::CanFrame& f, DiagMsg& m);
 DecodeStatus decode(const hal::CanFrame& f, FlightMsg& m);
+DecodeStatus decode(const hal::CanFrame& f, ShieldMsg& m);
 
 }  // namespace arcpilot::fw::proto

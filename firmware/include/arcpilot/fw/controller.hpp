@@ -4,6 +4,8 @@
 // without one. No heap: a Controller is a plain object, usually a static.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string_view>
@@ -43,7 +45,19 @@ class CandidateSource {
   ~CandidateSource() = default;
 };
 
-// Everything the status and health frames report.
+// Why the shield overrode the policy's command (kNone: it did not): the guard's
+// Refusal, or kHold: admitted, but the hold after an override runs on.
+enum class ShieldReason : std::uint8_t { kNone = 0, kNonFinite = 1, kChord = 2, kNoEscape = 3, kHold = 4 };
+inline constexpr std::size_t kShieldReasonCount = 5;
+inline constexpr Named<ShieldReason> kShieldReasonNames[] = {{ShieldReason::kNone, "none"},
+                                                             {ShieldReason::kNonFinite, "non_finite"},
+                                                             {ShieldReason::kChord, "chord"},
+                                                             {ShieldReason::kNoEscape, "no_escape"},
+                                                             {ShieldReason::kHold, "hold"}};
+constexpr const char* shield_reason_name(ShieldReason r) { return name_of(kShieldReasonNames, r); }
+static_assert(static_cast<int>(Refusal::kNoEscape) == static_cast<int>(ShieldReason::kNoEscape));
+
+// Everything the status, health, flight and shield frames report.
 struct Status {
   FwState state = FwState::kBoot;
   std::uint16_t faults = 0;               // FaultBit raised by the latest step (or kFaultBlob)
@@ -56,11 +70,15 @@ struct Status {
   std::uint32_t inference_us = 0;         // duration of the latest step()'s compute path
   float last_action = 0;                  // a_n of the latest inference (NaN if it was NaN)
   FlightMode flight_mode = FlightMode::kApproach;
-  bool tracker_flew = false;      // the orbit tracker, not the policy, flew the latest step
-  bool track_escaped = false;     // ... with its escape rule: no orbit was clear
-  bool rule_flew = false;         // the rule controller flew the latest step's APPROACH
-  bool shield_override = false;   // ... because the shield overrode the policy's command
+  bool tracker_flew = false;     // the orbit tracker, not the policy, flew the latest step
+  bool track_escaped = false;    // ... with its escape rule: no orbit was clear
+  bool rule_flew = false;        // the rule controller flew the latest step's APPROACH
+  bool shield_override = false;  // ... because the shield overrode the policy's command
+  bool shield_judged = false;    // the shield judged the latest step's command (on, APPROACH, the policy flying)
+  ShieldReason shield_reason = ShieldReason::kNone;  // ... and why it overrode it
+  std::uint16_t shield_hold = 0;  // admitted steps the rule controller still flies before handing back
   std::uint32_t overrides = 0;    // steps the shield overrode since the arm, saturating
+  std::array<std::uint32_t, kShieldReasonCount> overrides_by_reason{};  // ... by ShieldReason ([0] stays 0)
   std::uint32_t track_ticks = 0;  // steps in TRACK since the arm (reset_episode / init), saturating
   std::uint32_t escapes = 0;      // steps the escape rule flew since the arm (TRACK or the rule's APPROACH), saturating
 };

@@ -78,6 +78,11 @@ class FlightModeSwitch {
   FlightMode mode_ = FlightMode::kApproach;
 };
 
+// Why the guard refuses a command (kNone: it admits it). kChord: the tick's own
+// move comes within the chord clearance of a remembered surface; kNoEscape: no
+// escape orbit is clear after it, at once or after a straight run.
+enum class Refusal : std::uint8_t { kNone = 0, kNonFinite = 1, kChord = 2, kNoEscape = 3 };
+
 // safe = false: no action keeps an escape orbit clear of the remembered surfaces,
 // and a_n is the escape rule's full turn.
 struct TrackCommand {
@@ -107,8 +112,10 @@ class OrbitTracker {
   float approach_heading(const SensorSet& s);
   // The firmware shield's monitor (controller.hpp): whether the policy's a_n for
   // the set last observed keeps the guard's plans (approach()'s, the longer ones
-  // included) clear of the remembered surfaces. A non-finite a_n never passes.
-  bool admits(const SensorSet& s, float a_n);
+  // included) clear of the remembered surfaces, and if not, why. A non-finite a_n
+  // never passes.
+  Refusal refusal(const SensorSet& s, float a_n);
+  bool admits(const SensorSet& s, float a_n) { return refusal(s, a_n) == Refusal::kNone; }
   // A new orbit after an approach flown by approach(): the side is chosen again,
   // the surfaces and the target's motion stay known.
   void begin_orbit() { side_ = 0; }

@@ -51,7 +51,7 @@ inline constexpr std::uint32_t kSync = 0x11F;
 inline constexpr std::uint32_t kStatus = 0x180;
 inline constexpr std::uint32_t kHealth = 0x181;
 inline constexpr std::uint32_t kDiag = 0x182;
-// 0x183 is left for the runtime-assurance monitor's frame.
+inline constexpr std::uint32_t kShield = 0x183;
 inline constexpr std::uint32_t kFlight = 0x184;
 }  // namespace id
 
@@ -75,7 +75,7 @@ inline constexpr std::int64_t kRange = 65000;    // 65.000 m at 1 mm; 0xFFFF.. l
 }  // namespace detail
 
 // clang-format off
-inline constexpr std::array<SignalDef, 40> kSignals{{
+inline constexpr std::array<SignalDef, 45> kSignals{{
   // 0: Command (FW -> SIL)
   {"Tick", 0, 4, false, 1, 0, detail::kU32, "", "SYNC tick this command answers"},
   {"ALat", 4, 3, true, 1000000, -8000000, 8000000, "m/s^2", "lateral acceleration, + turns left"},
@@ -128,11 +128,19 @@ inline constexpr std::array<SignalDef, 40> kSignals{{
    "who flew the step: 0 policy, 1 orbit tracker, 2 its escape rule, 3 rule controller, 4 shield override"},
   {"TrackTicks", 4, 2, false, 1, 0, detail::kU16, "", "steps in TRACK since the episode's arm, mod 65536"},
   {"Escapes", 6, 2, false, 1, 0, detail::kU16, "", "steps the escape rule flew since the arm, mod 65536"},
+  // 40: Shield (FW -> SIL)
+  {"Tick16", 0, 2, false, 1, 0, detail::kU16, "", "low 16 bits of the last SYNC tick"},
+  {"State", 2, 1, false, 1, 0, 2, "",
+   "the shield on the step: 0 not judging (off, TRACK, the rule controller flying), 1 pass, 2 override"},
+  {"Reason", 3, 1, false, 1, 0, 4, "",
+   "why it overrode: 0 none, 1 non-finite command, 2 chord blocked, 3 no escape plan, 4 hold"},
+  {"Overrides", 4, 2, false, 1, 0, detail::kU16, "", "steps the shield overrode since the arm, mod 65536"},
+  {"Hold", 6, 2, false, 1, 0, 1000, "", "admitted steps the rule controller still flies before handing back"},
 }};
 
 // Message index (position in kMessages).
 enum class Msg : std::uint8_t {
-  kCommand = 0, kNav, kTarget, kRangesA, kRangesB, kRangesC, kSync, kStatus, kHealth, kDiag, kFlight, kCount
+  kCommand = 0, kNav, kTarget, kRangesA, kRangesB, kRangesC, kSync, kStatus, kHealth, kDiag, kFlight, kShield, kCount
 };
 inline constexpr std::size_t kMessageCount = static_cast<std::size_t>(Msg::kCount);
 
@@ -148,6 +156,7 @@ inline constexpr std::array<MessageDef, kMessageCount> kMessages{{
   {"Health", id::kHealth, kDlc, Node::kFirmware, 28, 3, "inference time and blob identity"},
   {"Diag", id::kDiag, kDlc, Node::kFirmware, 31, 4, "bus decoder counters"},
   {"Flight", id::kFlight, kDlc, Node::kFirmware, 35, 5, "flight mode and who flew the step"},
+  {"Shield", id::kShield, kDlc, Node::kFirmware, 40, 5, "the shield's verdict on the step (SPEC 7)"},
 }};
 // clang-format on
 

@@ -4,11 +4,13 @@
 // kinematic or ODE) both run this loop.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <ostream>
 #include <string>
 #include <string_view>
 
+#include "arcpilot/fw/controller.hpp"
 #include "arcpilot/sil/dynamics.hpp"
 #include "arcpilot/sil/flight_computer.hpp"
 #include "arcpilot/world/world.hpp"
@@ -38,6 +40,8 @@ struct EpisodeResult {
   bool success = false;  // capture: captured in time without collision; tracking: captured, no collision
   // Under a shield (SPEC §7): ticks the recovery flew, and whether the start left it nothing to hold.
   std::uint32_t interventions = 0;
+  // The firmware's shield: those ticks by fw::ShieldReason ([0] stays 0).
+  std::array<std::uint32_t, fw::kShieldReasonCount> override_reasons{};
   bool unprotected_start = false;
   bool ended_unprotected = false;  // the last tick flew with no plan held
 };

@@ -9,6 +9,7 @@
 #include <functional>
 
 #include "arcpilot/fw/can_codec.hpp"
+#include "arcpilot/fw/controller.hpp"
 #include "arcpilot/fw/types.hpp"
 #include "arcpilot/hal/can.hpp"
 #include "arcpilot/sil/candump_log.hpp"
@@ -41,9 +42,10 @@ struct LockstepCounters {
   // frame is read during the next tick, so the run's last one is not counted.
   std::uint64_t track_reported = 0;
   std::uint64_t escapes_reported = 0;
-  // ... and the shield's overrides, one per tick (a heartbeat repeating a tick's
-  // Flight frame is not counted again).
+  // ... and the shield's overrides from its Shield frames, one per tick (a
+  // heartbeat repeating a tick's frame is not counted again), also by reason.
   std::uint64_t overrides_reported = 0;
+  std::array<std::uint64_t, fw::kShieldReasonCount> override_reasons_reported{};
 };
 
 class Lockstep {

@@ -3,6 +3,7 @@
 // and timeout rates, and in tracking mode the tracking figures.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -40,6 +41,7 @@ struct Summary {
   // map name): overridden ticks, and the monitor's starts it could not hold.
   std::string shield = "off";
   std::uint64_t interventions = 0;
+  std::array<std::uint64_t, fw::kShieldReasonCount> override_reasons{};  // the firmware's shield
   std::uint64_t unprotected_starts = 0;
   std::uint64_t unprotected_collisions = 0;  // collisions on a tick flown with no plan held
 
