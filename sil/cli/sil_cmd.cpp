@@ -60,10 +60,10 @@ void run(SilArgs& a) {
     if (!sil::parse_hostile(a.pilot, k))
       fail("--pilot must be firmware, turn, flip, nan, random or replay, not " + a.pilot);
     a.opt.hostile = k;
-    if (a.opt.fw_shield)
+    if (a.opt.fw_shield && a.opt.bus != "loopback")
       fail("--pilot " + a.pilot +
-           " with --shield on (the default) needs the pilot inside the firmware: `arcpilot eval` does that; "
-           "or fly it with --shield off or map");
+           " with --shield on (the default) flies the pilot inside the firmware, which needs --bus loopback (the "
+           "in-process firmware); or fly it with --shield off or map");
   }
   try {
     a.opt.faults = sil::parse_fault_spec(a.faults);
@@ -148,7 +148,8 @@ void add_sil_commands(CLI::App& app) {
       ->each([a](const std::string&) { a->shield_given = true; })
       ->capture_default_str();
   s->add_option("--pilot", a->pilot,
-                "firmware (its commands fly), or a hostile pilot in their place: turn, flip, nan, random, replay")
+                "firmware (its commands fly), or a hostile pilot: turn, flip, nan, random, replay; with --shield on "
+                "(--bus loopback) in the policy's place inside the firmware, else in place of the firmware's commands")
       ->capture_default_str();
   s->add_option("--bus", a->opt.bus, "loopback | unix:PATH | socketcan:IFACE | slcan:PATH");
   s->add_option("--target", a->opt.target,

@@ -438,21 +438,27 @@ TEST(CampaignRun, FaultCellsDoNotDependOnTheSplit) {
   EXPECT_EQ(summary.at("cells").at(0).at("faults").at("spec"), "none");
 }
 
-// The tracker axis is passed to the firmware as `arcpilot sil --tracker`: in
-// tracking mode the two trackers fly the same starts to other results.
-TEST(CampaignRun, TrackerAxisReachesTheFirmware) {
-  test::TempDir dir("campaign-tracker");
-  std::string text = replaced("[\"env1\", \"env7\"]", "\"env1\"");
-  text.replace(text.find("[\"kinematic\", \"ode\"]"), 20,
-               "\"kinematic\"\nmode = \"tracking\"\ntracker = [\"orbit\", \"policy\"]");
-  text.replace(text.find("episodes = 10"), 13, "episodes = 3");
+// kBase on one scenario, kinematic with `axes` after it, `episodes` per cell,
+// run whole into dir/run: its summary.json.
+nlohmann::json run_axes(const fs::path& dir, const std::string& scenario, const std::string& axes,
+                        const std::string& episodes, std::size_t cells) {
+  std::string text = replaced("[\"env1\", \"env7\"]", "\"" + scenario + "\"");
+  text.replace(text.find("[\"kinematic\", \"ode\"]"), 20, "\"kinematic\"\n" + axes);
+  text.replace(text.find("episodes = 10"), 13, "episodes = " + episodes);
   const Campaign c = load(text);
-  ASSERT_EQ(c.cells.size(), 2u);
+  EXPECT_EQ(c.cells.size(), cells);
   ShardRunOptions o;
   o.plots = false;
   o.out = dir / "run";
   (void)run_campaign_shard(c, o);
-  const auto summary = nlohmann::json::parse(read_text(dir / "run" / "summary.json"));
+  return nlohmann::json::parse(read_text(dir / "run" / "summary.json"));
+}
+
+// The tracker axis is passed to the firmware as `arcpilot sil --tracker`: in
+// tracking mode the two trackers fly the same starts to other results.
+TEST(CampaignRun, TrackerAxisReachesTheFirmware) {
+  test::TempDir dir("campaign-tracker");
+  const auto summary = run_axes(dir.path(), "env1", "mode = \"tracking\"\ntracker = [\"orbit\", \"policy\"]", "3", 2);
   const auto& cells = summary.at("cells");
   EXPECT_EQ(cells.at(0).at("tracker"), "orbit");
   EXPECT_EQ(cells.at(1).at("tracker"), "policy");
@@ -464,17 +470,8 @@ TEST(CampaignRun, TrackerAxisReachesTheFirmware) {
 // cell): off never overrides, on does on env8, and the summary says which.
 TEST(CampaignRun, ShieldAxisReachesTheFirmware) {
   test::TempDir dir("campaign-shield");
-  std::string text = replaced("[\"env1\", \"env7\"]", "\"env8\"");
-  text.replace(text.find("[\"kinematic\", \"ode\"]"), 20,
-               "\"kinematic\"\nshield = [\"off\", \"on\"]\nfaults = [\"none\", \"delay=1\"]");
-  text.replace(text.find("episodes = 10"), 13, "episodes = 8");
-  const Campaign c = load(text);
-  ASSERT_EQ(c.cells.size(), 4u);
-  ShardRunOptions o;
-  o.plots = false;
-  o.out = dir / "run";
-  (void)run_campaign_shard(c, o);
-  const auto summary = nlohmann::json::parse(read_text(dir / "run" / "summary.json"));
+  const auto summary =
+      run_axes(dir.path(), "env8", "shield = [\"off\", \"on\"]\nfaults = [\"none\", \"delay=1\"]", "8", 4);
   const auto& cells = summary.at("cells");
   for (std::size_t i = 0; i < 4; ++i) {
     SCOPED_TRACE("cell " + std::to_string(i));

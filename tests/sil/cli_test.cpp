@@ -273,9 +273,10 @@ TEST(CliFlags, EvalShieldAndPilotFlagsAreCheckedBeforeAnyWork) {
        "unknown --controller 'orbit' (policy, rule)"},
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--controller", "vfh"},
        "--controller must be policy or rule, not vfh"},
-      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--pilot", "turn"},
-       "--pilot turn with --shield on (the default) needs the pilot inside the firmware: `arcpilot eval` does that; "
-       "or fly it with --shield off or map"},
+      {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--pilot", "turn", "--bus",
+        "unix:" + dir.file("b.sock")},
+       "--pilot turn with --shield on (the default) flies the pilot inside the firmware, which needs --bus loopback "
+       "(the in-process firmware); or fly it with --shield off or map"},
       {{kCli, "sil", "--blob", kBlob, "--scenario", "env7", "--out", out, "--target", "mps2-an386", "--shield", "on"},
        "--shield on needs the host firmware (--bus): the mps2-an386 image flies without it"},
       {{kCli, "eval", "--blob", kBlob, "--scenario", "env7", "--trajectories", out, "--pilot", "drunk"},
@@ -358,6 +359,23 @@ TEST(CliFlags, EvalFliesTheRuleControllerAndTheFirmwareShield) {
 // reads from the controller, reason by reason. The frames of a tick are read
 // during the next one, so the run's very last tick is not counted: at most one
 // override less, and only if that tick was one.
+// A hostile pilot behind the firmware's shield flies inside the in-process
+// firmware on the SIL's loopback bus as inside eval's: the same episodes.
+TEST(CliFlags, SilFliesAHostilePilotInsideTheFirmwareAsEvalDoes) {
+  const std::vector<std::string> common = {"--blob", kBlob, "--scenario", "env8", "--episodes", "20",
+                                           "--seed", "3",   "--pilot",    "flip", "--json"};
+  std::vector<std::string> e = {kCli, "eval"}, s = {kCli, "sil", "--bus", "loopback", "--quiet"};
+  e.insert(e.end(), common.begin(), common.end());
+  s.insert(s.end(), common.begin(), common.end());
+  const Ran ev = run(e), sv = run(s);
+  ASSERT_EQ(ev.code, 0) << ev.err;
+  ASSERT_EQ(sv.code, 0) << sv.err;
+  const auto je = nlohmann::json::parse(ev.out), js = nlohmann::json::parse(sv.out);
+  for (const char* k : {"success_rate", "collision_rate", "timeout_rate", "ticks"}) EXPECT_EQ(js[k], je[k]) << k;
+  EXPECT_GT(je["interventions"].get<std::uint64_t>(), 0u);
+  EXPECT_LE(je["interventions"].get<std::uint64_t>() - js["interventions"].get<std::uint64_t>(), 1u);
+}
+
 TEST(CliFlags, SilCountsTheShieldFramesAsEvalCountsTheController) {
   const std::vector<std::string> common = {"--blob", kBlob,    "--scenario", "env8",  "--episodes",
                                            "20",     "--seed", "3",          "--json"};

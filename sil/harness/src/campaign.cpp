@@ -267,9 +267,19 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
 
   InProcessApp local;
   std::function<void()> pump;
+  // With the firmware's shield a hostile pilot stands in for the policy inside
+  // the firmware, so that the shield judges it: the in-process firmware only.
+  std::optional<HostileCandidates> inside;
+  if (opt.hostile && opt.fw_shield && (on_target || opt.bus != "loopback")) {
+    throw CampaignError("a hostile pilot behind the firmware's shield needs the in-process firmware (--bus loopback)");
+  }
   if (!on_target && opt.bus == "loopback") {
     local.flash = std::make_unique<tools::AlignedBlob>(blob);
     local.start(*bus, local.flash->bytes(), opt.tracker, opt.controller, opt.fw_shield);
+    if (opt.hostile && opt.fw_shield) {
+      inside.emplace(*opt.hostile, opt.seed);
+      local.ctrl->set_candidate_source(&*inside);
+    }
     pump = [&local] { local.app->poll(); };
   } else if (child_fw) {
     const fs::path fw_log = files ? files->firmware_log.temp_path() : fs::path{};
@@ -333,7 +343,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
   StoppableFirmware stoppable(bus_fc, opt.stop);
   std::unique_ptr<Dynamics> dyn = make_dynamics(opt.dynamics, layout, fw::FlightParams{});
   std::optional<HostilePilot> hostile;
-  if (opt.hostile) hostile.emplace(*opt.hostile, opt.seed, &stoppable);
+  if (opt.hostile && !inside) hostile.emplace(*opt.hostile, opt.seed, &stoppable);
   FlightComputer& pilot = hostile ? static_cast<FlightComputer&>(*hostile) : stoppable;
   std::optional<MapShield> shield;
   if (opt.map_shield) {
@@ -363,6 +373,7 @@ CampaignResult run_campaign(const CampaignOptions& opt, std::ostream* progress) 
       EpisodeResult r;
       try {
         const LockstepCounters before = lockstep.counters();
+        if (inside) inside->begin_episode();
         r = run_episode(layout, *dyn, fc, ep, eo, rows);
         if (shield) shield->annotate(r);
         // Read a tick late: an override on an episode's last tick counts in the next.

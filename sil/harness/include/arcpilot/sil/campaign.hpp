@@ -49,7 +49,9 @@ struct CampaignOptions {
   // The reference monitor between the firmware's command and the airframe, when set
   // (map_shield.hpp; host only: it reads the true map and state).
   std::optional<MapShieldOptions> map_shield;
-  // A hostile pilot in place of the firmware's commands (hostile_pilot.hpp), when set.
+  // A hostile pilot (hostile_pilot.hpp), when set: in place of the firmware's
+  // commands; with fw_shield, in place of the policy's inside the firmware
+  // (HostileCandidates), which needs the in-process firmware (bus "loopback").
   std::optional<HostileKind> hostile;
   std::string bus = "loopback";     // loopback | unix:PATH | socketcan:IFACE | slcan:PATH
   bool external_fw = false;         // a firmware is already on the bus
