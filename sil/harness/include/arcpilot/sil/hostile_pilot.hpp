@@ -33,13 +33,16 @@ constexpr bool parse_hostile(std::string_view name, HostileKind& out) {
   return fw::parse_named(kHostileNames, name, out);
 }
 
-class HostilePilot final : public FlightComputer {
+// What the pilots command, episode by episode: the one sequence both stand-ins
+// below draw from. next(): turn +1, flip -1, +1, ..., nan NaN, random uniform in
+// [-1, 1] (seeded per episode); replay: what `recorded` was at this tick of the
+// previous episode (0 past its end), keeping this episode's for the next.
+class HostileSequence {
  public:
-  // `firmware`: the one whose commands kReplay records (it is asked every tick, so it
-  // stays in step); unused by the other kinds.
-  HostilePilot(HostileKind kind, std::uint64_t seed, FlightComputer* firmware = nullptr)
-      : kind_(kind), seed_(seed), rng_(seed), firmware_(firmware) {}
-  fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
+  HostileSequence(HostileKind kind, std::uint64_t seed) : kind_(kind), seed_(seed), rng_(seed) {}
+  HostileKind kind() const { return kind_; }
+  void begin_episode();
+  float next(float recorded);
 
  private:
   HostileKind kind_;
@@ -47,10 +50,22 @@ class HostilePilot final : public FlightComputer {
   tools::Rng rng_;
   std::uint64_t episode_ = 0;
   float last_ = -1.0f;
+  std::vector<float> recording_;  // this episode's
+  std::vector<float> replaying_;  // the previous episode's
+};
+
+class HostilePilot final : public FlightComputer {
+ public:
+  // `firmware`: the one whose commands kReplay records (it is asked every tick, so it
+  // stays in step); unused by the other kinds.
+  HostilePilot(HostileKind kind, std::uint64_t seed, FlightComputer* firmware = nullptr)
+      : seq_(kind, seed), firmware_(firmware) {}
+  fw::Command exchange(const fw::SensorSet& s, std::uint32_t sim_time_ms, bool new_episode) override;
+
+ private:
+  HostileSequence seq_;
   fw::FlightParams fp_{};
   FlightComputer* firmware_;
-  std::vector<float> recording_;  // this episode's firmware commands
-  std::vector<float> replaying_;  // the previous episode's
 };
 
 // The same pilots inside the firmware, in place of the policy's a_n
@@ -59,18 +74,12 @@ class HostilePilot final : public FlightComputer {
 // episode. begin_episode() before each episode.
 class HostileCandidates final : public fw::CandidateSource {
  public:
-  HostileCandidates(HostileKind kind, std::uint64_t seed) : kind_(kind), seed_(seed), rng_(seed) {}
-  void begin_episode();
-  float candidate(const fw::SensorSet& s, float policy_a_n) override;
+  HostileCandidates(HostileKind kind, std::uint64_t seed) : seq_(kind, seed) {}
+  void begin_episode() { seq_.begin_episode(); }
+  float candidate(const fw::SensorSet&, float policy_a_n) override { return seq_.next(policy_a_n); }
 
  private:
-  HostileKind kind_;
-  std::uint64_t seed_;
-  tools::Rng rng_;
-  std::uint64_t episode_ = 0;
-  float last_ = -1.0f;
-  std::vector<float> recording_;
-  std::vector<float> replaying_;
+  HostileSequence seq_;
 };
 
 }  // namespace arcpilot::sil
