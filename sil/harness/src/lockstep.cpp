@@ -44,8 +44,12 @@ void Lockstep::note_received(const hal::CanFrame& f) {
     health_ = he;
     if (he.inference_us > counters_.max_inference_us) counters_.max_inference_us = he.inference_us;
   } else if (proto::decode(f, fl) == proto::DecodeStatus::kOk) {
-    counters_.track_reported += fl.mode == static_cast<std::uint8_t>(fw::FlightMode::kTrack) ? 1u : 0u;
-    counters_.escapes_reported += fl.pilot == proto::kPilotEscape ? 1u : 0u;
+    if (!(have_flight_ && fl.tick16 == flight_tick16_)) {
+      counters_.track_reported += fl.mode == static_cast<std::uint8_t>(fw::FlightMode::kTrack) ? 1u : 0u;
+      counters_.escapes_reported += fl.pilot == proto::kPilotEscape ? 1u : 0u;
+      have_flight_ = true;
+      flight_tick16_ = fl.tick16;
+    }
   } else if (proto::decode(f, sh) == proto::DecodeStatus::kOk) {
     if (sh.state == proto::kShieldOverride && !(have_override_ && sh.tick16 == override_tick16_)) {
       ++counters_.overrides_reported;

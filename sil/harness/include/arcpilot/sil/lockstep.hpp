@@ -38,8 +38,9 @@ struct LockstepCounters {
   std::uint64_t send_failures = 0;
   std::uint64_t late_commands = 0;     // held after their deadline (hold_late_commands)
   std::uint32_t max_inference_us = 0;  // the slowest control step the firmware reported (Health)
-  // Flight frames read that report TRACK, and the escape rule flying. A tick's
-  // frame is read during the next tick, so the run's last one is not counted.
+  // Flight frames read that report TRACK, and the escape rule flying, one per
+  // tick. A tick's frame is read during the next tick, so the run's last one is
+  // not counted.
   std::uint64_t track_reported = 0;
   std::uint64_t escapes_reported = 0;
   // ... and the shield's overrides from its Shield frames, one per tick (a
@@ -85,8 +86,12 @@ class Lockstep {
   bool have_held_ = false;
   fw::proto::StatusMsg status_{};
   fw::proto::HealthMsg health_{};
+  // The last tick counted from a Flight and from a Shield frame: a heartbeat
+  // repeating a tick's frames adds nothing.
+  bool have_flight_ = false;
+  std::uint16_t flight_tick16_ = 0;
   bool have_override_ = false;
-  std::uint16_t override_tick16_ = 0;  // the last tick counted in overrides_reported
+  std::uint16_t override_tick16_ = 0;
   bool missed_ = false;
   std::uint32_t consecutive_misses_ = 0;
   std::uint32_t bus_tick_ = 0;  // SYNC tick: one past the firmware's at start, +1 per tick (mod 2^32)
