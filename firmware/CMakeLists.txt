@@ -26,7 +26,7 @@ if(NOT ARCPILOT_HOST)
   # The image's flash is tight (docs/TARGET.md): the guard's geometry and the
   # frame traffic around the step are not the network's hot path, so they are
   # built for size, not unrolled.
-  set_source_files_properties(src/orbit_tracker.cpp src/flight_app.cpp PROPERTIES COMPILE_OPTIONS -Os)
+  set_source_files_properties(src/orbit_tracker.cpp src/flight_app.cpp src/can_codec.cpp PROPERTIES COMPILE_OPTIONS -Os)
 endif()
 target_link_libraries(arcpilot_firmware PUBLIC arcpilot_hal_api PRIVATE arcpilot_firmware_flags)
 

@@ -224,7 +224,7 @@ OrbitTracker::Tick OrbitTracker::tick_after(float psi, float a) const {
   return t;
 }
 
-bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill, bool rule) const {
+OrbitTracker::Check OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill, bool rule) const {
   // The tick's move 0 -> end, and the full-turn orbits from the state after it.
   const Tick t = tick_after(psi, a);
   const Vec end = t.end;
@@ -248,11 +248,11 @@ bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill, b
     if (box_gap2(cx0, cx1, cy0, cy1, gx0, gx1, gy0, gy1) > chord_skip * chord_skip) {
       if (crossing({0.0f, 0.0f}, end, g.a, g.b)) {
         kill[0] = static_cast<std::uint8_t>(i);
-        return false;
+        return Check::kChord;
       }
     } else if (segment_distance({0.0f, 0.0f}, end, g.a, g.b) < need_chord) {
       kill[0] = static_cast<std::uint8_t>(i);
-      return false;
+      return Check::kChord;
     }
     if (left_ok && box_gap2(left.x, left.x, left.y, left.y, gx0, gx1, gy0, gy1) <= orbit_skip * orbit_skip) {
       left_ok = annulus_clearance(left, g) >= need_orbit;
@@ -263,7 +263,7 @@ bool OrbitTracker::passes(float psi, float a, const Near& near, Killers& kill, b
       if (!right_ok) kill[2] = static_cast<std::uint8_t>(i);
     }
   }
-  return left_ok || right_ok;
+  return left_ok || right_ok ? Check::kClear : Check::kOrbit;
 }
 
 bool OrbitTracker::passes_later(float psi, float a, const Near& near) const {
@@ -274,23 +274,41 @@ bool OrbitTracker::passes_later(float psi, float a, const Near& near) const {
   const Vec end = t.end;
   const float need_chord = p_.shield_chord_clear_m;
   const float need_orbit = p_.shield_orbit_clear_m;
+  // Box gaps beyond these pass, as in passes(). The tick's own move 0 -> end is
+  // checked again: passes() stops at the first surface that leaves no orbit, so
+  // it may not have seen them all.
+  const float cx0 = lo(0.0f, end.x), cx1 = hi(0.0f, end.x), cy0 = lo(0.0f, end.y), cy1 = hi(0.0f, end.y);
+  const float chord_skip2 = (need_chord + kSlack) * (need_chord + kSlack);
+  const float orbit_skip2 = (circum_m_ + need_orbit + kSlack) * (circum_m_ + need_orbit + kSlack);
   for (const std::uint8_t k : cfg::kRuleStraightTicks) {
     if (k > p_.shield_lookahead_ticks) break;  // ascending: the rest look further still
     const Vec shift = (step * static_cast<float>(k)) * t.u;
     const Vec stop = end + shift;
     const Vec left = t.base + shift + apothem_m_ * t.n;
     const Vec right = t.base + shift - apothem_m_ * t.n;
+    const float sx0 = lo(end.x, stop.x), sx1 = hi(end.x, stop.x), sy0 = lo(end.y, stop.y), sy1 = hi(end.y, stop.y);
     bool clear = true;
     bool left_ok = true;
     bool right_ok = true;
     for (std::size_t j = 0; j < near.n && clear && (left_ok || right_ok); ++j) {
       const Seg& g = hits_[near.i[j]];
-      clear = segment_distance({0.0f, 0.0f}, end, g.a, g.b) >= need_chord &&
-              segment_distance(end, stop, g.a, g.b) >= need_chord;
-      left_ok = left_ok && annulus_clearance(left, g) >= need_orbit;
-      right_ok = right_ok && annulus_clearance(right, g) >= need_orbit;
+      const float gx0 = lo(g.a.x, g.b.x), gx1 = hi(g.a.x, g.b.x), gy0 = lo(g.a.y, g.b.y), gy1 = hi(g.a.y, g.b.y);
+      if (box_gap2(cx0, cx1, cy0, cy1, gx0, gx1, gy0, gy1) <= chord_skip2) {
+        clear = segment_distance({0.0f, 0.0f}, end, g.a, g.b) >= need_chord;
+      }
+      if (clear && box_gap2(sx0, sx1, sy0, sy1, gx0, gx1, gy0, gy1) <= chord_skip2) {
+        clear = segment_distance(end, stop, g.a, g.b) >= need_chord;
+      }
+      if (left_ok && box_gap2(left.x, left.x, left.y, left.y, gx0, gx1, gy0, gy1) <= orbit_skip2) {
+        left_ok = annulus_clearance(left, g) >= need_orbit;
+      }
+      if (right_ok && box_gap2(right.x, right.x, right.y, right.y, gx0, gx1, gy0, gy1) <= orbit_skip2) {
+        right_ok = annulus_clearance(right, g) >= need_orbit;
+      }
     }
     if (clear && (left_ok || right_ok)) return true;
+    // A longer run's straight path holds this one's: blocked here, blocked there.
+    if (!clear) return false;
   }
   return false;
 }
@@ -426,9 +444,9 @@ Refusal OrbitTracker::refusal(const SensorSet& s, float a_n) {
   Killers kill;
   kill.fill(static_cast<std::uint8_t>(arch::kTrackHits));
   const float a = clamp(a_n, -1.0f, 1.0f) * p_.action_max_rad;
-  if (passes(s.psi_rad, a, near, kill, true)) return Refusal::kNone;
-  // passes() names the chord's killer; the longer plans share that chord.
-  if (kill[0] != arch::kTrackHits) return Refusal::kChord;
+  const Check c = passes(s.psi_rad, a, near, kill, true);
+  if (c == Check::kClear) return Refusal::kNone;
+  if (c == Check::kChord) return Refusal::kChord;  // the longer plans share that move
   return passes_later(s.psi_rad, a, far) ? Refusal::kNone : Refusal::kNoEscape;
 }
 
@@ -440,7 +458,8 @@ TrackCommand OrbitTracker::guarded(const SensorSet& s, float want, bool rule) {
   Killers kill;
   kill.fill(static_cast<std::uint8_t>(arch::kTrackHits));
   const auto ok = [&](float a) {
-    return passes(s.psi_rad, a, near, kill, rule) || (rule && passes_later(s.psi_rad, a, far));
+    const Check c = passes(s.psi_rad, a, near, kill, rule);
+    return c == Check::kClear || (rule && c == Check::kOrbit && passes_later(s.psi_rad, a, far));
   };
   // The wanted action if it keeps an escape orbit clear of the remembered surfaces,
   // else the nearest of the fixed actions that does.

@@ -80,7 +80,8 @@ class FlightModeSwitch {
 
 // Why the guard refuses a command (kNone: it admits it). kChord: the tick's own
 // move comes within the chord clearance of a remembered surface; kNoEscape: no
-// escape orbit is clear after it, at once or after a straight run.
+// escape orbit is clear after it, at once or after a straight run. Both may
+// hold; the reason is the one the guard finds first.
 enum class Refusal : std::uint8_t { kNone = 0, kNonFinite = 1, kChord = 2, kNoEscape = 3 };
 
 // safe = false: no action keeps an escape orbit clear of the remembered surfaces,
@@ -156,8 +157,11 @@ class OrbitTracker {
     Vec base;
   };
   Tick tick_after(float psi, float a) const;
-  // `rule`: the rule controller's clearances, else the tracker's.
-  bool passes(float psi, float a, const Near& near, Killers& kill, bool rule) const;
+  // `rule`: the rule controller's clearances, else the tracker's. kChord: the
+  // tick's own move is blocked (so is every plan after it); kOrbit: no orbit
+  // (found first: the move may be blocked too).
+  enum class Check : std::uint8_t { kClear, kChord, kOrbit };
+  Check passes(float psi, float a, const Near& near, Killers& kill, bool rule) const;
   // The rule controller's longer plans: after the tick, cfg::kRuleStraightTicks
   // straight ticks and then the orbit, each against the surfaces in `near`.
   bool passes_later(float psi, float a, const Near& near) const;
