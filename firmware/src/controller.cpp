@@ -76,6 +76,7 @@ Command Controller::step(const SensorSet& s) {
   std::uint16_t faults = 0;
   float a_lat = 0.0f;
   const float previous = limiter_.previous();
+  clear_verdict();
 
   Observation o{};
   if (build_observation(s, limiter_.params(), o) != ObsStatus::kOk) {
@@ -89,8 +90,6 @@ Command Controller::step(const SensorSet& s) {
     status_.tracker_flew = track && tracker_ == TrackerKind::kOrbit;
     status_.rule_flew = !track && controller_ == ControllerKind::kRule;
     status_.shield_override = false;
-    status_.shield_judged = false;
-    status_.shield_reason = ShieldReason::kNone;
     // The guard's memory must see every tick the rule controller may need to fly.
     const bool guard_sees = !track && (controller_ == ControllerKind::kRule || shield_);
     status_.track_escaped = false;
@@ -153,6 +152,7 @@ Command Controller::step(const SensorSet& s) {
 Command Controller::step_stale(std::uint32_t tick) {
   if (sm_.state() == FwState::kBoot) return finish(tick, 0.0f, kFaultBlob);
   std::uint16_t faults = 0;
+  clear_verdict();  // the held command was judged on its own tick
   const FwState st = sm_.on_stale();
   if (sm_.stale_ticks() >= cfg::kStaleTicks) faults = kFaultStale;
   float a_lat = 0.0f;  // STANDBY: not flying the policy yet
@@ -167,6 +167,7 @@ Command Controller::step_stale(std::uint32_t tick) {
 Command Controller::sync_timeout() {
   if (sm_.state() == FwState::kBoot) return finish(status_.tick, 0.0f, kFaultBlob);
   std::uint16_t faults = kFaultSyncTimeout;
+  clear_verdict();
   // STANDBY is not flying the policy yet and stays at 0.
   const float a_lat = sm_.on_sync_timeout() == FwState::kFailsafe ? loiter(faults) : 0.0f;
   return finish(status_.tick, a_lat, faults);

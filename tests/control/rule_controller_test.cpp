@@ -359,6 +359,11 @@ TEST(RuleController, ShieldSaysWhyItOverrode) {
   EXPECT_EQ(st.shield_hold, c->params().shield_hold_steps - 1u);
   EXPECT_EQ(st.overrides, 4u);
   EXPECT_EQ(st.overrides_by_reason, (std::array<std::uint32_t, fw::kShieldReasonCount>{0, 1, 1, 1, 1}));
+  // A stale tick holds the command, and the shield gives no verdict on it.
+  (void)c->step_stale(++tick);
+  EXPECT_FALSE(c->status().shield_judged);
+  EXPECT_EQ(c->status().shield_reason, fw::ShieldReason::kNone);
+  EXPECT_EQ(c->status().overrides, 4u);
   EXPECT_STREQ(fw::shield_reason_name(fw::ShieldReason::kNoEscape), "no_escape");
   // Not judging: TRACK, and the shield off.
   st = step(50.0f, 5);

@@ -138,6 +138,11 @@ class Controller {
  private:
   Command finish(std::uint32_t tick, float a_lat, std::uint16_t faults);
   float loiter(std::uint16_t& faults);
+  // A step the shield does not judge (stale, timed out, bad sensors) reports no verdict.
+  void clear_verdict() {
+    status_.shield_judged = false;
+    status_.shield_reason = ShieldReason::kNone;
+  }
   std::uint64_t now_us() const { return clock_ != nullptr ? clock_->now_us() : 0; }
 
   const hal::Clock* clock_;
